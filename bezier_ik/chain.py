@@ -1,0 +1,169 @@
+"""Planar serial chains: validation, link lengths, angles, forward kinematics, reach.
+
+A chain is given by its joint positions, an (m, 2) array: row 0 is the fixed base, row m-1
+the end effector; link lengths are the distances between consecutive rows.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import numpy.typing as npt
+
+from .errors import InvalidChainError, InvalidTargetError
+
+__all__ = [
+    "absolute_angles",
+    "as_joints",
+    "as_point",
+    "forward_kinematics",
+    "link_lengths",
+    "max_link_error",
+    "reach_limits",
+    "relative_angles",
+    "stretched_pose",
+]
+
+# A link shorter than this fraction of the chain's length is treated as zero-length.
+_MIN_LINK_FRACTION = 1e-9
+
+
+def as_joints(joints: npt.ArrayLike, *, name: str = "joints") -> np.ndarray:
+    """Validate joint positions and return them as a new float (m, 2) array.
+
+    Args:
+        joints: Joint positions, shape (m, 2) with m >= 2 [link units].
+        name: Argument name used in error messages.
+
+    Returns:
+        A float64 copy of shape (m, 2).
+
+    Raises:
+        InvalidChainError: Wrong shape, fewer than two joints, NaN/inf, or a zero-length link.
+    """
+    try:
+        array = np.array(joints, dtype=float, copy=True)
+    except (TypeError, ValueError) as exc:
+        raise InvalidChainError(
+            f"{name}: expected an (m, 2) array of numbers, got {joints!r} ({exc})", joints
+        ) from exc
+    if array.ndim != 2 or array.shape[1] != 2:
+        raise InvalidChainError(
+            f"{name}: expected shape (m, 2) with m >= 2 joint positions, got shape {array.shape}",
+            joints,
+        )
+    if array.shape[0] < 2:
+        raise InvalidChainError(
+            f"{name}: expected at least 2 joints (one link), got {array.shape[0]}", joints
+        )
+    if not np.all(np.isfinite(array)):
+        bad = np.argwhere(~np.isfinite(array))[0]
+        raise InvalidChainError(
+            f"{name}: expected finite coordinates, got {array[bad[0], bad[1]]} at row {bad[0]}",
+            joints,
+        )
+    lengths = np.hypot(*np.diff(array, axis=0).T)
+    scale = max(float(np.abs(array).max()), float(lengths.sum()), 1.0)
+    short = np.flatnonzero(lengths <= _MIN_LINK_FRACTION * scale)
+    if short.size:
+        i = int(short[0])
+        raise InvalidChainError(
+            f"{name}: expected links of positive length, got length {lengths[i]:.3g} "
+            f"between joints {i} and {i + 1}",
+            joints,
+        )
+    return array
+
+
+def as_point(point: npt.ArrayLike, *, name: str = "target") -> np.ndarray:
+    """Validate a 2-D point and return it as a new float array of shape (2,).
+
+    Raises:
+        InvalidTargetError: Not two finite numbers.
+    """
+    try:
+        array = np.array(point, dtype=float, copy=True)
+    except (TypeError, ValueError) as exc:
+        raise InvalidTargetError(
+            f"{name}: expected a 2-D point (x, y), got {point!r} ({exc})", point
+        ) from exc
+    if array.shape != (2,):
+        raise InvalidTargetError(
+            f"{name}: expected a 2-D point of shape (2,), got shape {array.shape}", point
+        )
+    if not np.all(np.isfinite(array)):
+        raise InvalidTargetError(f"{name}: expected finite coordinates, got {array}", point)
+    return array
+
+
+def link_lengths(joints: npt.ArrayLike) -> np.ndarray:
+    """Link lengths of a chain, shape (m-1,) [link units]."""
+    array = np.asarray(joints, dtype=float)
+    return np.hypot(*np.diff(array, axis=0).T)
+
+
+def max_link_error(joints: npt.ArrayLike, lengths: npt.ArrayLike) -> float:
+    """Largest |link length - expected length| of a pose [link units]."""
+    return float(np.max(np.abs(link_lengths(joints) - np.asarray(lengths, dtype=float))))
+
+
+def reach_limits(lengths: npt.ArrayLike) -> tuple[float, float]:
+    """Inner and outer radius of the reachable annulus around the base.
+
+    A planar chain reaches every distance in ``[max(0, 2 * l_max - L), L]``, where ``L`` is the
+    sum of the link lengths and ``l_max`` the longest link.
+
+    Returns:
+        ``(r_min, r_max)`` [link units].
+    """
+    array = np.asarray(lengths, dtype=float)
+    total = float(array.sum())
+    return max(0.0, 2.0 * float(array.max()) - total), total
+
+
+def absolute_angles(joints: npt.ArrayLike) -> np.ndarray:
+    """Direction of each link from the x axis, shape (m-1,) [rad]."""
+    delta = np.diff(np.asarray(joints, dtype=float), axis=0)
+    return np.arctan2(delta[:, 1], delta[:, 0])
+
+
+def relative_angles(joints: npt.ArrayLike, *, base_angle: float = math.pi / 2) -> np.ndarray:
+    """Relative joint angles of a pose, wrapped to (-pi, pi] [rad].
+
+    Angle 0 of the first joint points along ``base_angle`` (the paper's arm stands straight up
+    at zero); each later angle is measured from the previous link. Positive is counter-clockwise.
+    """
+    absolute = absolute_angles(joints)
+    relative = np.diff(np.concatenate([[base_angle], absolute]))
+    return (relative + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def forward_kinematics(
+    base: npt.ArrayLike,
+    lengths: npt.ArrayLike,
+    angles: npt.ArrayLike,
+    *,
+    base_angle: float = math.pi / 2,
+) -> np.ndarray:
+    """Joint positions from relative angles; the inverse of :func:`relative_angles`.
+
+    Args:
+        base: Base position (2,) [link units].
+        lengths: Link lengths (m-1,) [link units].
+        angles: Relative joint angles (m-1,) [rad].
+        base_angle: Direction of the first link at zero angle [rad].
+
+    Returns:
+        Joint positions (m, 2) [link units].
+    """
+    lengths = np.asarray(lengths, dtype=float)
+    absolute = base_angle + np.cumsum(np.asarray(angles, dtype=float))
+    steps = lengths[:, None] * np.column_stack([np.cos(absolute), np.sin(absolute)])
+    return np.vstack([np.asarray(base, dtype=float), np.asarray(base, dtype=float) + np.cumsum(steps, axis=0)])
+
+
+def stretched_pose(base: np.ndarray, lengths: np.ndarray, direction: np.ndarray) -> np.ndarray:
+    """The chain stretched straight from ``base`` along unit ``direction``, shape (m, 2)."""
+    offsets = np.concatenate([[0.0], np.cumsum(lengths)])
+    return base + offsets[:, None] * direction

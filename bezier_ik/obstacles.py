@@ -1,0 +1,211 @@
+"""Obstacles in the arm's plane: capsules and the floor, and the clearance of a pose.
+
+A :class:`Capsule` is a segment ``a``-``b`` swept by a disc of ``radius`` (``a == b`` is a
+disc, the paper's round obstacle). Links are capsules of ``link_radius`` around the segments
+between consecutive joints, so the clearance of a pose is an exact capsule-capsule gap.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from .errors import InvalidObstacleError
+
+__all__ = [
+    "Capsule",
+    "Floor",
+    "Obstacle",
+    "as_obstacles",
+    "clearance",
+    "link_clearances",
+    "point_segment_distance",
+    "segment_distances",
+]
+
+
+def _point(value: npt.ArrayLike, name: str) -> np.ndarray:
+    try:
+        array = np.array(value, dtype=float, copy=True)
+    except (TypeError, ValueError) as exc:
+        raise InvalidObstacleError(f"{name}: expected a 2-D point, got {value!r}", value) from exc
+    if array.shape != (2,) or not np.all(np.isfinite(array)):
+        raise InvalidObstacleError(
+            f"{name}: expected a finite 2-D point of shape (2,), got {value!r}", value
+        )
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True, eq=False)
+class Capsule:
+    """A capsule obstacle: segment ``a``-``b`` with a radius; ``a == b`` is a disc.
+
+    Attributes:
+        a: First end of the axis (2,) [link units].
+        b: Second end of the axis (2,) [link units].
+        radius: Radius, >= 0 [link units].
+    """
+
+    a: np.ndarray
+    b: np.ndarray
+    radius: float
+
+    def __init__(self, a: npt.ArrayLike, b: npt.ArrayLike, radius: float) -> None:
+        object.__setattr__(self, "a", _point(a, "Capsule.a"))
+        object.__setattr__(self, "b", _point(b, "Capsule.b"))
+        try:
+            r = float(radius)
+        except (TypeError, ValueError) as exc:
+            raise InvalidObstacleError(
+                f"Capsule.radius: expected a number >= 0, got {radius!r}", radius
+            ) from exc
+        if not np.isfinite(r) or r < 0:
+            raise InvalidObstacleError(
+                f"Capsule.radius: expected a finite number >= 0, got {radius!r}", radius
+            )
+        object.__setattr__(self, "radius", r)
+
+    @classmethod
+    def disc(cls, center: npt.ArrayLike, radius: float) -> Capsule:
+        """A round obstacle (the paper's): a capsule of zero axis length."""
+        return cls(center, center, radius)
+
+    @property
+    def is_disc(self) -> bool:
+        """Whether the axis has zero length."""
+        return bool(np.array_equal(self.a, self.b))
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Capsule):
+            return NotImplemented
+        return (
+            np.array_equal(self.a, other.a)
+            and np.array_equal(self.b, other.b)
+            and self.radius == other.radius
+        )
+
+    def __hash__(self) -> int:
+        return hash((tuple(self.a), tuple(self.b), self.radius))
+
+    def __repr__(self) -> str:
+        a, b = (tuple(float(v) for v in p) for p in (self.a, self.b))
+        return f"Capsule(a={a}, b={b}, radius={self.radius})"
+
+
+@dataclass(frozen=True)
+class Floor:
+    """The ground: everything below ``height`` (paper y) is solid.
+
+    The base joint stands on the floor; its own contact is not a collision.
+
+    Attributes:
+        height: Height of the floor surface [link units].
+    """
+
+    height: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not np.isfinite(float(self.height)):
+            raise InvalidObstacleError(
+                f"Floor.height: expected a finite number, got {self.height!r}", self.height
+            )
+
+
+Obstacle = Capsule | Floor
+
+
+def as_obstacles(obstacles: Iterable[object] | None) -> tuple[Obstacle, ...]:
+    """Validate a collection of obstacles.
+
+    Raises:
+        InvalidObstacleError: An item is neither a :class:`Capsule` nor a :class:`Floor`.
+    """
+    if obstacles is None:
+        return ()
+    if isinstance(obstacles, Capsule | Floor):
+        return (obstacles,)
+    try:
+        items = tuple(obstacles)
+    except TypeError as exc:
+        raise InvalidObstacleError(
+            f"obstacles: expected an iterable of Capsule or Floor, got {obstacles!r}", obstacles
+        ) from exc
+    for item in items:
+        if not isinstance(item, Capsule | Floor):
+            raise InvalidObstacleError(
+                f"obstacles: expected Capsule or Floor items, got {type(item).__name__}: "
+                f"{item!r}",
+                item,
+            )
+    return items
+
+
+def point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distances from points ``p`` to segments ``a``-``b`` (broadcast over leading axes)."""
+    ab = b - a
+    denom = np.einsum("...i,...i->...", ab, ab)
+    safe = np.where(denom > 0, denom, 1.0)
+    t = np.clip(np.einsum("...i,...i->...", p - a, ab) / safe, 0.0, 1.0)
+    t = np.where(denom > 0, t, 0.0)
+    closest = a + t[..., None] * ab
+    return np.hypot(*np.moveaxis(p - closest, -1, 0))
+
+
+def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+
+def segment_distances(
+    p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray
+) -> np.ndarray:
+    """Exact distances between segments ``p``-``q`` and ``a``-``b`` (broadcast).
+
+    In the plane two segments either cross (distance 0) or their distance is attained at an
+    endpoint of one of them.
+    """
+    d = np.minimum(
+        np.minimum(point_segment_distance(p, a, b), point_segment_distance(q, a, b)),
+        np.minimum(point_segment_distance(a, p, q), point_segment_distance(b, p, q)),
+    )
+    d1 = _cross(q - p, a - p)
+    d2 = _cross(q - p, b - p)
+    d3 = _cross(b - a, p - a)
+    d4 = _cross(b - a, q - a)
+    crossing = (d1 * d2 < 0) & (d3 * d4 < 0)
+    return np.where(crossing, 0.0, d)
+
+
+def link_clearances(
+    joints: np.ndarray, obstacles: Sequence[Obstacle], link_radius: float = 0.0
+) -> np.ndarray:
+    """Gap between every link capsule and every obstacle, shape (links, obstacles).
+
+    Negative entries are overlaps. The floor's entry for the first link ignores the base joint,
+    which stands on the floor.
+    """
+    joints = np.asarray(joints, dtype=float)
+    p, q = joints[:-1], joints[1:]
+    out = np.empty((len(p), len(obstacles)))
+    for k, obstacle in enumerate(obstacles):
+        if isinstance(obstacle, Floor):
+            low = np.minimum(p[:, 1], q[:, 1])
+            low[0] = q[0, 1]
+            out[:, k] = low - link_radius - obstacle.height
+        else:
+            out[:, k] = (
+                segment_distances(p, q, obstacle.a, obstacle.b) - obstacle.radius - link_radius
+            )
+    return out
+
+
+def clearance(
+    joints: npt.ArrayLike, obstacles: Sequence[Obstacle], link_radius: float = 0.0
+) -> float:
+    """Smallest gap between a link capsule and an obstacle [link units]; ``inf`` if none."""
+    if not obstacles:
+        return float("inf")
+    return float(link_clearances(np.asarray(joints, dtype=float), obstacles, link_radius).min())

@@ -1,0 +1,194 @@
+"""The boundary every solver shares: input validation, options, and the honest result.
+
+Solvers validate once here, run their inner loops on clean arrays, and build their
+:class:`~bezier_ik.IKResult` with :func:`finish`, so that every solver measures error,
+link drift and clearance the same way and assigns statuses by the same rule.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from .chain import as_joints, as_point, link_lengths, max_link_error, reach_limits
+from .errors import InvalidObstacleError, InvalidOptionError
+from .obstacles import Obstacle, as_obstacles, clearance
+from .result import IKResult, Status
+
+__all__ = ["Problem", "finish", "make_problem", "option", "unknown_options"]
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A validated IK problem.
+
+    Attributes:
+        joints: Start pose (m, 2) [link units].
+        target: Target (2,) [link units].
+        lengths: Link lengths (m-1,) [link units].
+        total: Chain length [link units].
+        r_min: Inner radius of the reachable annulus [link units].
+        obstacles: Validated obstacles.
+        link_radius: Radius of the link capsules [link units].
+    """
+
+    joints: np.ndarray
+    target: np.ndarray
+    lengths: np.ndarray
+    total: float
+    r_min: float
+    obstacles: tuple[Obstacle, ...]
+    link_radius: float
+
+    @property
+    def base(self) -> np.ndarray:
+        """The fixed base joint (2,)."""
+        return self.joints[0]
+
+    @property
+    def distance(self) -> float:
+        """Base-to-target distance [link units]."""
+        return math.hypot(*(self.target - self.joints[0]))
+
+    @property
+    def n_links(self) -> int:
+        """Number of links (m - 1)."""
+        return len(self.lengths)
+
+
+def make_problem(
+    joints: npt.ArrayLike,
+    target: npt.ArrayLike,
+    obstacles: Iterable[object] | None = (),
+    link_radius: float = 0.0,
+) -> Problem:
+    """Validate a solver's inputs.
+
+    Raises:
+        InvalidChainError: Bad joint positions.
+        InvalidTargetError: Bad target.
+        InvalidObstacleError: Bad obstacle or negative/non-finite ``link_radius``.
+    """
+    chain = as_joints(joints)
+    point = as_point(target)
+    items = as_obstacles(obstacles)
+    try:
+        radius = float(link_radius)
+    except (TypeError, ValueError) as exc:
+        raise InvalidObstacleError(
+            f"link_radius: expected a number >= 0, got {link_radius!r}", link_radius
+        ) from exc
+    if not math.isfinite(radius) or radius < 0:
+        raise InvalidObstacleError(
+            f"link_radius: expected a finite number >= 0, got {link_radius!r}", link_radius
+        )
+    lengths = link_lengths(chain)
+    r_min, total = reach_limits(lengths)
+    return Problem(chain, point, lengths, total, r_min, items, radius)
+
+
+def unknown_options(solver: str, options: Mapping[str, Any], valid: Iterable[str]) -> None:
+    """Reject options a solver does not know.
+
+    Raises:
+        InvalidOptionError: Naming the unknown option and listing the valid ones.
+    """
+    valid = sorted(valid)
+    for name in options:
+        if name not in valid:
+            raise InvalidOptionError(
+                f"{solver}: unknown option {name!r}; valid options: {', '.join(valid)}",
+                name,
+                options[name],
+                valid,
+            )
+
+
+def option(
+    solver: str,
+    name: str,
+    value: Any,
+    kind: type,
+    *,
+    low: float | None = None,
+    high: float | None = None,
+    low_open: bool = False,
+) -> Any:
+    """Check one numeric option's type and range and return it converted.
+
+    Raises:
+        InvalidOptionError: Wrong type, NaN, or out of range.
+    """
+    expected = "an integer" if kind is int else "a number"
+    bounds = []
+    if low is not None:
+        bounds.append(f"{'>' if low_open else '>='} {low}")
+    if high is not None:
+        bounds.append(f"<= {high}")
+    wanted = expected + (" " + " and ".join(bounds) if bounds else "")
+    if isinstance(value, bool) or (kind is int and not isinstance(value, int | np.integer)):
+        raise InvalidOptionError(f"{solver}: {name} expected {wanted}, got {value!r}", name, value)
+    try:
+        converted = kind(value)
+    except (TypeError, ValueError) as exc:
+        raise InvalidOptionError(
+            f"{solver}: {name} expected {wanted}, got {value!r}", name, value
+        ) from exc
+    bad = (
+        (kind is float and not math.isfinite(converted))
+        or (low is not None and (converted <= low if low_open else converted < low))
+        or (high is not None and converted > high)
+    )
+    if bad:
+        raise InvalidOptionError(f"{solver}: {name} expected {wanted}, got {value!r}", name, value)
+    return converted
+
+
+def finish(
+    problem: Problem,
+    joints: np.ndarray,
+    *,
+    solver: str,
+    iterations: int,
+    tol: float,
+    unreachable: bool = False,
+    converged: bool = True,
+    min_clearance: float = 0.0,
+    control_points: np.ndarray | None = None,
+    curve: str | None = None,
+    info: Mapping[str, Any] | None = None,
+) -> IKResult:
+    """Measure a pose and give it its honest status.
+
+    ``REACHED`` needs the tip within ``tol`` of the target, every link within ``tol`` of its
+    length, ``converged`` and, with obstacles, clearance >= ``min_clearance``. A pose that
+    reaches but collides is ``BLOCKED``; an unreachable target stays ``UNREACHABLE``.
+    """
+    error = math.hypot(*(joints[-1] - problem.target))
+    drift = max_link_error(joints, problem.lengths)
+    gap = clearance(joints, problem.obstacles, problem.link_radius)
+    if unreachable:
+        status = Status.UNREACHABLE
+    elif not (converged and error <= tol and drift <= tol):
+        status = Status.NOT_CONVERGED
+    elif gap < min_clearance:
+        status = Status.BLOCKED
+    else:
+        status = Status.REACHED
+    return IKResult(
+        joints=joints,
+        status=status,
+        error=error,
+        iterations=iterations,
+        link_error=drift,
+        clearance=gap,
+        control_points=control_points,
+        curve=curve,
+        solver=solver,
+        info=info or {},
+    )

@@ -1,0 +1,89 @@
+"""The result of an IK solve: plain data, with an explicit status."""
+
+from __future__ import annotations
+
+import enum
+import types
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+__all__ = ["IKResult", "Status"]
+
+
+class Status(enum.Enum):
+    """How a solve ended.
+
+    Attributes:
+        REACHED: The tip is on the target within the solver's tolerance, every link keeps its
+            length and, with obstacles, the pose is collision-free.
+        UNREACHABLE: The target lies outside the chain's workspace (beyond its length, or inside
+            the inner disc of a chain with a dominant link). The pose is the closest one.
+        BLOCKED: No collision-free pose was found; the pose is the least-penetrating one found.
+        NOT_CONVERGED: The iteration budget ran out before the tolerance was met.
+    """
+
+    REACHED = "reached"
+    UNREACHABLE = "unreachable"
+    BLOCKED = "blocked"
+    NOT_CONVERGED = "not_converged"
+
+
+def _frozen_array(value: Any, dtype: type = float) -> np.ndarray:
+    array = np.array(value, dtype=dtype, copy=True)
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True)
+class IKResult:
+    """Outcome of one IK solve. Owns its arrays (read-only copies, never views of inputs).
+
+    Attributes:
+        joints: New joint positions, shape (m, 2) [link units]; row 0 is the base.
+        status: How the solve ended.
+        error: Distance from the tip to the target [link units].
+        iterations: Iterations spent, counted the way each solver documents.
+        link_error: Largest |link length - given length| of the returned pose [link units].
+        clearance: Smallest gap between a link capsule and an obstacle [link units];
+            negative when they overlap, ``inf`` without obstacles.
+        control_points: Control points (3, 2) of the curve the joints lie on, for Bezier
+            solvers; ``None`` otherwise.
+        curve: Which curve family produced the pose (for example ``"quadratic"``, ``"arc"``,
+            ``"fold"``), ``None`` for non-Bezier solvers.
+        solver: Name of the solver that produced the result.
+        info: Solver-specific extras (read-only mapping), such as search attempts.
+    """
+
+    joints: np.ndarray
+    status: Status
+    error: float
+    iterations: int
+    link_error: float = 0.0
+    clearance: float = float("inf")
+    control_points: np.ndarray | None = None
+    curve: str | None = None
+    solver: str = ""
+    info: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "joints", _frozen_array(self.joints))
+        if self.control_points is not None:
+            object.__setattr__(self, "control_points", _frozen_array(self.control_points))
+        object.__setattr__(self, "error", float(self.error))
+        object.__setattr__(self, "link_error", float(self.link_error))
+        object.__setattr__(self, "clearance", float(self.clearance))
+        object.__setattr__(self, "iterations", int(self.iterations))
+        object.__setattr__(self, "info", types.MappingProxyType(dict(self.info)))
+
+    @property
+    def reached(self) -> bool:
+        """Whether the status is :attr:`Status.REACHED`."""
+        return self.status is Status.REACHED
+
+    @property
+    def tip(self) -> np.ndarray:
+        """The end-effector position (a copy) [link units]."""
+        return self.joints[-1].copy()

@@ -1,0 +1,21 @@
+"""Choose MuJoCo's OpenGL backend before ``mujoco`` is first imported.
+
+MuJoCo reads ``MUJOCO_GL`` once, at import time. A value the user set is respected; otherwise
+the default is ``egl``, which renders off-screen without a display (through Mesa on a CPU).
+:func:`sim.render.check_backend` probes whether rendering actually works.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+DEFAULT_BACKEND = "egl"
+BACKENDS = ("egl", "osmesa", "glfw")
+
+
+def configure() -> str:
+    """Set ``MUJOCO_GL`` to the default unless the user chose one; return the backend."""
+    if "mujoco" not in sys.modules:
+        os.environ.setdefault("MUJOCO_GL", DEFAULT_BACKEND)
+    return os.environ.get("MUJOCO_GL", DEFAULT_BACKEND)
