@@ -16,6 +16,7 @@ from .errors import InvalidChainError, InvalidTargetError
 __all__ = [
     "absolute_angles",
     "as_joints",
+    "chain_and_lengths",
     "as_point",
     "forward_kinematics",
     "link_lengths",
@@ -42,6 +43,13 @@ def as_joints(joints: npt.ArrayLike, *, name: str = "joints") -> np.ndarray:
     Raises:
         InvalidChainError: Wrong shape, fewer than two joints, NaN/inf, or a zero-length link.
     """
+    return chain_and_lengths(joints, name=name)[0]
+
+
+def chain_and_lengths(
+    joints: npt.ArrayLike, *, name: str = "joints"
+) -> tuple[np.ndarray, list[float]]:
+    """:func:`as_joints`, also returning the link lengths as Python floats."""
     try:
         array = np.array(joints, dtype=float, copy=True)
     except (TypeError, ValueError) as exc:
@@ -57,23 +65,22 @@ def as_joints(joints: npt.ArrayLike, *, name: str = "joints") -> np.ndarray:
         raise InvalidChainError(
             f"{name}: expected at least 2 joints (one link), got {array.shape[0]}", joints
         )
-    if not np.all(np.isfinite(array)):
-        bad = np.argwhere(~np.isfinite(array))[0]
-        raise InvalidChainError(
-            f"{name}: expected finite coordinates, got {array[bad[0], bad[1]]} at row {bad[0]}",
-            joints,
-        )
-    lengths = np.hypot(*np.diff(array, axis=0).T)
-    scale = max(float(np.abs(array).max()), float(lengths.sum()), 1.0)
-    short = np.flatnonzero(lengths <= _MIN_LINK_FRACTION * scale)
-    if short.size:
-        i = int(short[0])
-        raise InvalidChainError(
-            f"{name}: expected links of positive length, got length {lengths[i]:.3g} "
-            f"between joints {i} and {i + 1}",
-            joints,
-        )
-    return array
+    rows = array.tolist()
+    for i, (x, y) in enumerate(rows):
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise InvalidChainError(
+                f"{name}: expected finite coordinates, got ({x}, {y}) at row {i}", joints
+            )
+    lengths = [math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(rows, rows[1:], strict=False)]
+    scale = max(max(max(abs(x), abs(y)) for x, y in rows), math.fsum(lengths), 1.0)
+    for i, length in enumerate(lengths):
+        if length <= _MIN_LINK_FRACTION * scale:
+            raise InvalidChainError(
+                f"{name}: expected links of positive length, got length {length:.3g} "
+                f"between joints {i} and {i + 1}",
+                joints,
+            )
+    return array, lengths
 
 
 def as_point(point: npt.ArrayLike, *, name: str = "target") -> np.ndarray:
@@ -92,20 +99,28 @@ def as_point(point: npt.ArrayLike, *, name: str = "target") -> np.ndarray:
         raise InvalidTargetError(
             f"{name}: expected a 2-D point of shape (2,), got shape {array.shape}", point
         )
-    if not np.all(np.isfinite(array)):
-        raise InvalidTargetError(f"{name}: expected finite coordinates, got {array}", point)
+    x, y = array.tolist()
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise InvalidTargetError(f"{name}: expected finite coordinates, got ({x}, {y})", point)
     return array
+
+
+def _lengths(array: np.ndarray) -> list[float]:
+    # Python floats: for the short chains IK deals with this beats numpy's per-call overhead.
+    rows = array.tolist()
+    return [math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(rows, rows[1:], strict=False)]
 
 
 def link_lengths(joints: npt.ArrayLike) -> np.ndarray:
     """Link lengths of a chain, shape (m-1,) [link units]."""
-    array = np.asarray(joints, dtype=float)
-    return np.hypot(*np.diff(array, axis=0).T)
+    return np.array(_lengths(np.asarray(joints, dtype=float)))
 
 
 def max_link_error(joints: npt.ArrayLike, lengths: npt.ArrayLike) -> float:
     """Largest |link length - expected length| of a pose [link units]."""
-    return float(np.max(np.abs(link_lengths(joints) - np.asarray(lengths, dtype=float))))
+    actual = _lengths(np.asarray(joints, dtype=float))
+    expected = np.asarray(lengths, dtype=float).tolist()
+    return max(abs(a - e) for a, e in zip(actual, expected, strict=True))
 
 
 def reach_limits(lengths: npt.ArrayLike) -> tuple[float, float]:

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from .chain import as_joints, as_point, link_lengths, max_link_error, reach_limits
+from .chain import as_point, chain_and_lengths, max_link_error
 from .errors import InvalidObstacleError, InvalidOptionError
 from .obstacles import Obstacle, as_obstacles, clearance
 from .result import IKResult, Status
@@ -74,7 +74,7 @@ def make_problem(
         InvalidTargetError: Bad target.
         InvalidObstacleError: Bad obstacle or negative/non-finite ``link_radius``.
     """
-    chain = as_joints(joints)
+    chain, values = chain_and_lengths(joints)
     point = as_point(target)
     items = as_obstacles(obstacles)
     try:
@@ -87,8 +87,11 @@ def make_problem(
         raise InvalidObstacleError(
             f"link_radius: expected a finite number >= 0, got {link_radius!r}", link_radius
         )
-    lengths = link_lengths(chain)
-    r_min, total = reach_limits(lengths)
+    lengths = np.array(values)
+    for array in (chain, point, lengths):
+        array.setflags(write=False)
+    total = math.fsum(values)
+    r_min = max(0.0, 2.0 * max(values) - total)
     return Problem(chain, point, lengths, total, r_min, items, radius)
 
 
@@ -169,7 +172,8 @@ def finish(
     length, ``converged`` and, with obstacles, clearance >= ``min_clearance``. A pose that
     reaches but collides is ``BLOCKED``; an unreachable target stays ``UNREACHABLE``.
     """
-    error = math.hypot(*(joints[-1] - problem.target))
+    tip = joints[-1].tolist()
+    error = math.hypot(tip[0] - problem.target[0], tip[1] - problem.target[1])
     drift = max_link_error(joints, problem.lengths)
     gap = clearance(joints, problem.obstacles, problem.link_radius)
     if unreachable:

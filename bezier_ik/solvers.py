@@ -8,6 +8,9 @@ from __future__ import annotations
 import types
 from collections.abc import Callable, Mapping
 
+from .ccd import ccd
+from .fabrik import fabrik, fabrik_obstacles
+from .jacobian import jacobian_dls, jacobian_pinv, jacobian_transpose
 from .result import IKResult
 
 __all__ = ["SOLVERS", "Solver", "get_solver"]
@@ -15,6 +18,14 @@ __all__ = ["SOLVERS", "Solver", "get_solver"]
 Solver = Callable[..., IKResult]
 
 _REGISTRY: dict[str, Solver] = {}
+
+# Baselines (issue 4): same signature, own tol / max_iter, honest statuses.
+_REGISTRY["fabrik"] = fabrik
+_REGISTRY["fabrik-obstacles"] = fabrik_obstacles
+_REGISTRY["ccd"] = ccd
+_REGISTRY["jacobian-transpose"] = jacobian_transpose
+_REGISTRY["jacobian-pinv"] = jacobian_pinv
+_REGISTRY["jacobian-dls"] = jacobian_dls
 
 SOLVERS: Mapping[str, Solver] = types.MappingProxyType(_REGISTRY)
 

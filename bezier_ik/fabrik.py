@@ -1,0 +1,393 @@
+"""FABRIK baselines: forward and backward reaching IK, plain and with obstacle avoidance.
+
+:func:`fabrik` is Aristidou & Lasenby's method (2011, "FABRIK: A fast, iterative solver for the
+Inverse Kinematics problem"): each iteration places the tip on the target and walks the chain
+back to the base (forward pass), then pins the base and walks out to the tip (backward pass),
+keeping every link's length. :func:`fabrik_obstacles` adds obstacle avoidance in the manner of
+Tao, Tao & Yang (2021, "Extending FABRIK with Obstacle Avoidance", J. Robotics 5568702): after a
+link is placed in either pass, if its capsule overlaps an obstacle it is rotated about the joint
+it hangs from by the smallest angle that clears it.
+
+The inner loops run on Python floats: for chains of a few links they beat numpy, whose
+per-call overhead dominates arrays this small.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from .chain import stretched_pose
+from .obstacles import Capsule, Floor, Obstacle
+from .problem import Problem, finish, make_problem, option, unknown_options
+from .result import IKResult, Status
+
+__all__ = ["fabrik", "fabrik_obstacles"]
+
+# An iteration that changes the tip error by less than this fraction of the chain's length has
+# reached a fixed point (the inner disc of a dominant-link chain, or a pose obstacles pin down).
+_STALL_FRACTION = 1e-13
+
+# Rotation search of fabrik_obstacles: coarse steps of 2 degrees up to half a turn either way,
+# then bisection to ~1e-6 rad between the last blocked and the first clear angle.
+_ROT_STEP = math.pi / 90.0
+_ROT_STEPS = 90
+_ROT_BISECT = 22
+
+
+def _at_or_beyond_reach(problem: Problem) -> bool:
+    # At exactly full stretch FABRIK (like every iterative method) converges only sublinearly;
+    # the stretched pose is the exact answer there and beyond it the closest pose.
+    return problem.distance >= problem.total
+
+
+def _stretched(problem: Problem, solver: str, tol: float) -> IKResult:
+    direction = (problem.target - problem.base) / problem.distance
+    pose = stretched_pose(problem.base, problem.lengths, direction)
+    return finish(
+        problem,
+        pose,
+        solver=solver,
+        iterations=0,
+        tol=tol,
+        unreachable=problem.distance > problem.total,
+    )
+
+
+def _settings(
+    solver: str, tol: Any, max_iter: Any, options: dict[str, Any], valid: Iterable[str]
+) -> tuple[float, int]:
+    unknown_options(solver, options, valid)
+    return (
+        option(solver, "tol", tol, float, low=0.0, low_open=True),
+        option(solver, "max_iter", max_iter, int, low=1),
+    )
+
+
+def _solve(
+    problem: Problem,
+    *,
+    solver: str,
+    tol: float,
+    max_iter: int,
+    avoid: Sequence[tuple[float, ...]] | None = None,
+    margin: float = 0.0,
+    signs: tuple[float, ...] = (1.0, -1.0),
+) -> IKResult:
+    xs = [float(v) for v in problem.joints[:, 0]]
+    ys = [float(v) for v in problem.joints[:, 1]]
+    lengths = [float(v) for v in problem.lengths]
+    n = len(lengths)
+    bx, by = xs[0], ys[0]
+    tx, ty = float(problem.target[0]), float(problem.target[1])
+    stall = _STALL_FRACTION * problem.total
+    radius = problem.link_radius
+    error = math.hypot(xs[n] - tx, ys[n] - ty)
+    iterations = 0
+    stalled = False
+    rotations = 0
+    while error > tol and iterations < max_iter:
+        iterations += 1
+        xs[n] = tx
+        ys[n] = ty
+        for i in range(n - 1, -1, -1):
+            # Joint i moves onto the line from joint i+1 through it, one link length away.
+            dx = xs[i] - xs[i + 1]
+            dy = ys[i] - ys[i + 1]
+            r = math.hypot(dx, dy)
+            if r > 0.0:
+                s = lengths[i] / r
+                xs[i] = xs[i + 1] + dx * s
+                ys[i] = ys[i + 1] + dy * s
+            else:  # coincident joints: any direction keeps the length
+                ys[i] = ys[i + 1] + lengths[i]
+            if avoid:
+                rotations += _clear_link(xs, ys, i + 1, i, i, avoid, radius, margin, signs)
+        xs[0] = bx
+        ys[0] = by
+        for i in range(n):
+            dx = xs[i + 1] - xs[i]
+            dy = ys[i + 1] - ys[i]
+            r = math.hypot(dx, dy)
+            if r > 0.0:
+                s = lengths[i] / r
+                xs[i + 1] = xs[i] + dx * s
+                ys[i + 1] = ys[i] + dy * s
+            else:
+                ys[i + 1] = ys[i] + lengths[i]
+            if avoid:
+                rotations += _clear_link(xs, ys, i, i + 1, i, avoid, radius, margin, signs)
+        new_error = math.hypot(xs[n] - tx, ys[n] - ty)
+        if new_error > tol and abs(new_error - error) <= stall:
+            error = new_error
+            stalled = True
+            break
+        error = new_error
+    pose = np.column_stack([xs, ys])
+    info: dict[str, Any] = {"stalled": stalled}
+    if avoid is not None:
+        info["rotations"] = rotations
+    return finish(
+        problem,
+        pose,
+        solver=solver,
+        iterations=iterations,
+        tol=tol,
+        unreachable=problem.distance < problem.r_min,
+        converged=error <= tol,
+        info=info,
+    )
+
+
+def fabrik(
+    joints: npt.ArrayLike,
+    target: npt.ArrayLike,
+    *,
+    obstacles: Iterable[object] | None = (),
+    link_radius: float = 0.0,
+    tol: float = 1e-6,
+    max_iter: int = 2000,
+    **options: Any,
+) -> IKResult:
+    """FABRIK (Aristidou & Lasenby 2011); obstacles are not avoided, only measured.
+
+    Args:
+        joints: Start pose (m, 2) [link units]; row 0 is the fixed base.
+        target: Target (2,) [link units].
+        obstacles: Capsules/floor; ignored by the solve but reported in ``clearance`` (a
+            reached pose that collides is ``BLOCKED``).
+        link_radius: Radius of the link capsules for the clearance [link units].
+        tol: Tip-to-target tolerance [link units].
+        max_iter: Most iterations; one iteration is a forward plus a backward pass. FABRIK
+            converges linearly: on the paper's arm random reachable targets need a median of
+            ~7 iterations for 1e-6, but targets within 3 % of full reach a median of ~150 and
+            up to ~1500 (500 left 16 % of those unreached, 2000 none).
+        **options: None other; unknown names raise.
+
+    Returns:
+        The result; ``UNREACHABLE`` with the arm stretched toward a target beyond reach (no
+        iteration), or with the best folded pose for a target inside the inner disc of a
+        dominant-link chain. ``info["stalled"]`` says the iteration stopped at a fixed point.
+
+    Raises:
+        BezierIKError: Bad joints, target, obstacles or options.
+    """
+    tol, max_iter = _settings("fabrik", tol, max_iter, options, ("tol", "max_iter"))
+    problem = make_problem(joints, target, obstacles, link_radius)
+    if _at_or_beyond_reach(problem):
+        return _stretched(problem, "fabrik", tol)
+    return _solve(problem, solver="fabrik", tol=tol, max_iter=max_iter)
+
+
+# ---------------------------------------------------------------------------- obstacles
+
+
+def _compile_obstacles(obstacles: Sequence[Obstacle]) -> list[tuple[float, ...]]:
+    """Obstacles as float tuples: ``(0, ax, ay, bx, by, r)`` capsules, ``(1, h)`` floors."""
+    out: list[tuple[float, ...]] = []
+    for item in obstacles:
+        if isinstance(item, Capsule):
+            out.append((0.0, *map(float, item.a), *map(float, item.b), item.radius))
+        elif isinstance(item, Floor):
+            out.append((1.0, float(item.height)))
+    return out
+
+
+def _point_segment(  # noqa: PLR0917 (hot path: plain floats, no tuples)
+    px: float, py: float, ax: float, ay: float, bx: float, by: float
+) -> float:
+    ux = bx - ax
+    uy = by - ay
+    denom = ux * ux + uy * uy
+    t = 0.0 if denom <= 0.0 else min(1.0, max(0.0, ((px - ax) * ux + (py - ay) * uy) / denom))
+    return math.hypot(px - ax - t * ux, py - ay - t * uy)
+
+
+def _segment_segment(  # noqa: PLR0917 (hot path: plain floats, no tuples)
+    px: float, py: float, qx: float, qy: float, ax: float, ay: float, bx: float, by: float
+) -> float:
+    d1 = (qx - px) * (ay - py) - (qy - py) * (ax - px)
+    d2 = (qx - px) * (by - py) - (qy - py) * (bx - px)
+    d3 = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+    d4 = (bx - ax) * (qy - ay) - (by - ay) * (qx - ax)
+    if d1 * d2 < 0.0 and d3 * d4 < 0.0:
+        return 0.0
+    return min(
+        _point_segment(px, py, ax, ay, bx, by),
+        _point_segment(qx, qy, ax, ay, bx, by),
+        _point_segment(ax, ay, px, py, qx, qy),
+        _point_segment(bx, by, px, py, qx, qy),
+    )
+
+
+def _link_gap(  # noqa: PLR0917 (hot path: plain floats, no tuples)
+    px: float,
+    py: float,
+    qx: float,
+    qy: float,
+    first: bool,
+    avoid: Sequence[tuple[float, ...]],
+    radius: float,
+) -> float:
+    """Smallest gap of link capsule p-q to the obstacles (the base link may touch the floor)."""
+    gap = math.inf
+    for ob in avoid:
+        if ob[0] == 0.0:
+            g = _segment_segment(px, py, qx, qy, ob[1], ob[2], ob[3], ob[4]) - ob[5] - radius
+        else:
+            low = qy if first else min(py, qy)
+            g = low - radius - ob[1]
+        gap = min(gap, g)
+    return gap
+
+
+def _clear_link(  # noqa: PLR0917 (hot path: plain floats, no tuples)
+    xs: list[float],
+    ys: list[float],
+    pivot: int,
+    moving: int,
+    link: int,
+    avoid: Sequence[tuple[float, ...]],
+    radius: float,
+    margin: float,
+    signs: tuple[float, ...],
+) -> int:
+    """Rotate joint ``moving`` about ``pivot`` by the smallest angle that clears the link.
+
+    ``signs`` are the rotation senses tried (+1 counter-clockwise, -1 clockwise).
+
+    Returns 1 if the link was rotated, else 0 (already clear, or no clear angle exists).
+    """
+    first = link == 0
+    cx, cy = xs[pivot], ys[pivot]
+    # The base link's floor exemption holds for the base end, whichever end is the pivot.
+    ends = (lambda x, y: (cx, cy, x, y)) if pivot < moving else (lambda x, y: (x, y, cx, cy))
+    if _link_gap(*ends(xs[moving], ys[moving]), first, avoid, radius) >= margin:
+        return 0
+    vx = xs[moving] - cx
+    vy = ys[moving] - cy
+
+    def gap_at(angle: float) -> float:
+        c = math.cos(angle)
+        s = math.sin(angle)
+        return _link_gap(*ends(cx + c * vx - s * vy, cy + s * vx + c * vy), first, avoid, radius)
+
+    for k in range(1, _ROT_STEPS + 1):
+        best = None
+        for sign in signs:
+            angle = sign * k * _ROT_STEP
+            gap = gap_at(angle)
+            if gap >= margin and (best is None or gap > best[1]):
+                best = (angle, gap)
+        if best is not None:
+            lo = best[0] - math.copysign(_ROT_STEP, best[0])
+            hi = best[0]
+            for _ in range(_ROT_BISECT):
+                mid = 0.5 * (lo + hi)
+                if gap_at(mid) >= margin:
+                    hi = mid
+                else:
+                    lo = mid
+            c = math.cos(hi)
+            s = math.sin(hi)
+            xs[moving] = cx + c * vx - s * vy
+            ys[moving] = cy + s * vx + c * vy
+            return 1
+    return 0
+
+
+def fabrik_obstacles(
+    joints: npt.ArrayLike,
+    target: npt.ArrayLike,
+    *,
+    obstacles: Iterable[object] | None = (),
+    link_radius: float = 0.0,
+    tol: float = 1e-6,
+    max_iter: int = 500,
+    margin: float = 1e-3,
+    **options: Any,
+) -> IKResult:
+    """FABRIK with obstacle avoidance in the manner of Tao, Tao & Yang (2021).
+
+    Each pass places a link as plain FABRIK does; if the link's capsule then comes closer than
+    ``margin`` to an obstacle (a capsule or the floor), the link is rotated about the joint it
+    hangs from (the joint placed before it in that pass) by the smallest angle, either way,
+    that clears it. The search is bounded: 2-degree steps up to half a turn each way, then 22
+    bisection steps; a link that no angle clears is left where FABRIK put it.
+
+    The nearest escape can lead the chain into a dead end on the wrong side of an obstacle
+    (the paper's Fig. 10 scene, from the straight start pose); when a solve ends unreached
+    with obstacles present, it is repeated from the start pose passing every obstacle
+    counter-clockwise, then clockwise: at most three attempts of ``max_iter`` iterations. The
+    best attempt is returned (reached, else collision-free, else closest); its status is
+    honest: a reached pose that still collides is ``BLOCKED``.
+
+    Args:
+        joints: Start pose (m, 2) [link units]; row 0 is the fixed base.
+        target: Target (2,) [link units].
+        obstacles: Capsules and floors to avoid.
+        link_radius: Radius of the link capsules [link units].
+        tol: Tip-to-target tolerance [link units].
+        max_iter: Most iterations per attempt (forward plus backward pass, with rotations);
+            ``iterations`` in the result counts all attempts. Near obstacles the rotations
+            fight the reaching passes and convergence is slower than plain FABRIK's; 500 bounds
+            an attempt to a few tens of milliseconds on five links.
+        margin: Clearance a rotated link keeps from obstacles [link units]; > 0 so that the
+            next pass's small moves do not put it straight back into contact.
+        **options: None other; unknown names raise.
+
+    Returns:
+        The result, with ``info["rotations"]`` (link rotations of the returned attempt),
+        ``info["stalled"]``, ``info["attempts"]`` (attempts run) and ``info["side"]`` (the
+        returned attempt's rule: ``"nearest"``, ``"ccw"`` or ``"cw"``).
+
+    Raises:
+        BezierIKError: Bad joints, target, obstacles or options.
+    """
+    name = "fabrik-obstacles"
+    tol, max_iter = _settings(name, tol, max_iter, options, ("margin", "max_iter", "tol"))
+    margin = option(name, "margin", margin, float, low=0.0)
+    problem = make_problem(joints, target, obstacles, link_radius)
+    if _at_or_beyond_reach(problem):
+        return _stretched(problem, name, tol)
+    avoid = _compile_obstacles(problem.obstacles)
+    best: IKResult | None = None
+    chosen = _SIDES[0][0]
+    spent = 0
+    attempt = 0
+    for number, (side, signs) in enumerate(_SIDES, start=1):
+        attempt = number
+        result = _solve(
+            problem,
+            solver=name,
+            tol=tol,
+            max_iter=max_iter,
+            avoid=avoid,
+            margin=margin,
+            signs=signs,
+        )
+        spent += result.iterations
+        if best is None or _better(result, best):
+            best = result
+            chosen = side
+        if result.reached or result.status is Status.UNREACHABLE or not avoid:
+            break
+    assert best is not None
+    info = {**best.info, "attempts": attempt, "side": chosen}
+    return dataclasses.replace(best, iterations=spent, info=info)
+
+
+# Rotation senses tried, in order: Tao et al.'s nearest escape, then always counter-clockwise,
+# then always clockwise (passing an obstacle on one fixed side, which the nearest rule can miss
+# when the nearest side leads into a dead end).
+_SIDES = (("nearest", (1.0, -1.0)), ("ccw", (1.0,)), ("cw", (-1.0,)))
+
+
+def _better(a: IKResult, b: IKResult) -> bool:
+    """Whether pose ``a`` beats ``b``: reached first, then collision-free, then closer."""
+    return (not a.reached, a.clearance < 0.0, a.error) < (not b.reached, b.clearance < 0.0, b.error)
