@@ -6,6 +6,7 @@ The solver library needs numpy only. Every solver shares one signature::
     result = bezier_ik.SOLVERS["fabrik"](joints, target)
 """
 
+from .bezier import solve
 from .chain import (
     forward_kinematics,
     link_lengths,
@@ -40,6 +41,7 @@ __all__ = [
     "link_lengths",
     "reach_limits",
     "relative_angles",
+    "solve",
 ]
 
 __version__ = "0.1.0"

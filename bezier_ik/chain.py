@@ -72,7 +72,7 @@ def chain_and_lengths(
                 f"{name}: expected finite coordinates, got ({x}, {y}) at row {i}", joints
             )
     lengths = [math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(rows, rows[1:], strict=False)]
-    scale = max(max(max(abs(x), abs(y)) for x, y in rows), math.fsum(lengths), 1.0)
+    scale = max(*(max(abs(x), abs(y)) for x, y in rows), math.fsum(lengths), 1.0)
     for i, length in enumerate(lengths):
         if length <= _MIN_LINK_FRACTION * scale:
             raise InvalidChainError(
@@ -175,7 +175,9 @@ def forward_kinematics(
     lengths = np.asarray(lengths, dtype=float)
     absolute = base_angle + np.cumsum(np.asarray(angles, dtype=float))
     steps = lengths[:, None] * np.column_stack([np.cos(absolute), np.sin(absolute)])
-    return np.vstack([np.asarray(base, dtype=float), np.asarray(base, dtype=float) + np.cumsum(steps, axis=0)])
+    return np.vstack(
+        [np.asarray(base, dtype=float), np.asarray(base, dtype=float) + np.cumsum(steps, axis=0)]
+    )
 
 
 def stretched_pose(base: np.ndarray, lengths: np.ndarray, direction: np.ndarray) -> np.ndarray:

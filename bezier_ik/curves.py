@@ -57,7 +57,9 @@ def rational_quadratic_bezier(
     return (b0 * p[0] + b1 * p[1] + b2 * p[2]) / (b0 + b1 + b2)
 
 
-def arc_points(center: npt.ArrayLike, radius: float, start: float, sweep: float, n: int) -> np.ndarray:
+def arc_points(
+    center: npt.ArrayLike, radius: float, start: float, sweep: float, n: int
+) -> np.ndarray:
     """``n`` points on a circular arc from angle ``start`` over ``sweep`` [rad], shape (n, 2)."""
     angles = start + sweep * np.linspace(0.0, 1.0, n)
     return np.asarray(center, dtype=float) + radius * np.column_stack(
@@ -65,7 +67,9 @@ def arc_points(center: npt.ArrayLike, radius: float, start: float, sweep: float,
     )
 
 
-def sample_curve(info: Mapping[str, Any], control_points: np.ndarray | None, n: int = 100) -> np.ndarray | None:
+def sample_curve(
+    info: Mapping[str, Any], control_points: np.ndarray | None, n: int = 100
+) -> np.ndarray | None:
     """Sample the curve a Bezier solver placed the joints on, for drawing.
 
     Args:
@@ -86,5 +90,3 @@ def sample_curve(info: Mapping[str, Any], control_points: np.ndarray | None, n: 
     if weight == 1.0:
         return quadratic_bezier(control_points, t)
     return rational_quadratic_bezier(control_points, weight, t)
-
-

@@ -33,6 +33,12 @@ __all__ = ["fabrik", "fabrik_obstacles"]
 # reached a fixed point (the inner disc of a dominant-link chain, or a pose obstacles pin down).
 _STALL_FRACTION = 1e-13
 
+# With obstacles, rotations and reaching passes can settle into a slow cycle instead of a fixed
+# point: an attempt that has not cut its error by 10 % in 50 iterations is stalled. (Plain
+# FABRIK's slowest steady convergence, near full reach, still gains ~40 % per 50.)
+_WINDOW = 50
+_WINDOW_GAIN = 0.9
+
 # Rotation search of fabrik_obstacles: coarse steps of 2 degrees up to half a turn either way,
 # then bisection to ~1e-6 rad between the last blocked and the first clear angle.
 _ROT_STEP = math.pi / 90.0
@@ -88,6 +94,7 @@ def _solve(
     stall = _STALL_FRACTION * problem.total
     radius = problem.link_radius
     error = math.hypot(xs[n] - tx, ys[n] - ty)
+    window_error = error
     iterations = 0
     stalled = False
     rotations = 0
@@ -128,6 +135,11 @@ def _solve(
             stalled = True
             break
         error = new_error
+        if avoid and iterations % _WINDOW == 0:
+            if error > _WINDOW_GAIN * window_error:
+                stalled = True
+                break
+            window_error = error
     pose = np.column_stack([xs, ys])
     info: dict[str, Any] = {"stalled": stalled}
     if avoid is not None:
@@ -308,7 +320,7 @@ def fabrik_obstacles(
     obstacles: Iterable[object] | None = (),
     link_radius: float = 0.0,
     tol: float = 1e-6,
-    max_iter: int = 500,
+    max_iter: int = 2000,
     margin: float = 1e-3,
     **options: Any,
 ) -> IKResult:
@@ -323,7 +335,8 @@ def fabrik_obstacles(
     The nearest escape can lead the chain into a dead end on the wrong side of an obstacle
     (the paper's Fig. 10 scene, from the straight start pose); when a solve ends unreached
     with obstacles present, it is repeated from the start pose passing every obstacle
-    counter-clockwise, then clockwise: at most three attempts of ``max_iter`` iterations. The
+    counter-clockwise, then clockwise: at most three attempts of ``max_iter`` iterations (an
+    attempt also stops once 50 iterations cut its error by less than 10 %). The
     best attempt is returned (reached, else collision-free, else closest); its status is
     honest: a reached pose that still collides is ``BLOCKED``.
 
@@ -335,8 +348,8 @@ def fabrik_obstacles(
         tol: Tip-to-target tolerance [link units].
         max_iter: Most iterations per attempt (forward plus backward pass, with rotations);
             ``iterations`` in the result counts all attempts. Near obstacles the rotations
-            fight the reaching passes and convergence is slower than plain FABRIK's; 500 bounds
-            an attempt to a few tens of milliseconds on five links.
+            fight the reaching passes; 2000 (as plain FABRIK, whose near-boundary targets
+            need it) bounds an attempt to ~10 ms on five links.
         margin: Clearance a rotated link keeps from obstacles [link units]; > 0 so that the
             next pass's small moves do not put it straight back into contact.
         **options: None other; unknown names raise.

@@ -56,6 +56,9 @@ def _run(
     jx = [0.0] * n
     jy = [0.0] * n
     d = [0.0] * n
+    best_xs = [0.0] * (n + 1)
+    best_ys = [0.0] * (n + 1)
+    best_error = math.inf
     iterations = 0
     stalled = False
     while True:
@@ -69,6 +72,10 @@ def _run(
         ex = tx - x
         ey = ty - y
         error = math.hypot(ex, ey)
+        if error < best_error:  # clamped steps can overshoot and cycle: keep the best pose
+            best_error = error
+            best_xs[:] = xs
+            best_ys[:] = ys
         if error <= tol or iterations >= max_iter or stalled:
             break
         iterations += 1
@@ -119,12 +126,12 @@ def _run(
             phi[i] += turn
     return finish(
         problem,
-        np.column_stack([xs, ys]),
+        np.column_stack([best_xs, best_ys]),
         solver=solver,
         iterations=iterations,
         tol=tol,
         unreachable=problem.distance < problem.r_min,
-        converged=error <= tol,
+        converged=best_error <= tol,
         info={"stalled": stalled and error > tol},
     )
 

@@ -7,6 +7,7 @@ between consecutive joints, so the clearance of a pose is an exact capsule-capsu
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
@@ -17,6 +18,7 @@ from .errors import InvalidObstacleError
 
 __all__ = [
     "Capsule",
+    "ClearanceFunction",
     "Floor",
     "Obstacle",
     "as_obstacles",
@@ -137,8 +139,7 @@ def as_obstacles(obstacles: Iterable[object] | None) -> tuple[Obstacle, ...]:
     for item in items:
         if not isinstance(item, Capsule | Floor):
             raise InvalidObstacleError(
-                f"obstacles: expected Capsule or Floor items, got {type(item).__name__}: "
-                f"{item!r}",
+                f"obstacles: expected Capsule or Floor items, got {type(item).__name__}: {item!r}",
                 item,
             )
     return items
@@ -159,9 +160,7 @@ def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
 
 
-def segment_distances(
-    p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray
-) -> np.ndarray:
+def segment_distances(p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Exact distances between segments ``p``-``q`` and ``a``-``b`` (broadcast).
 
     In the plane two segments either cross (distance 0) or their distance is attained at an
@@ -208,4 +207,45 @@ def clearance(
     """Smallest gap between a link capsule and an obstacle [link units]; ``inf`` if none."""
     if not obstacles:
         return float("inf")
-    return float(link_clearances(np.asarray(joints, dtype=float), obstacles, link_radius).min())
+    return ClearanceFunction(obstacles, link_radius)(np.asarray(joints, dtype=float))
+
+
+class ClearanceFunction:
+    """Clearance of many poses against one set of obstacles, vectorised over all capsules.
+
+    Args:
+        obstacles: Validated obstacles.
+        link_radius: Radius of the link capsules [link units].
+    """
+
+    def __init__(self, obstacles: Sequence[Obstacle], link_radius: float = 0.0) -> None:
+        capsules = [o for o in obstacles if isinstance(o, Capsule)]
+        floors = [o.height for o in obstacles if isinstance(o, Floor)]
+        self.link_radius = float(link_radius)
+        self.a = np.array([c.a for c in capsules]).reshape(-1, 2)
+        self.b = np.array([c.b for c in capsules]).reshape(-1, 2)
+        self.radius = np.array([c.radius for c in capsules])
+        self.floor = max(floors) if floors else None
+        self.empty = not capsules and self.floor is None
+
+    def per_obstacle(self, joints: np.ndarray) -> tuple[np.ndarray, float]:
+        """Gaps (capsule count,) of the nearest link to each capsule, and the floor's gap."""
+        p, q = joints[:-1, None, :], joints[1:, None, :]
+        if len(self.radius):
+            gaps = segment_distances(p, q, self.a[None], self.b[None]).min(axis=0)
+            gaps = gaps - self.radius - self.link_radius
+        else:
+            gaps = np.empty(0)
+        floor_gap = math.inf
+        if self.floor is not None:
+            # The base stands on the floor; every other joint (a link's lowest point is one of
+            # its ends) must stay above it.
+            floor_gap = float(joints[1:, 1].min()) - self.link_radius - self.floor
+        return gaps, floor_gap
+
+    def __call__(self, joints: np.ndarray) -> float:
+        """Smallest gap of a pose (m, 2) [link units]; ``inf`` without obstacles."""
+        if self.empty:
+            return math.inf
+        gaps, floor_gap = self.per_obstacle(joints)
+        return min(float(gaps.min()) if gaps.size else math.inf, floor_gap)

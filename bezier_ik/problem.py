@@ -162,6 +162,7 @@ def finish(
     unreachable: bool = False,
     converged: bool = True,
     min_clearance: float = 0.0,
+    blocked: bool = False,
     control_points: np.ndarray | None = None,
     curve: str | None = None,
     info: Mapping[str, Any] | None = None,
@@ -170,7 +171,8 @@ def finish(
 
     ``REACHED`` needs the tip within ``tol`` of the target, every link within ``tol`` of its
     length, ``converged`` and, with obstacles, clearance >= ``min_clearance``. A pose that
-    reaches but collides is ``BLOCKED``; an unreachable target stays ``UNREACHABLE``.
+    reaches but collides (or that the caller declares ``blocked``) is ``BLOCKED``; an
+    unreachable target stays ``UNREACHABLE``.
     """
     tip = joints[-1].tolist()
     error = math.hypot(tip[0] - problem.target[0], tip[1] - problem.target[1])
@@ -178,6 +180,8 @@ def finish(
     gap = clearance(joints, problem.obstacles, problem.link_radius)
     if unreachable:
         status = Status.UNREACHABLE
+    elif blocked:
+        status = Status.BLOCKED
     elif not (converged and error <= tol and drift <= tol):
         status = Status.NOT_CONVERGED
     elif gap < min_clearance:

@@ -33,9 +33,7 @@ def _frozen(values: object) -> np.ndarray:
 PAPER_JOINTS = _frozen([(0, 0), (0, 1), (0, 2), (0, 3), (0, 4), (0, 5)])
 """The paper's arm at its initial pose: five unit links straight up (6, 2)."""
 
-PAPER_TARGETS = _frozen(
-    [(4, 0), (4, 1.5), (4, 3), (3, 0), (3, 2), (3, 4), (2, 0), (2, 2), (2, 4)]
-)
+PAPER_TARGETS = _frozen([(4, 0), (4, 1.5), (4, 3), (3, 0), (3, 2), (3, 4), (2, 0), (2, 2), (2, 4)])
 """The paper's nine targets, Fig. 8 (9, 2); all but (2, 2) are in its "safe zone"."""
 
 PAPER_OBSTACLE_RADIUS = 0.1

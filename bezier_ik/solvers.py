@@ -8,9 +8,12 @@ from __future__ import annotations
 import types
 from collections.abc import Callable, Mapping
 
+from .bezier import solve
 from .ccd import ccd
+from .errors import InvalidOptionError
 from .fabrik import fabrik, fabrik_obstacles
 from .jacobian import jacobian_dls, jacobian_pinv, jacobian_transpose
+from .paper import solve_paper_binary, solve_paper_linear
 from .result import IKResult
 
 __all__ = ["SOLVERS", "Solver", "get_solver"]
@@ -19,6 +22,10 @@ Solver = Callable[..., IKResult]
 
 _REGISTRY: dict[str, Solver] = {}
 
+# The Bezier solver: exact mode, and the paper's own algorithm with linear or binary search.
+_REGISTRY["bezier"] = solve
+_REGISTRY["bezier-paper-linear"] = solve_paper_linear
+_REGISTRY["bezier-paper-binary"] = solve_paper_binary
 # Baselines (issue 4): same signature, own tol / max_iter, honest statuses.
 _REGISTRY["fabrik"] = fabrik
 _REGISTRY["fabrik-obstacles"] = fabrik_obstacles
@@ -36,8 +43,6 @@ def get_solver(name: str) -> Solver:
     Raises:
         InvalidOptionError: Unknown name, listing the valid ones.
     """
-    from .errors import InvalidOptionError
-
     try:
         return SOLVERS[name]
     except KeyError:
