@@ -105,29 +105,35 @@ def avoid_obstacles(
         return result(default, blocked=True, reason=reason)
 
     sides = (side,) if fixed_side else (side, -side)
-    steps = int(round(MAX_SHIFT / SHIFT_STEP))
+    steps = round(MAX_SHIFT / SHIFT_STEP)
     for s in sides:
-        families: list[list[tuple[str, Any]]] = []
+        # Groups of (label, family, P1 along, shift direction), in the order of the rule.
+        groups: list[list[tuple[str, str, float, float]]] = []
         if curve in ("auto", "quadratic"):
             if s != side:
-                families.append([(f"reflected side={s:+d} along={along:g}", ("q", along))])
+                groups.append([(f"reflected side={s:+d} along={along:g}", "q", along, 1.0)])
             for j in range(1, steps + 1):
-                shift = j * SHIFT_STEP
-                families.append(
+                shifts = (along + j * SHIFT_STEP, along - j * SHIFT_STEP)
+                groups.append(
                     [
-                        (f"side={s:+d} along={along + d * shift:g}", ("q", along + d * shift))
-                        for d in (1.0, -1.0)
+                        (f"side={s:+d} along={a:g}", "q", a, d)
+                        for a, d in zip(shifts, (1.0, -1.0), strict=True)
                     ]
                 )
         if curve in ("auto", "arc"):
-            families.append([(f"arc side={s:+d}", ("arc", None))])
+            groups.append([(f"arc side={s:+d}", "arc", along, 0.0)])
         if curve in ("auto", "fold"):
-            families.append([(f"fold side={s:+d}", ("fold", None))])
-        for group in families:
+            groups.append([(f"fold side={s:+d}", "fold", along, 0.0)])
+        # Nearby shifts have nearby solutions: each direction warm-starts from its last one.
+        warm: dict[float, dict[str, Any]] = {1.0: {}, -1.0: {}}
+        for group in groups:
             found = []
-            for label, (kind, value) in group:
+            for label, kind, value, direction in group:
                 if kind == "q":
-                    cand = quadratic_candidate(problem, s, value, max_iter)
+                    state = warm[direction]
+                    cand = quadratic_candidate(problem, s, value, max_iter, warm=state)
+                    if cand.joints is None:
+                        state.clear()  # a failed solve leaves no useful start behind
                 elif kind == "arc":
                     cand = arc_candidate(problem, s, max_iter)
                 else:

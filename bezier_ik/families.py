@@ -271,10 +271,11 @@ def _parabola_length(px: float, py: float, tx: float) -> float:
     m = max(0.0, a2 / b2 - (ab / b2) ** 2)
 
     def primitive(w: float) -> float:
-        root = math.sqrt(w * w + m)
+        # 2 * integral of sqrt(w^2 + m) dw, with asinh in place of log(w + root): stable for
+        # negative w and equal up to a constant that cancels in the difference below.
         if m <= 0.0:
             return w * abs(w)
-        return w * root + m * math.log(w + root)
+        return w * math.sqrt(w * w + m) + m * math.asinh(w / math.sqrt(m))
 
     u0 = ab / b2
     return math.sqrt(b2) * (primitive(1.0 + u0) - primitive(u0))
@@ -315,6 +316,7 @@ def quadratic_candidate(
     along: float,
     max_iter: int,
     h_bounds: tuple[float, float] | None = None,
+    warm: dict[str, Any] | None = None,
 ) -> Candidate:
     """Exact pose on the paper's quadratic Bezier with P1 at ``along * D`` on the line.
 
@@ -330,6 +332,8 @@ def quadratic_candidate(
         along: P1's position along the base->target line, as a fraction of ``D``.
         max_iter: Residual-evaluation budget.
         h_bounds: Optional interval of P1 heights ``h / D`` to search within (obstacle search).
+        warm: Optional state shared by a sequence of nearby solves (the obstacle search): the
+            last solution's P1 height and chord steps start the next solve.
     """
     fr = frame(problem, side)
     dist = fr.dist
@@ -346,7 +350,7 @@ def quadratic_candidate(
         if lo >= cap:
             return Candidate(None, "quadratic")
     lengths = problem.lengths.tolist()
-    guesses = [0.0] * len(lengths)
+    guesses = list(warm["steps"]) if warm else [0.0] * len(lengths)
     px = along * dist
     count = 0
 
@@ -363,7 +367,10 @@ def quadratic_candidate(
     # else: at h = 0 the curve is the segment itself, traversed forward: the chain, longer
     # than D, walks past the target, so t_tip - 1 > 0 there.
     hi = math.inf
-    h = min(max(_height_for_length(px, dist, problem.total, cap), lo), cap)
+    if warm:
+        h = min(max(warm["height"], lo), cap)
+    else:
+        h = min(max(_height_for_length(px, dist, problem.total, cap), lo), cap)
     if h <= lo:
         h = lo + 0.5 * (cap - lo)
     converged = False
@@ -395,6 +402,8 @@ def quadratic_candidate(
         return Candidate(None, "quadratic", evaluations=count, converged=False)
     _, _, valid, ts = _chord_walk(px, h, dist, lengths, guesses)
     count += 1
+    if warm is not None:
+        warm["height"], warm["steps"] = h, guesses
     py = h
     joints = fr.points((2 * t * (1 - t) * px + t * t * dist, 2 * t * (1 - t) * py) for t in ts)
     return Candidate(

@@ -148,12 +148,11 @@ def as_obstacles(obstacles: Iterable[object] | None) -> tuple[Obstacle, ...]:
 def point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Distances from points ``p`` to segments ``a``-``b`` (broadcast over leading axes)."""
     ab = b - a
-    denom = np.einsum("...i,...i->...", ab, ab)
-    safe = np.where(denom > 0, denom, 1.0)
-    t = np.clip(np.einsum("...i,...i->...", p - a, ab) / safe, 0.0, 1.0)
-    t = np.where(denom > 0, t, 0.0)
-    closest = a + t[..., None] * ab
-    return np.hypot(*np.moveaxis(p - closest, -1, 0))
+    ap = p - a
+    denom = ab[..., 0] ** 2 + ab[..., 1] ** 2
+    dot = ap[..., 0] * ab[..., 0] + ap[..., 1] * ab[..., 1]
+    t = np.clip(np.divide(dot, denom, out=np.zeros_like(dot), where=denom > 0), 0.0, 1.0)
+    return np.hypot(ap[..., 0] - t * ab[..., 0], ap[..., 1] - t * ab[..., 1])
 
 
 def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -164,12 +163,13 @@ def segment_distances(p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray
     """Exact distances between segments ``p``-``q`` and ``a``-``b`` (broadcast).
 
     In the plane two segments either cross (distance 0) or their distance is attained at an
-    endpoint of one of them.
+    endpoint of one of them; the four endpoint-to-segment distances are taken in one pass.
     """
-    d = np.minimum(
-        np.minimum(point_segment_distance(p, a, b), point_segment_distance(q, a, b)),
-        np.minimum(point_segment_distance(a, p, q), point_segment_distance(b, p, q)),
-    )
+    p, q, a, b = np.broadcast_arrays(p, q, a, b)
+    points = np.stack([p, q, a, b])
+    starts = np.stack([a, a, p, p])
+    ends = np.stack([b, b, q, q])
+    d = point_segment_distance(points, starts, ends).min(axis=0)
     d1 = _cross(q - p, a - p)
     d2 = _cross(q - p, b - p)
     d3 = _cross(b - a, p - a)

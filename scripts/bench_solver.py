@@ -1,0 +1,141 @@
+#!/usr/bin/env python3
+"""Benchmark the Bezier solver (exact and paper modes) against plain FABRIK, in one process.
+
+Sets, all seeded, on the paper's arm (five unit links standing up from the origin):
+  random     targets from forward kinematics of uniformly random joint angles;
+  near-base  targets at a uniformly random distance below 1.5 from the base;
+  obstacles  (with --obstacles) scenes of 1, 3 and 5 random capsules around the default pose.
+
+Prints, per solver and set, the median / p95 / max solve time, iterations, the worst tip and
+link errors and the success rate, and the ratio of each solver's median and p95 to FABRIK's
+(tol 1e-10) measured in the same run. Usage:
+
+    .venv/bin/python scripts/bench_solver.py [--n 1000] [--seed 0] [--obstacles]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from bezier_ik import SOLVERS, Capsule, forward_kinematics
+from bezier_ik.obstacles import point_segment_distance
+from bezier_ik.scenes import PAPER_JOINTS
+
+LENGTHS = np.ones(5)
+
+
+def random_targets(rng: np.random.Generator, n: int) -> np.ndarray:
+    angles = rng.uniform(-np.pi, np.pi, (n, 5))
+    return np.array([forward_kinematics((0.0, 0.0), LENGTHS, a)[-1] for a in angles])
+
+
+def near_base_targets(rng: np.random.Generator, n: int) -> np.ndarray:
+    radius = rng.uniform(0.0, 1.5, n)
+    phi = rng.uniform(-np.pi, np.pi, n)
+    return np.column_stack([radius * np.cos(phi), radius * np.sin(phi)])
+
+
+def obstacle_scenes(rng: np.random.Generator, n: int, count: int) -> list[tuple]:
+    """Targets with ``count`` capsules placed on or near the default pose's links."""
+    scenes = []
+    while len(scenes) < n:
+        target = random_targets(rng, 1)[0]
+        free = SOLVERS["bezier"](PAPER_JOINTS, target)
+        caps = []
+        for _ in range(count):
+            link = rng.integers(1, 4)
+            s = rng.uniform(0.2, 0.8)
+            centre = free.joints[link] + s * (free.joints[link + 1] - free.joints[link])
+            centre = centre + rng.normal(0.0, 0.15, 2)
+            axis = rng.normal(0.0, 0.15, 2) if rng.random() < 0.5 else np.zeros(2)
+            caps.append(Capsule(centre - axis, centre + axis, rng.uniform(0.05, 0.2)))
+        clear = all(
+            point_segment_distance(p, c.a, c.b) > c.radius + 0.05
+            for c in caps
+            for p in (target, PAPER_JOINTS[0])
+        )
+        if clear:  # neither the target nor the base inside a capsule
+            scenes.append((target, tuple(caps)))
+    return scenes
+
+
+def run(solver: Callable, targets, **options) -> dict:
+    times, iters, errors, drifts, reached = [], [], [], [], 0
+    for item in targets:
+        target, obstacles = item if isinstance(item, tuple) else (item, ())
+        t0 = time.perf_counter()
+        result = solver(PAPER_JOINTS, target, obstacles=obstacles, **options)
+        times.append(time.perf_counter() - t0)
+        iters.append(result.iterations)
+        errors.append(result.error)
+        drifts.append(result.link_error)
+        reached += result.reached
+    t = np.array(times) * 1e6
+    return {
+        "median_us": float(np.median(t)),
+        "p95_us": float(np.percentile(t, 95)),
+        "max_us": float(t.max()),
+        "iterations": float(np.median(iters)),
+        "worst_error": float(max(errors)),
+        "worst_link": float(max(drifts)),
+        "success": reached / len(times),
+        "n": len(times),
+    }
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--n", type=int, default=1000, help="targets per set (default 1000)")
+    parser.add_argument("--n-linear", type=int, default=50,
+                        help="targets for the slow paper-linear mode (default 50)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--obstacles", action="store_true", help="also time obstacle scenes")
+    args = parser.parse_args()
+    rng = np.random.default_rng(args.seed)
+    sets = {"random": random_targets(rng, args.n), "near-base": near_base_targets(rng, args.n)}
+    print(f"# bench_solver: {platform.platform()}, {os.cpu_count()} CPUs, Python "
+          f"{platform.python_version()}, numpy {np.__version__}, seed {args.seed}")
+    print("| set | solver | n | median µs | p95 µs | max µs | iters (median) | worst tip err "
+          "| worst link err | success | median / FABRIK | p95 / FABRIK |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for name, targets in sets.items():
+        ref = run(SOLVERS["fabrik"], targets, tol=1e-10, max_iter=10_000)
+        rows = {
+            "fabrik (tol 1e-10)": ref,
+            "bezier": run(SOLVERS["bezier"], targets),
+            "bezier-paper-binary": run(SOLVERS["bezier-paper-binary"], targets),
+            "bezier-paper-linear": run(SOLVERS["bezier-paper-linear"], targets[: args.n_linear]),
+        }
+        for solver, r in rows.items():
+            print(f"| {name} | {solver} | {r['n']} | {r['median_us']:.1f} | {r['p95_us']:.1f} | "
+                  f"{r['max_us']:.1f} | {r['iterations']:.0f} | {r['worst_error']:.2e} | "
+                  f"{r['worst_link']:.2e} | {r['success']:.1%} | "
+                  f"{r['median_us'] / ref['median_us']:.2f} | {r['p95_us'] / ref['p95_us']:.2f} |")
+        sys.stdout.flush()
+    if args.obstacles:
+        print("\n| capsules | scenes | median µs | p95 µs | solved (REACHED) | default pose free |")
+        print("|---|---|---|---|---|---|")
+        for count in (1, 3, 5):
+            scenes = obstacle_scenes(rng, max(50, args.n // 5), count)
+            times, solved, free = [], 0, 0
+            for target, caps in scenes:
+                t0 = time.perf_counter()
+                r = SOLVERS["bezier"](PAPER_JOINTS, target, obstacles=caps, link_radius=0.05)
+                times.append(time.perf_counter() - t0)
+                solved += r.reached
+                free += bool(r.info.get("default_free"))
+            t = np.array(times) * 1e6
+            print(f"| {count} | {len(scenes)} | {np.median(t):.0f} | {np.percentile(t, 95):.0f} |"
+                  f" {solved / len(scenes):.1%} | {free / len(scenes):.1%} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
