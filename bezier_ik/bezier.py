@@ -9,10 +9,11 @@ fits), made exact, frame-invariant and whole-workspace:
   ``a`` the position along the line (option ``p1_along``, default 0.5: symmetric, the smoothest
   pose, cf. the paper's Fig. 5) and ``h >= 0`` the height that the root finder solves for.
   Rotating and translating the problem therefore rotates and translates the answer.
-* **Side.** The curve bends toward the side of the base->target line on which the current end
-  effector lies (the paper starts P1 at the end effector). If the tip is on the line, the
-  nearest joint off the line decides (scanning from the tip to the base); if the whole chain is
-  on the line, the arm bends to the left of the base->target direction (counter-clockwise).
+* **Side.** The curve bends toward the side of the base->target line on which the current arm
+  lies: the sign of the sum of the joints' signed distances from that line. From the paper's
+  straight start pose that is the side of the end effector (the paper starts P1 there); for a
+  bent arm it is the side of its bulge, which does not flicker when the target moves along the
+  tip (tracking). A chain lying on the line bends left (counter-clockwise of base->target).
 * **Exact joints.** Each joint is the first crossing of the curve with the circle of radius
   ``d_i`` around the previous joint, solved by safeguarded Newton on the continuous curve; the
   end effector is placed the same way and the residual is ``t_tip - 1``.

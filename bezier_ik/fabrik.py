@@ -98,38 +98,51 @@ def _solve(
     iterations = 0
     stalled = False
     rotations = 0
+    hypot = math.hypot
+    backward = range(n - 1, -1, -1)
+    forward = range(n)
     while error > tol and iterations < max_iter:
         iterations += 1
+        # Forward pass: pin the tip on the target and walk to the base; (px, py) is the joint
+        # just placed, and joint i moves onto the line from it, one link length away.
+        px, py = tx, ty
         xs[n] = tx
         ys[n] = ty
-        for i in range(n - 1, -1, -1):
-            # Joint i moves onto the line from joint i+1 through it, one link length away.
-            dx = xs[i] - xs[i + 1]
-            dy = ys[i] - ys[i + 1]
-            r = math.hypot(dx, dy)
+        for i in backward:
+            dx = xs[i] - px
+            dy = ys[i] - py
+            r = hypot(dx, dy)
             if r > 0.0:
                 s = lengths[i] / r
-                xs[i] = xs[i + 1] + dx * s
-                ys[i] = ys[i + 1] + dy * s
+                px += dx * s
+                py += dy * s
             else:  # coincident joints: any direction keeps the length
-                ys[i] = ys[i + 1] + lengths[i]
+                py += lengths[i]
+            xs[i] = px
+            ys[i] = py
             if avoid:
                 rotations += _clear_link(xs, ys, i + 1, i, i, avoid, radius, margin, signs)
+                px, py = xs[i], ys[i]
+        # Backward pass: pin the base and walk out to the tip.
+        px, py = bx, by
         xs[0] = bx
         ys[0] = by
-        for i in range(n):
-            dx = xs[i + 1] - xs[i]
-            dy = ys[i + 1] - ys[i]
-            r = math.hypot(dx, dy)
+        for i in forward:
+            dx = xs[i + 1] - px
+            dy = ys[i + 1] - py
+            r = hypot(dx, dy)
             if r > 0.0:
                 s = lengths[i] / r
-                xs[i + 1] = xs[i] + dx * s
-                ys[i + 1] = ys[i] + dy * s
+                px += dx * s
+                py += dy * s
             else:
-                ys[i + 1] = ys[i] + lengths[i]
+                py += lengths[i]
+            xs[i + 1] = px
+            ys[i + 1] = py
             if avoid:
                 rotations += _clear_link(xs, ys, i, i + 1, i, avoid, radius, margin, signs)
-        new_error = math.hypot(xs[n] - tx, ys[n] - ty)
+                px, py = xs[i + 1], ys[i + 1]
+        new_error = hypot(px - tx, py - ty)
         if new_error > tol and abs(new_error - error) <= stall:
             error = new_error
             stalled = True

@@ -245,14 +245,22 @@ def _fallback_direction(problem: Problem) -> tuple[float, float]:
 
 
 def bend_side(problem: Problem) -> int:
-    """The side (+1 left, -1 right of base->target) on which the arm bends; see module doc."""
+    """The side (+1 left, -1 right of base->target) on which the arm bends.
+
+    The side on which the current arm lies: the sign of the sum of every joint's signed
+    distance from the base->target line. For the paper's start (an arm off the line only
+    through its end effector) that is the end effector's side, where the paper puts P1; for a
+    bent arm it is the side of its bulge, which stays put while the target moves along the
+    arm's tip (tracking), where the tip's own side would flicker. A chain lying entirely on the
+    line bends to the left (counter-clockwise of the base->target direction).
+    """
     f = frame(problem, 1)
-    scale = 1e-12 * problem.total
-    for x, y in problem.joints.tolist()[:0:-1]:
-        cross = f.ux * (y - f.oy) - f.uy * (x - f.ox)
-        if abs(cross) > scale:
-            return 1 if cross > 0 else -1
-    return 1
+    total = 0.0
+    for x, y in problem.joints.tolist()[1:]:
+        total += f.ux * (y - f.oy) - f.uy * (x - f.ox)
+    if abs(total) <= 1e-12 * problem.total * problem.n_links:
+        return 1
+    return 1 if total > 0 else -1
 
 
 def _control(problem: Problem, f: Frame, px: float, py: float) -> np.ndarray:
@@ -354,10 +362,13 @@ def quadratic_candidate(
     px = along * dist
     count = 0
 
+    last: list[Any] = [None, None]  # the last walk: its height and joint parameters
+
     def residual(h: float) -> tuple[float, float, bool]:
         nonlocal count
         count += 1
-        t_tip, dt, ok, _ = _chord_walk(px, h, dist, lengths, guesses)
+        t_tip, dt, ok, ts = _chord_walk(px, h, dist, lengths, guesses)
+        last[0], last[1] = h, ts
         return t_tip - 1.0, dt, ok
 
     if lo > 0.0 or not 0.0 <= along <= 0.5:
@@ -368,7 +379,7 @@ def quadratic_candidate(
     # than D, walks past the target, so t_tip - 1 > 0 there.
     hi = math.inf
     if warm:
-        h = min(max(warm["height"], lo), cap)
+        h = min(max(warm["next"], lo), cap)
     else:
         h = min(max(_height_for_length(px, dist, problem.total, cap), lo), cap)
     if h <= lo:
@@ -400,10 +411,16 @@ def quadratic_candidate(
         h = new
     if not converged:
         return Candidate(None, "quadratic", evaluations=count, converged=False)
-    _, _, valid, ts = _chord_walk(px, h, dist, lengths, guesses)
-    count += 1
+    if last[0] == h:
+        ts, valid = last[1], True  # the search ended on a valid walk at this very height
+    else:
+        _, _, valid, ts = _chord_walk(px, h, dist, lengths, guesses)
+        count += 1
     if warm is not None:
-        warm["height"], warm["steps"] = h, guesses
+        # Predict the next solve's height from the last two (the search moves P1 steadily).
+        previous = warm.get("height")
+        warm["next"] = 2.0 * h - previous if previous is not None else h
+        warm["height"], warm["steps"] = h, list(guesses)
     py = h
     joints = fr.points((2 * t * (1 - t) * px + t * t * dist, 2 * t * (1 - t) * py) for t in ts)
     return Candidate(

@@ -178,6 +178,34 @@ def segment_distances(p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray
     return np.where(crossing, 0.0, d)
 
 
+def _point_segment(px: float, py: float, ax: float, ay: float, bx: float, by: float) -> float:
+    abx, aby = bx - ax, by - ay
+    apx, apy = px - ax, py - ay
+    denom = abx * abx + aby * aby
+    t = 0.0
+    if denom > 0.0:
+        t = min(1.0, max(0.0, (apx * abx + apy * aby) / denom))
+    return math.hypot(apx - t * abx, apy - t * aby)
+
+
+def _segment_distance(
+    px: float, py: float, qx: float, qy: float, ax: float, ay: float, bx: float, by: float
+) -> float:
+    """Distance between segments p-q and a-b in Python floats (same rule as the numpy one)."""
+    d1 = (qx - px) * (ay - py) - (qy - py) * (ax - px)
+    d2 = (qx - px) * (by - py) - (qy - py) * (bx - px)
+    d3 = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+    d4 = (bx - ax) * (qy - ay) - (by - ay) * (qx - ax)
+    if d1 * d2 < 0.0 and d3 * d4 < 0.0:
+        return 0.0
+    return min(
+        _point_segment(px, py, ax, ay, bx, by),
+        _point_segment(qx, qy, ax, ay, bx, by),
+        _point_segment(ax, ay, px, py, qx, qy),
+        _point_segment(bx, by, px, py, qx, qy),
+    )
+
+
 def link_clearances(
     joints: np.ndarray, obstacles: Sequence[Obstacle], link_radius: float = 0.0
 ) -> np.ndarray:
@@ -227,6 +255,7 @@ class ClearanceFunction:
         self.radius = np.array([c.radius for c in capsules])
         self.floor = max(floors) if floors else None
         self.empty = not capsules and self.floor is None
+        self._capsules = [(*c.a.tolist(), *c.b.tolist(), c.radius) for c in capsules]
 
     def per_obstacle(self, joints: np.ndarray) -> tuple[np.ndarray, float]:
         """Gaps (capsule count,) of the nearest link to each capsule, and the floor's gap."""
@@ -247,5 +276,18 @@ class ClearanceFunction:
         """Smallest gap of a pose (m, 2) [link units]; ``inf`` without obstacles."""
         if self.empty:
             return math.inf
-        gaps, floor_gap = self.per_obstacle(joints)
-        return min(float(gaps.min()) if gaps.size else math.inf, floor_gap)
+        rows = joints.tolist()
+        best = math.inf
+        if self.floor is not None:
+            best = min(y for _, y in rows[1:]) - self.link_radius - self.floor
+        if len(rows) * len(self._capsules) > 256:  # large problems: vectorised
+            gaps, _ = self.per_obstacle(joints)
+            return min(best, float(gaps.min()))
+        # Small problems (the usual case): Python floats beat numpy's per-call overhead.
+        for ax, ay, bx, by, r in self._capsules:
+            reach = r + self.link_radius
+            for (px, py), (qx, qy) in zip(rows, rows[1:], strict=False):
+                gap = _segment_distance(px, py, qx, qy, ax, ay, bx, by) - reach
+                if gap < best:
+                    best = gap
+        return best

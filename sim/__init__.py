@@ -37,7 +37,18 @@ _LAZY = {
     "PlanarArmReachEnv": "sim.env",
 }
 
-__all__ = ["ENV_ID", *sorted(_LAZY)]
+__all__ = [
+    "ENV_ID",
+    "Arm",
+    "Contact",
+    "PlanarArmReachEnv",
+    "SolverPolicy",
+    "TrialResult",
+    "joint_angles",
+    "joint_positions",
+    "run_trial",
+    "run_trials",
+]
 
 
 def __getattr__(name: str) -> Any:

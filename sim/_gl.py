@@ -13,6 +13,9 @@ import sys
 DEFAULT_BACKEND = "egl"
 BACKENDS = ("egl", "osmesa", "glfw")
 
+USER_BACKEND: str | None = os.environ.get("MUJOCO_GL")
+"""The backend the user chose before ``sim`` was imported, or ``None`` (then ours may change)."""
+
 
 def configure() -> str:
     """Set ``MUJOCO_GL`` to the default unless the user chose one; return the backend."""

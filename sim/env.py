@@ -1,0 +1,674 @@
+"""The gymnasium environment ``BezierIK/PlanarArmReach-v0``: a planar arm reaching a target.
+
+Written after Gymnasium's ``reacher_v5.py``: the class docstring is the specification.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from . import _gl
+
+_gl.configure()
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+import numpy.typing as npt  # noqa: E402
+from gymnasium import utils  # noqa: E402
+from gymnasium.envs.mujoco import MujocoEnv  # noqa: E402
+from gymnasium.spaces import Box  # noqa: E402
+
+from bezier_ik.chain import as_joints, as_point, link_lengths, reach_limits  # noqa: E402
+from bezier_ik.obstacles import (  # noqa: E402
+    Capsule,
+    Floor,
+    as_obstacles,
+    clearance,
+    point_segment_distance,
+)
+from bezier_ik.scenes import PAPER_JOINTS  # noqa: E402
+
+from .arm import COLLISION_DEPTH  # noqa: E402
+from .model import ARM5_SCENE, build_scene, set_obstacles, set_target  # noqa: E402
+
+__all__ = ["OBSTACLE_FEATURES", "PlanarArmReachEnv", "human_render_available"]
+
+OBSTACLE_FEATURES = 6
+"""Observation entries per obstacle slot: first end (2), second end (2), radius, present."""
+
+
+def human_render_available() -> bool:
+    """Whether ``render_mode="human"`` can open a window here.
+
+    It needs a display (``DISPLAY`` or ``WAYLAND_DISPLAY``) and MuJoCo on the GLFW backend
+    (``MUJOCO_GL=glfw``; ``sim`` defaults to headless ``egl``). Decided once, when this module is
+    imported, because gymnasium reads ``metadata`` from the class.
+    """
+    has_display = bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    return has_display and os.environ.get("MUJOCO_GL") == "glfw"
+
+
+_RENDER_MODES = ["rgb_array", "depth_array"] + (["human"] if human_render_available() else [])
+
+
+class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
+    r"""A planar serial arm in a vertical plane reaches a target among capsule obstacles.
+
+    ## Description
+    The arm of ``sim.model.build_scene`` (by default the paper's: five unit links standing
+    straight up from the origin on a floor) moves in the world x-z plane; the solver's plane is
+    (x, y) = world (x, z). Each hinge is driven by a position actuator, so an action is the set
+    of joint-angle *setpoints* an IK solver produces (``sim.joint_angles(joints)``), not torques.
+    A target and up to ``obstacle_slots`` obstacles (discs or capsules in the plane) are drawn
+    at each reset. Lengths are in link units (the paper's links are 1 long) and MuJoCo metres.
+
+    ## Action Space
+    ``Box(low, high, (n,), float32)`` with ``n`` joints and bounds from the actuators'
+    ``ctrlrange``. Action ``i`` is the absolute angle setpoint of ``joint{i+1}``, relative to the
+    previous link (joint 1: from straight up), counter-clockwise positive in the solver's plane.
+
+    | Num | Action                          | Min             | Max             | Name      | Unit |
+    |-----|---------------------------------|-----------------|-----------------|-----------|------|
+    | i   | angle setpoint of joint ``i+1`` | ctrlrange[i, 0] | ctrlrange[i, 1] | joint{i+1}| rad  |
+
+    MuJoCo clamps a setpoint outside ``ctrlrange``; ``info["out_of_range"]`` counts them. The
+    box is in radians on purpose, not normalised to [-1, 1]: an IK solver's angles go straight
+    in (wrap it in ``gymnasium.wrappers.RescaleAction`` for a learner that wants [-1, 1]).
+
+    ## Observation Space
+    ``Box(-inf, inf, (2n + 4 + 6K,), float64)`` with ``K = obstacle_slots``:
+
+    | Num             | Observation                                   | Unit              |
+    |-----------------|-----------------------------------------------|-------------------|
+    | 0 .. n-1        | joint angles ``qpos`` (as the actions)        | rad               |
+    | n .. 2n-1       | joint angular velocities ``qvel``             | rad/s             |
+    | 2n, 2n+1        | tip position x, y (site ``tip``)              | link units        |
+    | 2n+2, 2n+3      | target position x, y                          | link units        |
+    | 2n+4+6k + 0, 1  | obstacle slot k: first end ``a`` (disc centre)| link units        |
+    | 2n+4+6k + 2, 3  | obstacle slot k: second end ``b`` (= a: disc) | link units        |
+    | 2n+4+6k + 4     | obstacle slot k: radius                       | link units        |
+    | 2n+4+6k + 5     | obstacle slot k: present (1) or empty (0)     | flag              |
+
+    Empty slots are all zeros. Obstacles fill slots in the order they were given or drawn.
+
+    ## Rewards
+    ``reward = reward_dist + reward_collision + reward_ctrl`` (each term is in ``info``):
+
+    - ``reward_dist = -w_dist * |tip - target|`` after the step.
+    - ``reward_collision = -w_collision`` if the arm collided during the step (a contact between
+      a link and an obstacle, the floor, or a non-adjacent link, deeper than
+      ``collision_depth``, default ``sim.arm.COLLISION_DEPTH``, at any of the ``frame_skip``
+      physics steps), else 0.
+    - ``reward_ctrl = -w_ctrl * |action - previous action|^2``: setpoints are absolute, so the
+      cost is on how much they jump per step (the first step compares with the reset pose).
+
+    ## Starting State
+    ``qpos`` is the home pose (all zeros: the arm straight up) plus
+    ``U(-reset_noise_scale, reset_noise_scale)`` per joint (default 0), ``qvel`` is zero.
+    The target is drawn uniformly over the area of the reachable annulus between
+    ``target_distance[0]`` and ``target_distance[1]`` times the chain's length from the base,
+    outside its inner dead zone, at least ``target_clearance`` above the floor. Then
+    ``U{obstacle_count}`` obstacles are drawn: discs, or capsules with probability
+    ``capsule_probability`` (length ``U(capsule_length)``, any direction), radius
+    ``U(obstacle_radius)``, centre in the disc of the chain's reach; each keeps
+    ``obstacle_margin`` clear of the base, the target and the arm's start pose, and stays above
+    the floor. ``reset(options={"target": (x, y), "obstacles": [Capsule, ...]})`` sets either or
+    both instead (drawn obstacles still avoid a given target).
+
+    ## Episode End
+    ### Termination
+    - ``terminate_on_reach`` (default True): the tip is within ``reach_tolerance`` of the target
+      and every joint turns slower than ``settle_speed`` (``info["settled"]``).
+    - ``terminate_on_collision`` (default True): a collision (see Rewards) during the step.
+
+    ### Truncation
+    Left to ``TimeLimit``: ``gymnasium.make`` applies ``max_episode_steps=200`` (4 s at the
+    default 50 Hz control rate).
+
+    ## Simulation
+    The scene is compiled in memory by ``sim.model.build_scene(joints, obstacle_slots=K)``:
+    ``_initialize_simulation`` (MujocoEnv's documented hook for creating ``MjModel``/``MjData``)
+    is overridden, so no temporary XML file is written; the path handed to ``MujocoEnv`` only
+    passes its existence check and names this kind of scene. Obstacles and target are moved in
+    place at reset (``sim.model.set_obstacles``, ``set_target``), so one model serves every
+    episode. The physics timestep is the model's (2 ms); one ``step`` is ``frame_skip``
+    (default 10) physics steps, so ``dt = 0.02 s`` and ``metadata["render_fps"] = 50``.
+
+    ## Rendering
+    ``rgb_array`` (``(height, width, 3)`` uint8) and ``depth_array`` (``(height, width)``
+    float32, OpenGL depth-buffer values in [0, 1], as ``MujocoRenderer`` returns them) render
+    off-screen with no display (``MUJOCO_GL=egl`` by default, see ``sim._gl``).
+    ``human`` is listed in ``metadata["render_modes"]`` only where
+    :func:`human_render_available` (a display and ``MUJOCO_GL=glfw``), decided when this
+    module is imported: gymnasium's ``check_env`` opens a window for every listed "human" mode
+    and aborts a headless process. The default camera is the scene's ``side`` camera.
+
+    ## Info
+    Reset and step: ``chain`` (joint positions (n+1, 2), from MuJoCo, base first, tip last),
+    ``target`` (2,), ``obstacles`` (tuple of ``bezier_ik.Capsule``), ``link_radius``,
+    ``floor_height`` (paper y of the floor surface; ``-inf`` without a floor),
+    ``distance`` (|tip - target|), ``settled``. Step also: the reward terms, ``collided``,
+    ``collision_kind`` ("obstacle", "floor", "self" or ""), ``out_of_range`` and ``warnings``
+    (MuJoCo warnings raised during the step; the arm model is meant to keep this at 0).
+    ``chain``, ``target``, ``obstacles`` and ``link_radius`` are what a solver needs::
+
+        result = bezier_ik.SOLVERS["fabrik"](info["chain"], info["target"],
+                                             obstacles=info["obstacles"],
+                                             link_radius=info["link_radius"])
+
+    ## Arguments
+    | Parameter                 | Type           | Default     | Description                  |
+    |---------------------------|----------------|-------------|------------------------------|
+    | ``joints``                | (m, 2) array   | paper's arm | home chain [link units]      |
+    | ``obstacle_slots``        | int            | 3           | K: slots in obs and model    |
+    | ``obstacle_count``        | (int, int)     | (0, K)      | drawn count, inclusive       |
+    | ``link_radius``           | float          | 0.05        | link capsules [link units]   |
+    | ``obstacle_radius``       | (float, float) | (0.1, 0.3)  | drawn radius [link units]    |
+    | ``capsule_probability``   | float          | 0.5         | chance of a capsule, not disc|
+    | ``capsule_length``        | (float, float) | (0.2, 0.8)  | capsule axis [link units]    |
+    | ``obstacle_margin``       | float          | 0.1         | gap kept at reset [units]    |
+    | ``target_distance``       | (float, float) | (0.2, 0.95) | target radius / chain length |
+    | ``target_clearance``      | float          | 0.1         | target above floor [units]   |
+    | ``reach_tolerance``       | float          | 0.01        | settled tip error [units]    |
+    | ``settle_speed``          | float          | 0.01        | settled joint speed [rad/s]  |
+    | ``collision_depth``       | float          | 1e-5        | contact depth counted [units]|
+    | ``terminate_on_reach``    | bool           | True        | see Episode End              |
+    | ``terminate_on_collision``| bool           | True        | see Episode End              |
+    | ``reward_dist_weight``    | float          | 1.0         | ``w_dist``                   |
+    | ``reward_collision_weight``| float         | 10.0        | ``w_collision``              |
+    | ``reward_control_weight`` | float          | 0.01        | ``w_ctrl``                   |
+    | ``reset_noise_scale``     | float          | 0.0         | start pose noise [rad]       |
+    | ``frame_skip``            | int            | 10          | physics steps per ``step``   |
+
+    ``render_mode``, ``width``, ``height``, ``camera_name`` (default ``"side"``), ``camera_id``,
+    ``default_camera_config`` and ``visual_options`` are as in ``MujocoEnv``.
+
+    ## Version History
+    * v0: initial version.
+    """
+
+    metadata: dict[str, Any] = {"render_modes": list(_RENDER_MODES)}  # noqa: RUF012
+
+    def __init__(
+        self,
+        joints: npt.ArrayLike | None = None,
+        *,
+        obstacle_slots: int = 3,
+        obstacle_count: tuple[int, int] | None = None,
+        link_radius: float = 0.05,
+        obstacle_radius: tuple[float, float] = (0.1, 0.3),
+        capsule_probability: float = 0.5,
+        capsule_length: tuple[float, float] = (0.2, 0.8),
+        obstacle_margin: float = 0.1,
+        target_distance: tuple[float, float] = (0.2, 0.95),
+        target_clearance: float = 0.1,
+        reach_tolerance: float = 0.01,
+        settle_speed: float = 0.01,
+        collision_depth: float = COLLISION_DEPTH,
+        terminate_on_reach: bool = True,
+        terminate_on_collision: bool = True,
+        reward_dist_weight: float = 1.0,
+        reward_collision_weight: float = 10.0,
+        reward_control_weight: float = 0.01,
+        reset_noise_scale: float = 0.0,
+        frame_skip: int = 10,
+        render_mode: str | None = None,
+        width: int = 480,
+        height: int = 480,
+        camera_name: str | None = None,
+        camera_id: int | None = None,
+        default_camera_config: dict[str, float] | None = None,
+        visual_options: dict[int, bool] | None = None,
+    ) -> None:
+        utils.EzPickle.__init__(
+            self,
+            joints,
+            obstacle_slots=obstacle_slots,
+            obstacle_count=obstacle_count,
+            link_radius=link_radius,
+            obstacle_radius=obstacle_radius,
+            capsule_probability=capsule_probability,
+            capsule_length=capsule_length,
+            obstacle_margin=obstacle_margin,
+            target_distance=target_distance,
+            target_clearance=target_clearance,
+            reach_tolerance=reach_tolerance,
+            settle_speed=settle_speed,
+            collision_depth=collision_depth,
+            terminate_on_reach=terminate_on_reach,
+            terminate_on_collision=terminate_on_collision,
+            reward_dist_weight=reward_dist_weight,
+            reward_collision_weight=reward_collision_weight,
+            reward_control_weight=reward_control_weight,
+            reset_noise_scale=reset_noise_scale,
+            frame_skip=frame_skip,
+            render_mode=render_mode,
+            width=width,
+            height=height,
+            camera_name=camera_name,
+            camera_id=camera_id,
+            default_camera_config=default_camera_config,
+            visual_options=visual_options,
+        )
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            hint = " ('human' needs a display and MUJOCO_GL=glfw)" if render_mode == "human" else ""
+            raise ValueError(
+                f"render_mode: expected None or one of {self.metadata['render_modes']}, "
+                f"got {render_mode!r}{hint}"
+            )
+        self._home = as_joints(PAPER_JOINTS if joints is None else joints, name="joints")
+        self._lengths = link_lengths(self._home)
+        self._r_min, self._reach = reach_limits(self._lengths)
+        self._slots = _count("obstacle_slots", obstacle_slots, low=0)
+        low, high = (0, self._slots) if obstacle_count is None else obstacle_count
+        self._count = (_count("obstacle_count[0]", low, low=0), _count("obstacle_count[1]", high))
+        if not self._count[0] <= self._count[1] <= self._slots:
+            raise ValueError(
+                f"obstacle_count: expected 0 <= low <= high <= obstacle_slots={self._slots}, "
+                f"got {obstacle_count!r}"
+            )
+        self._link_radius = _number("link_radius", link_radius, low=0.0, open_low=True)
+        self._obstacle_radius = _interval("obstacle_radius", obstacle_radius, low=0.0)
+        self._capsule_probability = _number(
+            "capsule_probability", capsule_probability, low=0.0, high=1.0
+        )
+        self._capsule_length = _interval("capsule_length", capsule_length, low=0.0)
+        self._margin = _number("obstacle_margin", obstacle_margin, low=0.0)
+        self._target_distance = _interval("target_distance", target_distance, low=0.0, high=1.0)
+        self._target_clearance = _number("target_clearance", target_clearance, low=0.0)
+        self._reach_tolerance = _number("reach_tolerance", reach_tolerance, low=0.0, open_low=True)
+        self._settle_speed = _number("settle_speed", settle_speed, low=0.0)
+        self._collision_depth = _number("collision_depth", collision_depth, low=0.0)
+        self._terminate_on_reach = bool(terminate_on_reach)
+        self._terminate_on_collision = bool(terminate_on_collision)
+        self._w_dist = _number("reward_dist_weight", reward_dist_weight)
+        self._w_collision = _number("reward_collision_weight", reward_collision_weight)
+        self._w_ctrl = _number("reward_control_weight", reward_control_weight)
+        self._reset_noise_scale = _number("reset_noise_scale", reset_noise_scale, low=0.0)
+        frame_skip = _count("frame_skip", frame_skip, low=1)
+        self._options: dict[str, Any] = {}
+
+        n = len(self._lengths)
+        observation_space = Box(
+            low=-np.inf,
+            high=np.inf,
+            shape=(2 * n + 4 + OBSTACLE_FEATURES * self._slots,),
+            dtype=np.float64,
+        )
+        MujocoEnv.__init__(
+            self,
+            _MODEL_PATH,
+            frame_skip,
+            observation_space=observation_space,
+            render_mode=render_mode,
+            width=width,
+            height=height,
+            camera_id=camera_id,
+            camera_name=("side" if camera_name is None and camera_id is None else camera_name),
+            default_camera_config=default_camera_config,
+            visual_options=visual_options,
+        )
+        self.metadata = {
+            "render_modes": list(_RENDER_MODES),
+            "render_fps": round(1.0 / self.dt),
+        }
+        self._scene = _SceneIndex(self.model, n, self._slots)
+        floor = self._scene.floor
+        self._floor = Floor(float(self.model.geom_pos[floor, 2])) if floor >= 0 else None
+        self._target = np.zeros(2)
+        self._obstacles: tuple[Capsule, ...] = ()
+        self._previous_action = np.zeros(n)
+        self._collision_kind = ""
+
+    # ---- MujocoEnv hooks ---------------------------------------------------------------------
+
+    def _initialize_simulation(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
+        """Compile the scene in memory (no XML file) with K obstacle slots."""
+        model = build_scene(self._home, link_radius=self._link_radius, obstacle_slots=self._slots)
+        # Obstacle slots are moved at reset, but the mid-phase bounding-volume tree of the world
+        # body is built at compile time (without the slots that started disabled): with it on,
+        # a moved obstacle is never tested against the links. The world has a few geoms only.
+        model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_MIDPHASE
+        model.vis.global_.offwidth = max(model.vis.global_.offwidth, self.width)
+        model.vis.global_.offheight = max(model.vis.global_.offheight, self.height)
+        return model, mujoco.MjData(model)
+
+    def _step_mujoco_simulation(self, ctrl: np.ndarray, n_frames: int) -> None:
+        # One physics step at a time, so that a contact is seen at every step, not only at
+        # the end of the control period.
+        self.data.ctrl[:] = ctrl
+        self._collision_kind = ""
+        for _ in range(n_frames):
+            mujoco.mj_step(self.model, self.data)
+            if self.data.ncon and not self._collision_kind:
+                self._collision_kind = self._scene.collision(self.data, self._collision_depth)
+
+    def reset_model(self) -> np.ndarray:
+        """Start pose, then the episode's target and obstacles (drawn or from ``options``)."""
+        noise = self._reset_noise_scale
+        qpos = self.init_qpos + self.np_random.uniform(-noise, noise, size=self.model.nq)
+        self.set_state(qpos, np.zeros(self.model.nv))
+        options = self._options
+        start = self._chain()
+        if "target" in options:
+            target = as_point(options["target"], name="options['target']")
+        else:
+            target = self._draw_target()
+        if "obstacles" in options:
+            obstacles = _given_obstacles(options["obstacles"], self._slots)
+        else:
+            obstacles = self._draw_obstacles(start, target)
+        self._target, self._obstacles = target, obstacles
+        _place(self.model, self.data, target, obstacles)
+        self._previous_action = self.data.qpos.copy()
+        return self._get_obs()
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Reset to a new episode; ``options`` may set ``"target"`` and ``"obstacles"``.
+
+        Raises:
+            ValueError: Unknown option keys, a bad target, or more obstacles than slots.
+        """
+        options = dict(options or {})
+        unknown = sorted(set(options) - {"target", "obstacles"})
+        if unknown:
+            raise ValueError(
+                f"reset options: unknown key(s) {unknown}; valid keys: 'target', 'obstacles'"
+            )
+        self._options = options
+        try:
+            return super().reset(seed=seed, options=options)
+        finally:
+            self._options = {}
+
+    def _get_reset_info(self) -> dict[str, Any]:
+        return self._state_info()
+
+    def step(self, action: npt.ArrayLike) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """Send joint-angle setpoints and advance ``frame_skip`` physics steps.
+
+        Raises:
+            ValueError: ``action`` does not have shape ``(n,)`` or is not finite.
+        """
+        action = np.asarray(action, dtype=np.float64)
+        if action.shape != self.action_space.shape:
+            raise ValueError(
+                f"action: expected joint-angle setpoints of shape {self.action_space.shape} "
+                f"[rad], got shape {action.shape}"
+            )
+        if not np.all(np.isfinite(action)):
+            raise ValueError(f"action: expected finite setpoints [rad], got {action}")
+        warnings_before = sum(int(w.number) for w in self.data.warning)
+        self.do_simulation(action, self.frame_skip)
+
+        low, high = self.model.actuator_ctrlrange.T
+        out_of_range = int(np.count_nonzero((action < low) | (action > high)))
+        collided = bool(self._collision_kind)
+        info = self._state_info()
+        reward_dist = -self._w_dist * info["distance"]
+        reward_collision = -self._w_collision if collided else 0.0
+        reward_ctrl = -self._w_ctrl * float(np.sum((action - self._previous_action) ** 2))
+        self._previous_action = action.copy()
+        reward = reward_dist + reward_collision + reward_ctrl
+        info.update(
+            reward_dist=reward_dist,
+            reward_collision=reward_collision,
+            reward_ctrl=reward_ctrl,
+            collided=collided,
+            collision_kind=self._collision_kind,
+            out_of_range=out_of_range,
+            warnings=sum(int(w.number) for w in self.data.warning) - warnings_before,
+        )
+        terminated = (self._terminate_on_reach and info["settled"]) or (
+            self._terminate_on_collision and collided
+        )
+        if self.render_mode == "human":
+            self.render()
+        # Truncation is left to the TimeLimit wrapper that gymnasium.make adds.
+        return self._get_obs(), float(reward), bool(terminated), False, info
+
+    # ---- observation and info ----------------------------------------------------------------
+
+    def _chain(self) -> np.ndarray:
+        return self._scene.chain(self.data)
+
+    def _get_obs(self) -> np.ndarray:
+        slots = np.zeros((self._slots, OBSTACLE_FEATURES))
+        for k, obstacle in enumerate(self._obstacles):
+            slots[k] = (*obstacle.a, *obstacle.b, obstacle.radius, 1.0)
+        return np.concatenate(
+            [
+                self.data.qpos,
+                self.data.qvel,
+                self._scene.tip(self.data),
+                self._target,
+                slots.ravel(),
+            ]
+        )
+
+    def _state_info(self) -> dict[str, Any]:
+        chain = self._chain()
+        distance = math.hypot(*(chain[-1] - self._target))
+        speed = float(np.max(np.abs(self.data.qvel))) if self.model.nv else 0.0
+        return {
+            "chain": chain,
+            "target": self._target.copy(),
+            "obstacles": self._obstacles,
+            "link_radius": self._link_radius,
+            "floor_height": self._floor.height if self._floor else -math.inf,
+            "distance": distance,
+            "settled": bool(distance <= self._reach_tolerance and speed <= self._settle_speed),
+        }
+
+    # ---- episode distribution ----------------------------------------------------------------
+
+    @property
+    def reach(self) -> float:
+        """Length of the chain: the outer radius of its workspace [link units]."""
+        return self._reach
+
+    @property
+    def obstacle_slots(self) -> int:
+        """Number of obstacle slots K in the model and the observation."""
+        return self._slots
+
+    @property
+    def reach_tolerance(self) -> float:
+        """Tip error under which the arm counts as on the target [link units]."""
+        return self._reach_tolerance
+
+    def _draw_target(self) -> np.ndarray:
+        rng = self.np_random
+        base = self._home[0]
+        r_lo = max(self._r_min, self._target_distance[0] * self._reach)
+        r_hi = max(r_lo, self._target_distance[1] * self._reach)
+        lowest = (self._floor.height if self._floor else -np.inf) + self._target_clearance
+        for _ in range(_MAX_DRAWS):
+            radius = math.sqrt(rng.uniform(r_lo**2, r_hi**2))
+            angle = rng.uniform(-math.pi, math.pi)
+            target = base + radius * np.array([math.cos(angle), math.sin(angle)])
+            if target[1] >= lowest:
+                return target
+        raise RuntimeError(
+            f"no target above the floor in {_MAX_DRAWS} draws: target_distance "
+            f"{self._target_distance} and target_clearance {self._target_clearance} leave no room"
+        )
+
+    def _draw_obstacles(self, start: np.ndarray, target: np.ndarray) -> tuple[Capsule, ...]:
+        rng = self.np_random
+        count = int(rng.integers(self._count[0], self._count[1] + 1))
+        base = self._home[0]
+        floor = self._floor.height if self._floor else -np.inf
+        keep = self._margin + self._link_radius
+        obstacles: list[Capsule] = []
+        for _ in range(count):
+            for _ in range(_MAX_DRAWS):
+                radius = rng.uniform(*self._obstacle_radius)
+                centre = base + self._reach * math.sqrt(rng.uniform()) * _direction(rng)
+                if rng.uniform() < self._capsule_probability:
+                    half = 0.5 * rng.uniform(*self._capsule_length) * _direction(rng)
+                    candidate = Capsule(centre - half, centre + half, radius)
+                else:
+                    candidate = Capsule.disc(centre, radius)
+                a, b = candidate.a, candidate.b
+                if (
+                    min(a[1], b[1]) - radius >= floor
+                    and point_segment_distance(base, a, b) - radius >= keep
+                    and point_segment_distance(target, a, b) - radius >= keep
+                    and clearance(start, (candidate,), self._link_radius) >= self._margin
+                ):
+                    obstacles.append(candidate)
+                    break
+        return tuple(obstacles)
+
+
+# ---- helpers ---------------------------------------------------------------------------------
+
+_MAX_DRAWS = 1000
+# MujocoEnv only checks that this path exists; the model itself comes from build_scene.
+_MODEL_PATH = str(ARM5_SCENE if ARM5_SCENE.exists() else Path(__file__).resolve())
+
+
+def _direction(rng: np.random.Generator) -> np.ndarray:
+    angle = rng.uniform(-math.pi, math.pi)
+    return np.array([math.cos(angle), math.sin(angle)])
+
+
+def _given_obstacles(value: Any, slots: int) -> tuple[Capsule, ...]:
+    try:
+        items = as_obstacles(value)
+    except ValueError as exc:
+        raise ValueError(f"options['obstacles']: {exc}") from exc
+    if any(not isinstance(item, Capsule) for item in items):
+        raise ValueError(
+            "options['obstacles']: expected Capsule items (the floor is part of the scene), "
+            f"got {[type(item).__name__ for item in items]}"
+        )
+    if len(items) > slots:
+        raise ValueError(
+            f"options['obstacles']: expected at most obstacle_slots={slots} obstacles, "
+            f"got {len(items)}"
+        )
+    return items  # type: ignore[return-value]
+
+
+def _number(
+    name: str,
+    value: Any,
+    *,
+    low: float | None = None,
+    high: float | None = None,
+    open_low: bool = False,
+) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise TypeError(f"{name}: expected a number, got {value!r}")
+    number = float(value)
+    bad = (
+        not math.isfinite(number)
+        or (low is not None and (number <= low if open_low else number < low))
+        or (high is not None and number > high)
+    )
+    if bad:
+        bounds = []
+        if low is not None:
+            bounds.append(f"{'>' if open_low else '>='} {low}")
+        if high is not None:
+            bounds.append(f"<= {high}")
+        raise ValueError(f"{name}: expected a finite number {' and '.join(bounds)}, got {value!r}")
+    return number
+
+
+def _count(name: str, value: Any, *, low: int = 0) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer):
+        raise TypeError(f"{name}: expected an integer, got {value!r}")
+    if value < low:
+        raise ValueError(f"{name}: expected an integer >= {low}, got {value!r}")
+    return int(value)
+
+
+def _interval(
+    name: str, value: Sequence[float], *, low: float, high: float | None = None
+) -> tuple[float, float]:
+    try:
+        lo, hi = value  # type: ignore[misc]
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name}: expected a (low, high) pair, got {value!r}") from exc
+    lo = _number(f"{name}[0]", lo, low=low, high=high)
+    hi = _number(f"{name}[1]", hi, low=low, high=high)
+    if lo > hi:
+        raise ValueError(f"{name}: expected low <= high, got {value!r}")
+    return lo, hi
+
+
+# ---- the scene: model building and lookups ---------------------------------------------------
+
+
+class _SceneIndex:
+    """Ids of the scene's named parts, and the readings the env takes from them."""
+
+    def __init__(self, model: mujoco.MjModel, n_links: int, slots: int) -> None:
+        def ids(kind: mujoco.mjtObj, names: Sequence[str]) -> np.ndarray:
+            found = [mujoco.mj_name2id(model, kind, name) for name in names]
+            missing = [name for name, i in zip(names, found, strict=True) if i < 0]
+            if missing:
+                raise ValueError(f"scene model: missing {kind.name} named {missing}")
+            return np.array(found, dtype=int)
+
+        links = [f"link{i + 1}" for i in range(n_links)]
+        self.bodies = ids(mujoco.mjtObj.mjOBJ_BODY, links)
+        self.tip_site = int(ids(mujoco.mjtObj.mjOBJ_SITE, ["tip"])[0])
+        self.floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+        # Per geom: 0 other, 1 link, 2 obstacle, 3 floor; and which link a link geom belongs to.
+        self.role = np.zeros(model.ngeom, dtype=int)
+        self.link_of = np.full(model.ngeom, -1)
+        for i, body in enumerate(self.bodies):
+            for g in np.flatnonzero(model.geom_bodyid == body):
+                if model.geom_contype[g] or model.geom_conaffinity[g]:
+                    self.role[g], self.link_of[g] = 1, i
+        self.obstacles = ids(mujoco.mjtObj.mjOBJ_GEOM, [f"obstacle{k}" for k in range(slots)])
+        self.role[self.obstacles] = 2
+        if self.floor >= 0:
+            self.role[self.floor] = 3
+
+    def chain(self, data: mujoco.MjData) -> np.ndarray:
+        """Joint positions in the solver's plane, base first, tip last (n+1, 2)."""
+        points = np.vstack([data.xpos[self.bodies], data.site_xpos[self.tip_site]])
+        return points[:, [0, 2]].copy()
+
+    def tip(self, data: mujoco.MjData) -> np.ndarray:
+        """Tip position in the solver's plane (2,)."""
+        return data.site_xpos[self.tip_site, [0, 2]].copy()
+
+    def collision(self, data: mujoco.MjData, depth: float) -> str:
+        """The kind of the first contact deeper than ``depth``, or "" when there is none."""
+        n = data.ncon
+        deep = np.flatnonzero(data.contact.dist[:n] < -depth)
+        for i in deep:
+            g1, g2 = data.contact.geom[i]
+            r1, r2 = sorted((self.role[g1], self.role[g2]))
+            if r1 != 1:
+                continue
+            if r2 == 1:
+                return "self"
+            if r2 == 2:
+                return "obstacle"
+            if r2 == 3:
+                return "floor"
+        return ""
+
+
+def _place(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    target: np.ndarray,
+    obstacles: Sequence[Capsule],
+) -> None:
+    set_obstacles(model, obstacles)
+    set_target(model, data, target)
+    mujoco.mj_forward(model, data)

@@ -1,0 +1,135 @@
+"""Any IK solver as a gymnasium policy: observation and info in, joint-angle setpoints out."""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from bezier_ik.obstacles import Floor
+from bezier_ik.result import IKResult
+from bezier_ik.solvers import get_solver
+
+from .setpoints import joint_angles
+
+__all__ = ["MODES", "SolverPolicy"]
+
+MODES = ("once", "track")
+"""How often a :class:`SolverPolicy` solves: once per episode, or at every step."""
+
+
+class SolverPolicy:
+    """Drive :class:`sim.env.PlanarArmReachEnv` with a solver from ``bezier_ik.SOLVERS``.
+
+    ``mode="once"`` solves from the pose the episode starts in (the first call, or whenever the
+    target or the obstacles change) and then returns the same setpoints: the servos carry the
+    arm there. ``mode="track"`` solves again at every step from the arm's *current* joint
+    positions toward the target, the way games and animation use IK, so the setpoints follow
+    the arm as it moves.
+
+    The solver sees what the environment's ``info`` carries: ``chain``, ``target``,
+    ``obstacles`` and ``link_radius``, plus the floor (``info["floor_height"]``) as a
+    :class:`bezier_ik.Floor` unless ``avoid_floor=False``.
+
+    Example::
+
+        policy = SolverPolicy("fabrik")
+        obs, info = env.reset(seed=0)
+        while True:
+            obs, reward, terminated, truncated, info = env.step(policy(obs, info))
+            if terminated or truncated:
+                break
+
+    Attributes:
+        name: Solver name.
+        mode: ``"once"`` or ``"track"``.
+        result: The latest :class:`bezier_ik.IKResult`, ``None`` before the first solve.
+        solves: Solves since the last :meth:`reset`.
+        ik_time: Wall time spent in the solver since the last :meth:`reset` [s].
+    """
+
+    def __init__(
+        self,
+        name: str = "bezier",
+        mode: str = "once",
+        *,
+        avoid_floor: bool = True,
+        **solver_options: Any,
+    ) -> None:
+        """Look the solver up and check the mode.
+
+        Args:
+            name: A key of ``bezier_ik.SOLVERS``.
+            mode: ``"once"`` or ``"track"``.
+            avoid_floor: Pass the scene's floor to the solver as an obstacle.
+            **solver_options: Passed to the solver at every solve.
+
+        Raises:
+            bezier_ik.InvalidOptionError: Unknown solver name (lists the valid ones).
+            ValueError: Unknown mode.
+        """
+        if mode not in MODES:
+            raise ValueError(f"mode: expected one of {', '.join(MODES)}, got {mode!r}")
+        self._solver = get_solver(name)
+        self.name = name
+        self.mode = mode
+        self.avoid_floor = bool(avoid_floor)
+        self.solver_options = dict(solver_options)
+        self.result: IKResult | None = None
+        self._action: np.ndarray | None = None
+        self._key: tuple[Any, ...] | None = None
+        self.solves = 0
+        self.ik_time = 0.0
+
+    def reset(self) -> None:
+        """Forget the plan and the counters: the next call solves again."""
+        self.result = None
+        self._action = None
+        self._key = None
+        self.solves = 0
+        self.ik_time = 0.0
+
+    def __call__(self, obs: npt.ArrayLike, info: Mapping[str, Any]) -> np.ndarray:
+        """Setpoints for the next step.
+
+        Args:
+            obs: The observation (unused: the solver works from ``info``).
+            info: The environment's latest info (from ``reset`` or ``step``).
+
+        Returns:
+            Joint-angle setpoints (n,) float32 [rad]; may lie outside the action space when the
+            solver's pose needs a joint beyond its range (the env reports ``out_of_range``).
+
+        Raises:
+            KeyError: ``info`` lacks ``chain`` or ``target``.
+        """
+        del obs
+        obstacles = tuple(info.get("obstacles", ()))
+        target = np.asarray(info["target"], dtype=float)
+        key = (tuple(target), obstacles)
+        if self.mode == "once" and self._action is not None and key == self._key:
+            return self._action.copy()
+        floor = float(info.get("floor_height", -math.inf))
+        scene = obstacles + ((Floor(floor),) if self.avoid_floor and math.isfinite(floor) else ())
+        start = time.perf_counter()
+        result = self._solver(
+            info["chain"],
+            target,
+            obstacles=scene,
+            link_radius=float(info.get("link_radius", 0.0)),
+            **self.solver_options,
+        )
+        self.ik_time += time.perf_counter() - start
+        self.solves += 1
+        self.result = result
+        self._key = key
+        self._action = joint_angles(result.joints).astype(np.float32)
+        return self._action.copy()
+
+    def __repr__(self) -> str:
+        options = "".join(f", {k}={v!r}" for k, v in self.solver_options.items())
+        return f"SolverPolicy({self.name!r}, mode={self.mode!r}{options})"

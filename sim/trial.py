@@ -1,0 +1,593 @@
+"""Reach trials in MuJoCo: solve, drive the position servos along a motion, measure what happened.
+
+A trial starts the arm at rest at its start pose, solves the IK problem with a solver from
+:data:`bezier_ik.SOLVERS`, and drives the actuators along a motion:
+
+- ``"interpolate"`` (default): a quintic (minimum-jerk) ramp in joint space from the start
+  angles to the solved setpoints, lasting ``max(MIN_MOVE_TIME, 1.875 * max|dq| /
+  MAX_JOINT_SPEED)`` so that no joint's peak speed exceeds :data:`MAX_JOINT_SPEED`.
+- ``"track"``: the target moves from the start tip to the goal along a straight line (same
+  quintic timing, peak speed :data:`TRACK_SPEED`); the solver re-solves every control step,
+  warm-started from the arm's current pose as MuJoCo measures it (how games and animation use IK).
+- ``"step"``: the setpoints jump to the solution at once (the servos saturate at their force
+  limits).
+
+Then it simulates until settled or a timeout. **Settled** means, after the motion has ended,
+every joint slower than :data:`SETTLE_JOINT_SPEED` and the tip slower than
+:data:`SETTLE_TIP_SPEED`, continuously for :data:`SETTLE_HOLD`; the trial gives up
+:data:`SETTLE_TIMEOUT` after the motion ended. Control runs every :data:`CONTROL_DT`; contacts are
+followed at every physics step (:mod:`sim.arm`).
+
+A solver result that is not REACHED (UNREACHABLE, BLOCKED, NOT_CONVERGED) is not an error: the
+trial still drives the arm to that pose, and the result records the status.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import multiprocessing
+import os
+import platform
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+from tqdm import tqdm
+
+from bezier_ik.chain import as_joints, as_point, link_lengths
+from bezier_ik.obstacles import Capsule, as_obstacles
+from bezier_ik.result import IKResult
+from bezier_ik.scenes import PAPER_JOINTS
+from bezier_ik.solvers import get_solver
+
+from .arm import COLLISION_DEPTH, Arm, Contact
+from .model import LINK_RADIUS, build_scene, set_obstacles, set_target
+from .setpoints import joint_angles
+
+__all__ = [
+    "CONTROL_DT",
+    "MAX_JOINT_SPEED",
+    "MIN_MOVE_TIME",
+    "MOTIONS",
+    "RECORD_HZ",
+    "SETTLE_HOLD",
+    "SETTLE_JOINT_SPEED",
+    "SETTLE_TIMEOUT",
+    "SETTLE_TIP_SPEED",
+    "TRACK_SPEED",
+    "PAPER_IK_ERROR",
+    "PAPER_IK_TIME",
+    "TrialResult",
+    "run_trial",
+    "run_trials",
+    "write_report",
+]
+
+MOTIONS = ("interpolate", "track", "step")
+"""How a trial moves the arm from its start pose to the solution."""
+CONTROL_DT = 0.01
+"""Control period [s] (100 Hz): setpoints, track re-solves and settle checks run this often."""
+RECORD_HZ = 30.0
+"""Default rate of the recorded trajectory [Hz]."""
+MAX_JOINT_SPEED = 4.0
+"""Peak joint speed of the interpolating ramp [rad/s]."""
+TRACK_SPEED = 4.0
+"""Peak speed of the moving target in ``track`` motion [link units/s]."""
+MIN_MOVE_TIME = 0.2
+"""Shortest motion [s]."""
+SETTLE_JOINT_SPEED = 1e-4
+"""Settled: every joint slower than this [rad/s] ..."""
+SETTLE_TIP_SPEED = 1e-4
+"""... and the tip slower than this [link units/s] ..."""
+SETTLE_HOLD = 0.05
+"""... for this long without a break [s]."""
+SETTLE_TIMEOUT = 5.0
+"""Simulated time allowed after the motion ends before a trial counts as not settled [s]."""
+
+SolverArg = str | Callable[..., IKResult]
+
+
+def _frozen(value: Any, dtype: type = float) -> np.ndarray:
+    array = np.array(value, dtype=dtype, copy=True)
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True)
+class TrialResult:
+    """What MuJoCo says happened in one reach trial. Owns read-only copies of its arrays.
+
+    Attributes:
+        name: Label of the trial (for reports and clip file names).
+        target: Target in the paper plane (2,) [link units].
+        obstacles: Capsule obstacles.
+        start: Start pose (m, 2) [link units]; :func:`sim.model.build_scene` of ``start``,
+            ``obstacles``, ``link_radius`` and ``target`` rebuilds the trial's scene.
+        link_radius: Link capsule radius [link units].
+        solver: Solver name.
+        motion: ``"interpolate"``, ``"track"`` or ``"step"``.
+        ik: IKResult of the final solve.
+        setpoints: Final joint-angle setpoints sent to the actuators (m-1,) [rad].
+        reach_error: Final |tip - target| in the plane, measured in MuJoCo [link units].
+        collided: Whether any contact was deeper than the collision tolerance.
+        contacts: Collision events over the whole trial (:class:`sim.arm.Contact`).
+        near_misses: Events that came within the near-miss gap without colliding.
+        settled: Whether the settling criteria held before the timeout.
+        settle_time: Simulated time from the trial's start to the start of the settled hold
+            window [s]; NaN if it never settled.
+        motion_time: Duration of the commanded motion [s].
+        out_of_range: Indices of setpoints outside their actuator's range (MuJoCo clamps them);
+            for ``track``, of any setpoint sent during the motion.
+        sim_time: Simulated time [s].
+        wall_time: Wall-clock time of the whole trial [s].
+        ik_time: Wall-clock time spent in the solver (all solves) [s].
+        ik_solves: Number of solver calls.
+        times: Times of the recorded frames (T,) [s].
+        qpos: Joint angles of the recorded frames (T, m-1) [rad] (MuJoCo's qpos).
+        ik_frames: For ``track``, the IKResult in effect at each recorded frame; else just
+            ``(ik,)``.
+    """
+
+    name: str
+    target: np.ndarray
+    obstacles: tuple[Capsule, ...]
+    start: np.ndarray
+    link_radius: float
+    solver: str
+    motion: str
+    ik: IKResult
+    setpoints: np.ndarray
+    reach_error: float
+    collided: bool
+    contacts: tuple[Contact, ...]
+    near_misses: tuple[Contact, ...]
+    settled: bool
+    settle_time: float
+    motion_time: float
+    out_of_range: tuple[int, ...]
+    sim_time: float
+    wall_time: float
+    ik_time: float
+    ik_solves: int
+    times: np.ndarray
+    qpos: np.ndarray
+    ik_frames: tuple[IKResult, ...] = field(default=())
+
+    def __post_init__(self) -> None:
+        for name in ("target", "start", "setpoints", "times", "qpos"):
+            object.__setattr__(self, name, _frozen(getattr(self, name)))
+
+    @property
+    def status(self) -> str:
+        """The final solve's status, as a string (``"reached"``, ``"blocked"``, ...)."""
+        return self.ik.status.value
+
+    def __reduce__(self) -> tuple[Any, tuple[dict[str, Any]]]:
+        # IKResult keeps its info in a read-only mapping proxy, which pickle refuses; pack
+        # the results as plain data so that trials cross process boundaries.
+        state = {f.name: getattr(self, f.name) for f in fields(self)}
+        state["ik"] = _pack_ik(self.ik)
+        state["ik_frames"] = tuple(_pack_ik(r) for r in self.ik_frames)
+        return _unpack_trial, (state,)
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, Mapping | MappingProxyType):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, tuple):
+        return tuple(_plain(v) for v in value)
+    if isinstance(value, list):
+        return [_plain(v) for v in value]
+    return value
+
+
+def _pack_ik(result: IKResult) -> dict[str, Any]:
+    return {f.name: _plain(getattr(result, f.name)) for f in fields(result)}
+
+
+def _unpack_trial(state: dict[str, Any]) -> TrialResult:
+    state = dict(state)
+    state["ik"] = IKResult(**state["ik"])
+    state["ik_frames"] = tuple(IKResult(**r) for r in state["ik_frames"])
+    return TrialResult(**state)
+
+
+# Compiled scenes, per chain and link radius, reused across trials in one process: building a
+# scene costs about as much as simulating a short trial.
+_ARMS: dict[tuple[Any, ...], Arm] = {}
+_MAX_CACHED = 16
+
+
+def _arm_for(chain: np.ndarray, link_radius: float, n_obstacles: int) -> Arm:
+    slots = max(4, 4 * math.ceil(n_obstacles / 4))
+    key = (
+        tuple(np.round(chain[0], 12)),
+        tuple(np.round(link_lengths(chain), 12)),
+        float(link_radius),
+        slots,
+    )
+    arm = _ARMS.get(key)
+    if arm is None:
+        if len(_ARMS) >= _MAX_CACHED:
+            _ARMS.pop(next(iter(_ARMS)))
+        arm = Arm(build_scene(chain, link_radius=link_radius, obstacle_slots=slots))
+        _ARMS[key] = arm
+    return arm
+
+
+def _smooth(s: float) -> float:
+    """Quintic minimum-jerk profile on [0, 1]."""
+    s = min(max(s, 0.0), 1.0)
+    return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
+
+
+def _resolve_solver(solver: SolverArg) -> tuple[str, Callable[..., IKResult]]:
+    if callable(solver):
+        return getattr(solver, "__name__", type(solver).__name__), solver
+    if not isinstance(solver, str):
+        raise TypeError(f"solver: expected a solver name or callable, got {solver!r}")
+    return solver, get_solver(solver)
+
+
+def run_trial(
+    target: npt.ArrayLike,
+    *,
+    joints: npt.ArrayLike | None = None,
+    obstacles: Sequence[Capsule] = (),
+    solver: SolverArg = "bezier",
+    motion: str = "interpolate",
+    link_radius: float = LINK_RADIUS,
+    record_hz: float = RECORD_HZ,
+    timeout: float = SETTLE_TIMEOUT,
+    name: str = "",
+    **options: Any,
+) -> TrialResult:
+    """Solve one reach problem and check the solution in MuJoCo.
+
+    Args:
+        target: Target (2,) in the paper plane [link units].
+        joints: Start pose (m, 2) [link units]; default the paper's arm straight up. The arm
+            starts at rest at this pose.
+        obstacles: Capsule obstacles (given to the solver and placed in the scene).
+        solver: Name in :data:`bezier_ik.SOLVERS`, or a callable with the solver signature.
+        motion: One of :data:`MOTIONS`.
+        link_radius: Link capsule radius, for the solver's clearance and MuJoCo [link units].
+        record_hz: Rate of the recorded trajectory [Hz], > 0.
+        timeout: Simulated time allowed after the motion to settle [s], > 0.
+        name: Label for reports and clips.
+        **options: Passed to the solver unchanged (for example ``tol``).
+
+    Returns:
+        The :class:`TrialResult`.
+
+    Raises:
+        ValueError: Bad target, chain, obstacles, motion, rates, or solver options (solver
+            errors are ``bezier_ik.BezierIKError``, a ``ValueError``).
+        RuntimeError: MuJoCo raised a warning (the simulation went unstable).
+    """
+    wall0 = time.perf_counter()
+    goal_point = as_point(target)
+    chain = as_joints(PAPER_JOINTS if joints is None else joints)
+    items = as_obstacles(obstacles)
+    for item in items:
+        if not isinstance(item, Capsule):
+            raise ValueError(f"obstacles: expected Capsule items, got {item!r}")
+    if motion not in MOTIONS:
+        raise ValueError(f"motion: expected one of {', '.join(MOTIONS)}, got {motion!r}")
+    for label, value in (("record_hz", record_hz), ("timeout", timeout)):
+        if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
+            raise ValueError(f"{label}: expected a number > 0, got {value!r}")
+    solver_name, solve = _resolve_solver(solver)
+    radius = float(link_radius)
+    if not math.isfinite(radius) or radius <= 0:
+        raise ValueError(f"link_radius: expected a finite number > 0, got {link_radius!r}")
+
+    arm = _arm_for(chain, radius, len(items))
+    set_obstacles(arm.model, items)
+    start_angles = joint_angles(chain)
+    arm.reset(start_angles)
+    set_target(arm.model, arm.data, goal_point)
+    t0 = arm.time
+
+    ik_time = 0.0
+    solves = 0
+
+    def timed_solve(pose: np.ndarray, point: np.ndarray) -> IKResult:
+        nonlocal ik_time, solves
+        tic = time.perf_counter()
+        result = solve(pose, point, obstacles=items, link_radius=radius, **options)
+        ik_time += time.perf_counter() - tic
+        solves += 1
+        return result
+
+    start_tip = chain[-1].copy()
+    if motion == "track":
+        distance = float(np.hypot(*(goal_point - start_tip)))
+        duration = max(MIN_MOVE_TIME, 1.875 * distance / TRACK_SPEED)
+        ik = timed_solve(chain, start_tip + _smooth(0.0) * (goal_point - start_tip))
+        goal = joint_angles(ik.joints)
+    else:
+        ik = timed_solve(chain, goal_point)
+        goal = joint_angles(ik.joints)
+        if motion == "step":
+            duration = 0.0
+        else:
+            duration = max(MIN_MOVE_TIME, 1.875 * float(np.abs(goal - start_angles).max())
+                           / MAX_JOINT_SPEED)
+    out_of_range = set(arm.out_of_range(goal))
+
+    steps = max(1, round(CONTROL_DT / arm.model.opt.timestep))
+    control_dt = steps * arm.model.opt.timestep
+    record_dt = 1.0 / record_hz
+    times, frames, ik_frames = [0.0], [arm.qpos], [ik]
+    next_record = record_dt
+    hold_start: float | None = None
+    settled = False
+    tip_before = arm.tip()
+    tracking = motion == "track"
+
+    while True:
+        t = arm.time - t0
+        if motion == "interpolate":
+            ctrl = start_angles + _smooth(t / duration) * (goal - start_angles)
+        elif tracking:
+            if t < duration:
+                point = start_tip + _smooth(t / duration) * (goal_point - start_tip)
+            else:
+                point, tracking = goal_point, False
+            ik = timed_solve(arm.joint_positions(), point)
+            goal = joint_angles(ik.joints)
+            out_of_range.update(arm.out_of_range(goal))
+            ctrl = goal
+        else:
+            ctrl = goal
+        arm.set_setpoints(ctrl)
+        arm.step(steps)
+        t = arm.time - t0
+        if t + 1e-9 >= next_record:
+            times.append(t)
+            frames.append(arm.qpos)
+            ik_frames.append(ik)
+            next_record += record_dt
+        tip_now = arm.tip()
+        if t >= duration and not tracking:
+            slow = (
+                float(np.abs(arm.data.qvel).max()) < SETTLE_JOINT_SPEED
+                and float(np.hypot(*(tip_now - tip_before))) / control_dt < SETTLE_TIP_SPEED
+            )
+            if not slow:
+                hold_start = None
+            elif hold_start is None:
+                hold_start = t
+            elif t - hold_start >= SETTLE_HOLD - 1e-9:
+                settled = True
+                break
+            if t - duration >= timeout:
+                break
+        tip_before = tip_now
+
+    if times[-1] < arm.time - t0 - 1e-9:
+        times.append(arm.time - t0)
+        frames.append(arm.qpos)
+        ik_frames.append(ik)
+    reach_error = float(np.hypot(*(arm.tip() - goal_point)))
+    contacts = arm.contacts()
+    return TrialResult(
+        name=name,
+        target=goal_point,
+        obstacles=tuple(items),
+        start=chain,
+        link_radius=radius,
+        solver=solver_name,
+        motion=motion,
+        ik=ik,
+        setpoints=goal,
+        reach_error=reach_error,
+        collided=bool(contacts),
+        contacts=contacts,
+        near_misses=arm.near_misses(),
+        settled=settled,
+        settle_time=hold_start if settled and hold_start is not None else float("nan"),
+        motion_time=duration,
+        out_of_range=tuple(sorted(out_of_range)),
+        sim_time=arm.time - t0,
+        wall_time=time.perf_counter() - wall0,
+        ik_time=ik_time,
+        ik_solves=solves,
+        times=np.array(times),
+        qpos=np.array(frames),
+        ik_frames=tuple(ik_frames) if motion == "track" else (ik,),
+    )
+
+
+def _run_spec(spec: Mapping[str, Any]) -> TrialResult:
+    options = dict(spec)
+    target = options.pop("target")
+    return run_trial(target, **options)
+
+
+def run_trials(
+    specs: Sequence[Mapping[str, Any]],
+    *,
+    processes: int | None = None,
+    progress: bool = True,
+) -> list[TrialResult]:
+    """Run many trials, across processes, with a progress bar.
+
+    Args:
+        specs: One mapping per trial: ``target`` plus any keyword of :func:`run_trial`
+            (solver names, not callables, when ``processes`` > 1: they cross processes).
+        processes: Worker processes ("spawn" context); default: one per CPU, at most one per
+            trial. 1 runs in this process.
+        progress: Show a tqdm progress bar on stderr.
+
+    Returns:
+        The results, in the order of ``specs``.
+
+    Raises:
+        ValueError: A spec without ``target``, or ``processes`` < 1.
+    """
+    items = [dict(spec) for spec in specs]
+    for k, spec in enumerate(items):
+        if "target" not in spec:
+            raise ValueError(f"specs[{k}]: expected a mapping with a 'target', got {spec!r}")
+    if processes is not None and (isinstance(processes, bool) or processes < 1):
+        raise ValueError(f"processes: expected an integer >= 1, got {processes!r}")
+    workers = min(len(items), processes or os.cpu_count() or 1)
+    bar = tqdm(total=len(items), desc="trials", unit="trial", disable=not progress)
+    try:
+        if workers <= 1:
+            results = []
+            for spec in items:
+                results.append(_run_spec(spec))
+                bar.update()
+            return results
+        # "spawn": a forked child would inherit MuJoCo and OpenGL state from the parent.
+        context = multiprocessing.get_context("spawn")
+        with context.Pool(workers) as pool:
+            results = []
+            chunk = max(1, len(items) // (4 * workers))
+            for result in pool.imap(_run_spec, items, chunksize=chunk):
+                results.append(result)
+                bar.update()
+            return results
+    finally:
+        bar.close()
+
+
+PAPER_IK_TIME = 0.0019
+"""The paper's average convergence time over 100 tests [s] (abstract)."""
+PAPER_IK_ERROR = 5.0180e-4
+"""The paper's average end-effector position error (abstract; it writes "mm")."""
+
+_COLUMNS = (
+    "name", "target", "obstacles", "solver", "motion", "status", "ik_error", "reach_error",
+    "settled", "settle_time", "collided", "contacts", "near_misses", "out_of_range",
+    "ik_time", "ik_solves", "sim_time", "wall_time",
+)
+
+
+def _row(result: TrialResult) -> dict[str, Any]:
+    return {
+        "name": result.name,
+        "target": [float(v) for v in result.target],
+        "obstacles": [
+            {"a": [float(v) for v in o.a], "b": [float(v) for v in o.b], "radius": o.radius}
+            for o in result.obstacles
+        ],
+        "solver": result.solver,
+        "motion": result.motion,
+        "status": result.status,
+        "ik_error": result.ik.error,
+        "reach_error": result.reach_error,
+        "settled": result.settled,
+        "settle_time": None if math.isnan(result.settle_time) else result.settle_time,
+        "collided": result.collided,
+        "contacts": [
+            {"time": c.time, "kind": c.kind, "geoms": list(c.geoms), "depth": c.depth,
+             "duration": c.duration}
+            for c in result.contacts
+        ],
+        "near_misses": len(result.near_misses),
+        "out_of_range": list(result.out_of_range),
+        "ik_time": result.ik_time,
+        "ik_solves": result.ik_solves,
+        "sim_time": result.sim_time,
+        "wall_time": result.wall_time,
+        "clearance": result.ik.clearance if math.isfinite(result.ik.clearance) else None,
+        "setpoints": [float(v) for v in result.setpoints],
+    }
+
+
+def write_report(results: Sequence[TrialResult], out_dir: str | Path) -> Path:
+    """Write ``report.md`` (table and summary), ``trials.csv`` and ``trials.json``.
+
+    Args:
+        results: Trial results.
+        out_dir: Output folder, created if missing.
+
+    Returns:
+        Path of ``report.md``.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = [_row(r) for r in results]
+    (out / "trials.json").write_text(json.dumps(rows, indent=2) + "\n")
+    with (out / "trials.csv").open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=_COLUMNS, extrasaction="ignore")
+        writer.writeheader()
+        for row in rows:
+            flat = dict(row)
+            flat["target"] = " ".join(f"{v:g}" for v in row["target"])
+            flat["obstacles"] = len(row["obstacles"])
+            flat["contacts"] = len(row["contacts"])
+            flat["out_of_range"] = " ".join(str(i) for i in row["out_of_range"])
+            writer.writerow(flat)
+
+    def fmt(value: float | None, spec: str = ".2e") -> str:
+        return "-" if value is None or not math.isfinite(value) else format(value, spec)
+
+    lines = [
+        "# Reach trials in MuJoCo",
+        "",
+        "Each trial solves the IK problem, drives the arm's position servos to the solution and "
+        "lets MuJoCo say where the tip ended up and what it touched. Reach error is the final "
+        "tip-target distance measured in the simulation; a collision is a contact deeper than "
+        f"{COLLISION_DEPTH:g} link units; settle time counts from the start of the trial.",
+        "",
+        "| trial | target | obstacles | solver | motion | status | IK error | reach error "
+        "| settled | settle time [s] | collided | contacts | out of range | IK time [ms] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r, row in zip(results, rows, strict=True):
+        target = "(" + ", ".join(f"{v:g}" for v in row["target"]) + ")"
+        obstacles = (
+            "; ".join(
+                f"({o.a[0]:g}, {o.a[1]:g}) r {o.radius:g}" if o.is_disc
+                else f"({o.a[0]:g}, {o.a[1]:g})-({o.b[0]:g}, {o.b[1]:g}) r {o.radius:g}"
+                for o in r.obstacles
+            )
+            or "-"
+        )
+        lines.append(
+            f"| {r.name or '-'} | {target} | {obstacles} | {r.solver} | {r.motion} | {r.status} "
+            f"| {fmt(r.ik.error)} | {fmt(r.reach_error)} | {'yes' if r.settled else 'no'} "
+            f"| {fmt(r.settle_time, '.3f')} | {'yes' if r.collided else 'no'} "
+            f"| {len(r.contacts)} | {' '.join(map(str, r.out_of_range)) or '-'} "
+            f"| {r.ik_time * 1e3:.3f} |"
+        )
+    if results:
+        ik_times = np.array([r.ik_time / max(r.ik_solves, 1) for r in results])
+        ik_errors = np.array([r.ik.error for r in results])
+        reach = np.array([r.reach_error for r in results])
+        sim_t = sum(r.sim_time for r in results)
+        wall_t = sum(r.wall_time for r in results)
+        lines += [
+            "",
+            "## Summary",
+            "",
+            f"- trials: {len(results)}; reached (solver): "
+            f"{sum(r.ik.reached for r in results)}; settled: {sum(r.settled for r in results)}; "
+            f"collided: {sum(r.collided for r in results)}; with out-of-range setpoints: "
+            f"{sum(bool(r.out_of_range) for r in results)}",
+            f"- IK time per solve: median {np.median(ik_times):.2e} s, mean "
+            f"{ik_times.mean():.2e} s (paper: {PAPER_IK_TIME} s average, its own machine)",
+            f"- IK error: median {np.median(ik_errors):.2e}, mean {ik_errors.mean():.2e} "
+            f"(paper: {PAPER_IK_ERROR:.4e} average)",
+            f"- MuJoCo reach error: median {np.median(reach):.2e}, max {reach.max():.2e} "
+            "link units",
+            f"- simulated {sim_t:.2f} s in {wall_t:.2f} s of wall time "
+            f"(real-time factor {sim_t / wall_t:.0f}); Python {platform.python_version()}, "
+            f"{platform.machine()}",
+        ]
+    path = out / "report.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+

@@ -1,0 +1,142 @@
+"""The physics wrapper: setpoints, stepping, tip, contact classification, warnings."""
+
+import math
+
+import numpy as np
+import pytest
+
+from bezier_ik import Capsule
+from bezier_ik.obstacles import link_clearances
+from bezier_ik.scenes import PAPER_JOINTS
+from sim.arm import COLLISION_DEPTH, Arm
+from sim.model import NEAR_MISS_GAP, build_scene
+from sim.setpoints import joint_angles, joint_positions
+
+
+@pytest.fixture(scope="module")
+def arm():
+    return Arm(build_scene(PAPER_JOINTS, obstacle_slots=2))
+
+
+def kinds(contacts):
+    return {(c.kind, c.geoms) for c in contacts}
+
+
+def test_tip_and_joints_follow_the_paper_plane(arm):
+    q = np.array([0.3, -0.5, 0.8, 0.1, -0.4])
+    arm.set_pose(q)
+    expected = joint_positions(q, np.ones(5))
+    np.testing.assert_allclose(arm.joint_positions(), expected, atol=1e-12)
+    np.testing.assert_allclose(arm.tip(), expected[-1], atol=1e-12)
+    np.testing.assert_allclose(joint_angles(arm.joint_positions()), q, atol=1e-12)
+
+
+def test_servos_settle_the_tip_within_1e_5_under_gravity(arm):
+    arm.reset()
+    q = np.array([-0.9, 0.4, 0.3, 0.2, 0.1])
+    assert arm.set_setpoints(q) == ()
+    arm.step(600)
+    assert np.hypot(*(arm.tip() - joint_positions(q, np.ones(5))[-1])) <= 1e-5
+    assert np.abs(arm.qvel).max() < 1e-3
+
+
+def test_setpoints_outside_the_actuator_range_are_reported_not_hidden(arm):
+    arm.reset()
+    assert arm.set_setpoints([2.0, 0, 3.0, 0, -3.0]) == (0, 2, 4)
+    assert arm.out_of_range([0.0, 0.0, 0.0, 0.0, 0.0]) == ()
+
+
+def test_contacts_are_classified_as_floor_self_and_obstacle(arm):
+    arm.reset()
+    arm.set_pose([0, 0, 2.9, 2.9, 0])
+    assert ("self", ("link2", "link4")) in kinds(arm.current_contacts())
+    arm.set_pose([1.7, 0, 0, 0, 0])
+    assert {c.kind for c in arm.current_contacts()} == {"floor"}
+    from sim.model import set_obstacles
+
+    set_obstacles(arm.model, [Capsule.disc((0.0, 2.5), 0.1)])
+    try:
+        arm.set_pose(np.zeros(5))
+        found = arm.current_contacts()
+        assert kinds(found) == {("obstacle", ("link3", "obstacle0"))}
+        assert found[0].depth == pytest.approx(0.15)
+    finally:
+        set_obstacles(arm.model, [])
+
+
+def test_adjacent_links_never_count_as_self_contact(arm):
+    arm.set_pose([0, 0.0, 2.9, 0, 0])  # a sharp fold at one joint only
+    assert not [c for c in arm.current_contacts() if c.kind == "self"]
+
+
+def test_a_contact_event_keeps_time_depth_and_duration():
+    arm = Arm(build_scene(PAPER_JOINTS, [Capsule.disc((1.2, 2.8), 0.1)]))
+    arm.reset()
+    arm.set_setpoints([-0.8, 0, 0, 0, 0])  # sweeps the straight arm through the disc
+    arm.step(400)
+    assert arm.contacts(), "the obstacle on the path must be a collision"
+    event = arm.contacts()[0]
+    assert event.kind == "obstacle" and event.geoms[1] == "obstacle0"
+    assert event.depth > COLLISION_DEPTH and event.duration > 0 and event.time > 0
+
+
+def test_a_near_miss_is_reported_but_is_not_a_collision():
+    gap = NEAR_MISS_GAP / 2
+    disc = Capsule.disc((-(0.05 + 0.1 + gap), 2.5), 0.1)
+    arm = Arm(build_scene(PAPER_JOINTS, [disc]))
+    arm.reset()
+    arm.step(50)
+    assert arm.contacts() == ()
+    (miss,) = arm.near_misses()
+    assert miss.geoms == ("link3", "obstacle0")
+    assert miss.depth == pytest.approx(-gap, abs=1e-9)
+
+
+def test_solver_clearance_and_mujoco_distance_agree_on_static_poses():
+    obstacles = [Capsule.disc((1.5, 3.9), 0.1), Capsule((2.0, 1.0), (3.0, 2.5), 0.15)]
+    arm = Arm(build_scene(PAPER_JOINTS, obstacles))
+    rng = np.random.default_rng(4)
+    for _ in range(25):
+        q = rng.uniform(-1.5, 1.5, 5)
+        joints = joint_positions(q, np.ones(5))
+        arm.set_pose(q)
+        np.testing.assert_allclose(
+            arm.obstacle_distances(), link_clearances(joints, obstacles, 0.05), atol=1e-6
+        )
+
+
+def test_a_mujoco_warning_fails_loudly(arm):
+    arm.reset()
+    arm.data.ctrl[0] = math.nan
+    with pytest.raises(RuntimeError, match="mjWARN_BADCTRL"):
+        arm.step(2)
+    arm.reset()
+
+
+def test_same_setpoints_give_the_same_trajectory():
+    def run():
+        arm = Arm(build_scene(PAPER_JOINTS))
+        arm.set_setpoints([0.5, -0.5, 0.5, -0.5, 0.5])
+        out = []
+        for _ in range(20):
+            arm.step(10)
+            out.append(arm.qpos)
+        return np.array(out)
+
+    np.testing.assert_array_equal(run(), run())
+
+
+@pytest.mark.parametrize(
+    ("call", "error", "match"),
+    [
+        (lambda a: a.set_setpoints([0.0, 0.0]), ValueError, r"shape \(5,\)"),
+        (lambda a: a.set_setpoints([0, 0, 0, 0, np.inf]), ValueError, "finite"),
+        (lambda a: a.step(0), ValueError, "positive integer"),
+        (lambda a: a.geom_distance("link1", "nope"), ValueError, "no geom named"),
+        (lambda a: Arm("model"), TypeError, "MjModel"),
+        (lambda a: Arm(a.model, collision_depth=-1), ValueError, "collision_depth"),
+    ],
+)
+def test_bad_input_raises_a_clear_error(arm, call, error, match):
+    with pytest.raises(error, match=match):
+        call(arm)

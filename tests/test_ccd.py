@@ -1,0 +1,109 @@
+"""Cyclic coordinate descent: reach, honest statuses, option checks."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from bezier_ik import SOLVERS, Capsule, InvalidOptionError, Status
+from bezier_ik.ccd import ccd
+from bezier_ik.chain import forward_kinematics, link_lengths, stretched_pose
+from bezier_ik.scenes import PAPER_JOINTS, PAPER_TARGETS
+
+LENGTHS = link_lengths(PAPER_JOINTS)
+
+
+def test_registered_under_its_name():
+    assert SOLVERS["ccd"] is ccd
+
+
+@pytest.mark.parametrize("target", PAPER_TARGETS.tolist())
+def test_reaches_every_paper_target_within_tol_keeping_links(target):
+    result = ccd(PAPER_JOINTS, target)
+    assert result.status is Status.REACHED
+    assert math.dist(result.joints[-1], target) <= 1e-6
+    np.testing.assert_allclose(link_lengths(result.joints), LENGTHS, atol=1e-12)
+    np.testing.assert_array_equal(result.joints[0], PAPER_JOINTS[0])
+
+
+def test_reaches_seeded_random_reachable_targets_at_tight_tol():
+    rng = np.random.default_rng(5)
+    for _ in range(40):
+        target = forward_kinematics((0, 0), LENGTHS, rng.uniform(-np.pi, np.pi, 5))[-1]
+        result = ccd(PAPER_JOINTS, target, tol=1e-10)
+        assert result.reached, (target, result.status, result.error)
+        assert math.dist(result.joints[-1], target) <= 1e-10
+        assert result.link_error <= 1e-12
+
+
+def test_one_sweep_budget_is_not_converged_not_reached():
+    result = ccd(PAPER_JOINTS, (3.0, 2.0), max_iter=1)
+    assert result.status is Status.NOT_CONVERGED
+    assert result.iterations == 1
+    assert result.error > 1e-6
+
+
+def test_target_beyond_reach_is_unreachable_with_arm_stretched_toward_it():
+    target = np.array([-6.0, 8.0])
+    result = ccd(PAPER_JOINTS, target)
+    assert result.status is Status.UNREACHABLE
+    np.testing.assert_allclose(result.joints, stretched_pose(np.zeros(2), LENGTHS, target / 10))
+    assert result.error == pytest.approx(5.0)
+
+
+def test_inner_disc_target_is_unreachable_with_best_folded_pose():
+    target = np.array([0.5, 0.2])
+    result = ccd([(0.0, 0.0), (0.0, 3.0), (0.0, 4.0)], target)
+    assert result.status is Status.UNREACHABLE
+    assert result.link_error <= 1e-12
+    assert result.error == pytest.approx(2.0 - math.hypot(*target), abs=1e-6)
+
+
+def test_obstacles_are_measured_not_avoided():
+    plain = ccd(PAPER_JOINTS, (3.0, 2.0))
+    disc = Capsule.disc(0.5 * (plain.joints[2] + plain.joints[3]), 0.1)
+    result = ccd(PAPER_JOINTS, (3.0, 2.0), obstacles=[disc], link_radius=0.05)
+    np.testing.assert_array_equal(result.joints, plain.joints)
+    assert result.clearance < 0
+    assert result.status is Status.BLOCKED
+
+
+def test_unknown_option_raises_naming_valid_options():
+    with pytest.raises(InvalidOptionError, match="max_iter"):
+        ccd(PAPER_JOINTS, (3.0, 2.0), damping=0.1)
+
+
+@pytest.mark.parametrize("bad", [{"tol": -1.0}, {"tol": math.nan}, {"max_iter": 0}])
+def test_bad_option_values_raise(bad):
+    with pytest.raises(InvalidOptionError):
+        ccd(PAPER_JOINTS, (3.0, 2.0), **bad)
+
+
+def test_result_owns_its_arrays_and_leaves_input_alone():
+    start = np.array(PAPER_JOINTS)
+    result = ccd(start, (3.0, 2.0))
+    np.testing.assert_array_equal(start, PAPER_JOINTS)
+    assert not np.shares_memory(result.joints, start)
+    assert not result.joints.flags.writeable
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    lengths=st.lists(st.floats(0.2, 2.0), min_size=2, max_size=7),
+    angles=st.lists(st.floats(-3.0, 3.0), min_size=7, max_size=7),
+)
+def test_any_chain_keeps_links_and_base_and_is_honest(lengths, angles):
+    lengths = np.array(lengths)
+    start = forward_kinematics((0.0, 0.0), lengths, np.zeros(len(lengths)))
+    target = forward_kinematics((0.0, 0.0), lengths, angles[: len(lengths)])[-1]
+    result = ccd(start, target, max_iter=300)
+    np.testing.assert_allclose(link_lengths(result.joints), lengths, atol=1e-9)
+    np.testing.assert_array_equal(result.joints[0], start[0])
+    if result.status is Status.UNREACHABLE:  # FK rounding can put the tip a hair beyond reach
+        assert math.hypot(*target) > lengths.sum()
+    else:
+        assert result.reached == (result.error <= 1e-6)

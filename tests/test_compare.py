@@ -1,0 +1,100 @@
+"""`bezier-ik compare`: every solver on the same seeded episodes, end to end."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+
+from bezier_ik import SOLVERS
+from sim.cli import main
+from sim.compare import SCENARIOS, draw_episodes, run_comparison, write_report
+
+BASELINE = "fabrik"
+needs_baseline = pytest.mark.skipif(BASELINE not in SOLVERS, reason="'fabrik' is not in SOLVERS")
+
+
+def test_episodes_drawn_with_the_same_seed_are_the_same():
+    first = draw_episodes(3, seed=11, obstacles=2)
+    again = draw_episodes(3, seed=11, obstacles=2)
+    assert first == again
+    assert [e.seed for e in first] == [11, 12, 13]
+    assert all(1 <= len(e.obstacles) <= 2 for e in first)
+    shifted = draw_episodes(1, seed=12, obstacles=2)[0]
+    assert (shifted.target, shifted.obstacles) == (first[1].target, first[1].obstacles)
+
+
+@needs_baseline
+def test_compare_runs_end_to_end_and_reports_a_missing_solver_as_skipped(tmp_path):
+    comparison = run_comparison(
+        [BASELINE, "no-such-solver"], episodes=2, seed=0, obstacles=2, progress=False
+    )
+    assert "no-such-solver" in comparison.skipped
+    assert "not in bezier_ik.SOLVERS" in comparison.skipped["no-such-solver"]
+    assert len(comparison.results) == 2 * len(SCENARIOS)
+    assert {(s.solver, s.scenario) for s in comparison.summaries} == {
+        (BASELINE, scenario) for scenario in SCENARIOS
+    }
+    for r in comparison.results:
+        assert r.steps >= 1 and r.tip_path > 0 and r.ik_time > 0
+        assert r.success == (r.steps_to_reach is not None and not r.collided)
+
+    paths = write_report(comparison, tmp_path)
+    assert {"markdown", "csv", "json", "plot", "errors_plot"} <= set(paths)
+    markdown = paths["markdown"].read_text()
+    assert "| solver | success |" in markdown and "no-such-solver" in markdown
+    assert "Machine:" in markdown
+    with paths["csv"].open() as handle:
+        rows = list(csv.DictReader(handle))
+    assert len(rows) == len(comparison.results)
+    payload = json.loads(paths["json"].read_text())
+    assert payload["settings"]["episodes"] == 2 and len(payload["episodes"]) == 2
+    assert paths["plot"].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@needs_baseline
+def test_every_solver_faces_the_same_targets_in_both_scenarios():
+    other = next((name for name in ("ccd", "jacobian-dls") if name in SOLVERS), BASELINE)
+    comparison = run_comparison([BASELINE, other], episodes=2, seed=5, progress=False)
+    keys = {
+        name: sorted(
+            (r.scenario, r.episode, r.seed) for r in comparison.results if r.solver == name
+        )
+        for name in (BASELINE, other)
+    }
+    assert keys[BASELINE] == keys[other]
+
+
+@needs_baseline
+def test_the_compare_command_writes_its_outputs(tmp_path, capsys):
+    code = main(
+        [
+            "compare",
+            "--solvers",
+            f"{BASELINE},no-such-solver",
+            "--episodes",
+            "2",
+            "--seed",
+            "3",
+            "--obstacles",
+            "1",
+            "--mode",
+            "track",
+            "--out",
+            str(tmp_path),
+            "--no-progress",
+        ]
+    )
+    assert code == 0
+    assert (tmp_path / "compare.md").exists() and (tmp_path / "compare.png").exists()
+    captured = capsys.readouterr()
+    assert "skipped no-such-solver" in captured.err
+
+
+def test_the_compare_command_fails_cleanly_when_no_solver_is_known(tmp_path):
+    code = main(
+        ["compare", "--solvers", "nope", "--episodes", "1", "--out", str(tmp_path), "--no-progress"]
+    )
+    assert code == 1
+    assert "nope" in (tmp_path / "compare.md").read_text()

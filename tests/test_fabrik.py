@@ -1,0 +1,176 @@
+"""FABRIK and FABRIK with obstacle avoidance: reach, honest statuses, option checks."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from bezier_ik import SOLVERS, Capsule, Floor, InvalidOptionError, Status
+from bezier_ik.chain import forward_kinematics, link_lengths, stretched_pose
+from bezier_ik.fabrik import fabrik, fabrik_obstacles
+from bezier_ik.scenes import PAPER_JOINTS, PAPER_OBSTACLE_SCENES, PAPER_TARGETS
+
+SOLVES = {"fabrik": fabrik, "fabrik-obstacles": fabrik_obstacles}
+LENGTHS = link_lengths(PAPER_JOINTS)
+
+
+def _random_targets(seed: int, count: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    return np.array(
+        [
+            forward_kinematics((0, 0), LENGTHS, rng.uniform(-np.pi, np.pi, 5))[-1]
+            for _ in range(count)
+        ]
+    )
+
+
+@pytest.mark.parametrize("name", SOLVES)
+def test_registered_under_its_name(name):
+    assert SOLVERS[name] is SOLVES[name]
+
+
+@pytest.mark.parametrize("name", SOLVES)
+@pytest.mark.parametrize("target", PAPER_TARGETS.tolist())
+def test_reaches_every_paper_target_within_tol_keeping_links(name, target):
+    result = SOLVES[name](PAPER_JOINTS, target, tol=1e-6)
+    assert result.status is Status.REACHED
+    assert result.error <= 1e-6
+    assert math.dist(result.joints[-1], target) <= 1e-6
+    np.testing.assert_allclose(link_lengths(result.joints), LENGTHS, atol=1e-12)
+    np.testing.assert_array_equal(result.joints[0], PAPER_JOINTS[0])
+
+
+@pytest.mark.parametrize("name", SOLVES)
+def test_reaches_seeded_random_reachable_targets_at_tight_tol(name):
+    for target in _random_targets(seed=4, count=40):
+        result = SOLVES[name](PAPER_JOINTS, target, tol=1e-10)
+        assert result.reached, (target, result.status, result.error)
+        assert math.dist(result.joints[-1], target) <= 1e-10
+        assert result.link_error <= 1e-12
+
+
+@pytest.mark.parametrize("name", SOLVES)
+def test_one_iteration_budget_is_not_converged_not_reached(name):
+    result = SOLVES[name](PAPER_JOINTS, (3.0, 2.0), max_iter=1)
+    assert result.status is Status.NOT_CONVERGED
+    assert not result.reached
+    assert result.iterations == 1
+    assert result.error > 1e-6
+
+
+@pytest.mark.parametrize("name", SOLVES)
+def test_target_beyond_reach_is_unreachable_with_arm_stretched_toward_it(name):
+    target = np.array([6.0, 8.0])
+    result = SOLVES[name](PAPER_JOINTS, target)
+    assert result.status is Status.UNREACHABLE
+    np.testing.assert_allclose(result.joints, stretched_pose(np.zeros(2), LENGTHS, target / 10))
+    assert result.error == pytest.approx(10.0 - 5.0)
+
+
+@pytest.mark.parametrize("name", SOLVES)
+def test_target_exactly_at_full_reach_is_reached_exactly(name):
+    result = SOLVES[name](PAPER_JOINTS, (4.0, 3.0))
+    assert result.status is Status.REACHED
+    assert result.error < 1e-12
+
+
+@pytest.mark.parametrize("name", SOLVES)
+def test_inner_disc_target_is_unreachable_with_best_folded_pose(name):
+    # Links 3 and 1: every tip lies 2..4 from the base, so (0.5, 0.2) is out of reach.
+    joints = [(0.0, 0.0), (0.0, 3.0), (0.0, 4.0)]
+    target = np.array([0.5, 0.2])
+    result = SOLVES[name](joints, target)
+    assert result.status is Status.UNREACHABLE
+    assert result.link_error <= 1e-12
+    assert result.error == pytest.approx(2.0 - math.hypot(*target), abs=1e-6)
+
+
+@pytest.mark.parametrize("name", SOLVES)
+def test_unknown_option_raises_naming_valid_options(name):
+    with pytest.raises(InvalidOptionError, match="max_iter"):
+        SOLVES[name](PAPER_JOINTS, (3.0, 2.0), tolerance=1e-3)
+
+
+@pytest.mark.parametrize("name", SOLVES)
+@pytest.mark.parametrize("bad", [{"tol": 0.0}, {"tol": "x"}, {"max_iter": 0}, {"max_iter": 2.5}])
+def test_bad_option_values_raise(name, bad):
+    with pytest.raises(InvalidOptionError):
+        SOLVES[name](PAPER_JOINTS, (3.0, 2.0), **bad)
+
+
+@pytest.mark.parametrize("name", SOLVES)
+def test_result_owns_its_arrays_and_leaves_input_alone(name):
+    start = np.array(PAPER_JOINTS)
+    result = SOLVES[name](start, (3.0, 2.0))
+    np.testing.assert_array_equal(start, PAPER_JOINTS)
+    assert not np.shares_memory(result.joints, start)
+    assert not result.joints.flags.writeable
+
+
+def test_plain_fabrik_reports_blocked_when_reached_pose_hits_paper_obstacle():
+    scene = PAPER_OBSTACLE_SCENES[0]
+    result = fabrik(
+        scene.joints, scene.target, obstacles=scene.obstacles, link_radius=scene.link_radius
+    )
+    assert result.error <= 1e-6
+    assert result.clearance < 0
+    assert result.status is Status.BLOCKED
+
+
+@pytest.mark.parametrize("scene", PAPER_OBSTACLE_SCENES, ids=lambda s: s.name)
+def test_fabrik_obstacles_clears_paper_obstacles_plain_fabrik_hits(scene):
+    kwargs = {"obstacles": scene.obstacles, "link_radius": scene.link_radius}
+    assert fabrik(scene.joints, scene.target, **kwargs).clearance < 0
+    result = fabrik_obstacles(scene.joints, scene.target, **kwargs)
+    assert result.status is Status.REACHED
+    assert result.clearance >= 0
+    assert result.error <= 1e-6
+
+
+def test_fabrik_obstacles_clears_disc_planted_on_plain_fabriks_pose():
+    target = (3.0, 2.0)
+    plain = fabrik(PAPER_JOINTS, target)
+    middle = 0.5 * (plain.joints[2] + plain.joints[3])
+    disc = Capsule.disc(middle, 0.15)
+    assert fabrik(PAPER_JOINTS, target, obstacles=[disc], link_radius=0.05).clearance < 0
+    result = fabrik_obstacles(PAPER_JOINTS, target, obstacles=[disc], link_radius=0.05)
+    assert result.reached
+    assert result.clearance >= 0
+    assert result.info["rotations"] > 0
+
+
+def test_fabrik_obstacles_lifts_links_off_the_floor():
+    angle = math.radians(-30.0)
+    start = [(k * math.cos(angle), k * math.sin(angle)) for k in range(6)]
+    kwargs = {"obstacles": [Floor(0.0)], "link_radius": 0.05}
+    assert fabrik(start, (4.0, 0.5), **kwargs).status is Status.BLOCKED
+    result = fabrik_obstacles(start, (4.0, 0.5), **kwargs)
+    assert result.reached
+    assert result.clearance >= 0
+
+
+def test_fabrik_obstacles_margin_is_checked():
+    with pytest.raises(InvalidOptionError, match="margin"):
+        fabrik_obstacles(PAPER_JOINTS, (3.0, 2.0), margin=-1.0)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    lengths=st.lists(st.floats(0.2, 2.0), min_size=2, max_size=7),
+    angles=st.lists(st.floats(-3.0, 3.0), min_size=7, max_size=7),
+)
+def test_any_chain_keeps_links_and_base_and_is_honest(lengths, angles):
+    lengths = np.array(lengths)
+    start = forward_kinematics((0.0, 0.0), lengths, np.zeros(len(lengths)))
+    target = forward_kinematics((0.0, 0.0), lengths, angles[: len(lengths)])[-1]
+    result = fabrik(start, target)
+    np.testing.assert_allclose(link_lengths(result.joints), lengths, atol=1e-9)
+    np.testing.assert_array_equal(result.joints[0], start[0])
+    if result.status is Status.UNREACHABLE:  # FK rounding can put the tip a hair beyond reach
+        assert math.hypot(*target) > lengths.sum()
+    else:
+        assert result.reached == (result.error <= 1e-6)

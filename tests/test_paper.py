@@ -1,0 +1,96 @@
+"""The paper's figures and report engine: formulas, seeded targets, files written end to end."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from bezier_ik import SOLVERS
+from bezier_ik.chain import link_lengths
+from bezier_ik.scenes import PAPER_JOINTS
+from sim import paper
+from sim.cli import main
+
+PAPER_MODES = ("bezier", "bezier-paper-linear", "bezier-paper-binary")
+
+
+def _need(*names):
+    missing = [n for n in names if n not in SOLVERS]
+    if missing:
+        pytest.skip(f"solver(s) not registered yet: {', '.join(missing)}")
+
+
+def test_iteration_formulas_are_the_papers():
+    # Conclusions: log2(k)*((m-2)*log2(n)) for binary search, k*(m-2)*n for linear search.
+    assert paper.formula_iterations("bezier-paper-linear", 6, 4101, 800) == 800 * 4 * 4101
+    binary = paper.formula_iterations("bezier-paper-binary", 6, 5001, 900)
+    assert binary == pytest.approx(math.log2(900) * 4 * math.log2(5001))
+    with pytest.raises(ValueError, match="bezier-paper-linear"):
+        paper.formula_iterations("bezier", 6, 10, 10)
+
+
+def test_random_targets_are_seeded_reachable_and_in_the_test_region():
+    a = paper.random_targets(200, seed=3)
+    b = paper.random_targets(200, seed=3)
+    c = paper.random_targets(200, seed=4)
+    assert np.array_equal(a, b) and not np.array_equal(a, c)
+    total = link_lengths(PAPER_JOINTS).sum()
+    r = np.hypot(*a.T)
+    assert np.all(r < total) and np.all(r >= 0.4 * total - 1e-12)
+    assert np.all(a >= 0)
+
+
+def test_summarize_reports_mean_median_and_reached_fraction():
+    def solve(seconds, error, status):
+        return paper.Solve("x", np.zeros(2), status, error, 2, seconds, None)
+
+    stats = paper.summarize(
+        [solve(1.0, 0.1, "reached"), solve(3.0, 0.3, "reached"), solve(8.0, 0.2, "blocked")]
+    )
+    assert stats["mean_time"] == pytest.approx(4.0)
+    assert stats["median_time"] == pytest.approx(3.0)
+    assert stats["mean_error"] == pytest.approx(0.2)
+    assert stats["reached"] == pytest.approx(2 / 3)
+
+
+def test_solve_timed_keeps_the_result_and_a_positive_time():
+    _need("fabrik")
+    solve = paper.solve_timed("fabrik", PAPER_JOINTS, (3.0, 2.0), repeats=2)
+    assert solve.status == "reached" and solve.error < 1e-3 and solve.seconds > 0
+
+
+def test_report_engine_writes_figures_and_tables_with_any_solver(tmp_path):
+    _need("fabrik")
+    settings = paper.Settings.quick(modes=("fabrik", "no-such-solver"), figure_solver="fabrik")
+    report = paper.write_report(tmp_path, settings)
+    text = report.read_text()
+    for name in ("fig8.png", "fig10.png"):
+        assert (tmp_path / name).stat().st_size > 10_000
+        assert f"]({name})" in text
+    assert "0.0019" in text and "5.0180e-04" in text
+    assert "Not measured (solver not registered): no-such-solver" in text
+    # One Table 1 row per target and mode, one statistics row per mode.
+    lines = text.splitlines()
+    table = [line for line in lines if line.startswith("| (") and "| fabrik |" in line]
+    assert len(table) == settings.table_targets
+    assert sum(line.startswith("| fabrik | baseline |") for line in lines) == 1
+
+
+def test_figure10_draws_the_attempts_of_the_search(tmp_path):
+    _need("bezier")
+    _, results = paper.figure10(tmp_path / "fig10.png", "bezier")
+    assert len(results) == 2
+    assert all(r.clearance > 0 for r in results)
+
+
+def test_paper_command_quick_runs_end_to_end(tmp_path, capsys):
+    _need(*PAPER_MODES)
+    assert main(["paper", "--quick", "--out", str(tmp_path)]) == 0
+    assert capsys.readouterr().out.strip().endswith("report.md")
+    text = (tmp_path / "report.md").read_text()
+    for mode in PAPER_MODES:
+        assert f"| {mode} |" in text
+    assert "Not measured" not in text
+    assert (tmp_path / "fig8.png").exists() and (tmp_path / "fig10.png").exists()
