@@ -7,6 +7,7 @@ The solver library needs numpy only. Every solver shares one signature::
 """
 
 from .bezier import solve
+from .ccd import ccd
 from .chain import (
     forward_kinematics,
     link_lengths,
@@ -20,7 +21,10 @@ from .errors import (
     InvalidOptionError,
     InvalidTargetError,
 )
+from .fabrik import fabrik, fabrik_obstacles
+from .jacobian import jacobian_dls, jacobian_pinv, jacobian_transpose
 from .obstacles import Capsule, Floor, clearance
+from .paper import solve_paper_binary, solve_paper_linear
 from .result import IKResult, Status
 from .solvers import SOLVERS, get_solver
 
@@ -35,13 +39,21 @@ __all__ = [
     "InvalidOptionError",
     "InvalidTargetError",
     "Status",
+    "ccd",
     "clearance",
+    "fabrik",
+    "fabrik_obstacles",
     "forward_kinematics",
     "get_solver",
+    "jacobian_dls",
+    "jacobian_pinv",
+    "jacobian_transpose",
     "link_lengths",
     "reach_limits",
     "relative_angles",
     "solve",
+    "solve_paper_binary",
+    "solve_paper_linear",
 ]
 
 __version__ = "0.1.0"

@@ -98,7 +98,8 @@ def solve_exact(
             solver=solver,
             iterations=0,
             tol=tol_abs,
-            unreachable=dist > problem.total,
+            # A target within tol beyond full reach is reached by the stretched arm.
+            unreachable=problem.beyond_reach(tol_abs),
             min_clearance=min_clearance,
             curve="straight",
             info={"side": chosen_side},
@@ -111,7 +112,7 @@ def solve_exact(
             solver=solver,
             iterations=0,
             tol=tol_abs,
-            unreachable=True,
+            unreachable=problem.inside_inner_disc(tol_abs),
             min_clearance=min_clearance,
             curve="folded",
             info={"side": chosen_side},

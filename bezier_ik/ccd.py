@@ -77,7 +77,7 @@ def ccd(
             solver="ccd",
             iterations=0,
             tol=tol,
-            unreachable=problem.distance > problem.total,
+            unreachable=problem.beyond_reach(tol),
         )
 
     xs = [float(v) for v in problem.joints[:, 0]]
@@ -119,7 +119,7 @@ def ccd(
         solver="ccd",
         iterations=iterations,
         tol=tol,
-        unreachable=problem.distance < problem.r_min,
+        unreachable=problem.inside_inner_disc(tol),
         converged=error <= tol,
         info={"stalled": stalled},
     )

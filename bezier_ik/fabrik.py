@@ -61,7 +61,7 @@ def _stretched(problem: Problem, solver: str, tol: float) -> IKResult:
         solver=solver,
         iterations=0,
         tol=tol,
-        unreachable=problem.distance > problem.total,
+        unreachable=problem.beyond_reach(tol),
     )
 
 
@@ -163,7 +163,7 @@ def _solve(
         solver=solver,
         iterations=iterations,
         tol=tol,
-        unreachable=problem.distance < problem.r_min,
+        unreachable=problem.inside_inner_disc(tol),
         converged=error <= tol,
         info=info,
     )

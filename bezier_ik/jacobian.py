@@ -130,7 +130,7 @@ def _run(
         solver=solver,
         iterations=iterations,
         tol=tol,
-        unreachable=problem.distance < problem.r_min,
+        unreachable=problem.inside_inner_disc(tol),
         converged=best_error <= tol,
         info={"stalled": stalled and error > tol},
     )
@@ -197,7 +197,7 @@ def _prepare(
             solver=solver,
             iterations=0,
             tol=tol,
-            unreachable=problem.distance > problem.total,
+            unreachable=problem.beyond_reach(tol),
         )
     mean_link = problem.total / problem.n_links
     return problem, tol, max_iter, max_step * mean_link, max_angle, early

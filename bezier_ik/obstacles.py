@@ -288,6 +288,5 @@ class ClearanceFunction:
             reach = r + self.link_radius
             for (px, py), (qx, qy) in zip(rows, rows[1:], strict=False):
                 gap = _segment_distance(px, py, qx, qy, ax, ay, bx, by) - reach
-                if gap < best:
-                    best = gap
+                best = min(best, gap)
         return best

@@ -240,7 +240,7 @@ def solve_paper(
             solver=solver,
             iterations=0,
             tol=tol,
-            unreachable=problem.distance > problem.total,
+            unreachable=problem.beyond_reach(tol),
             min_clearance=min_clearance,
             curve="straight",
         )

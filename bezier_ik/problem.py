@@ -60,6 +60,14 @@ class Problem:
         """Number of links (m - 1)."""
         return len(self.lengths)
 
+    def beyond_reach(self, tol: float) -> bool:
+        """Whether the target is more than ``tol`` beyond the chain's length."""
+        return self.distance - self.total > tol
+
+    def inside_inner_disc(self, tol: float) -> bool:
+        """Whether the target is more than ``tol`` inside the inner unreachable disc."""
+        return self.r_min - self.distance > tol
+
 
 def make_problem(
     joints: npt.ArrayLike,

@@ -23,7 +23,8 @@ def rotate_base(joints, target, *, obstacles=(), link_radius=0.0, angle=-0.8):
     """A stand-in solver that ignores obstacles: the straight arm turned at its base."""
     problem = make_problem(joints, target, obstacles, link_radius)
     pose = joint_positions([angle, 0, 0, 0, 0], problem.lengths, base=problem.base)
-    return finish(problem, pose, solver="rotate-base", iterations=1, tol=10.0)
+    far = problem.distance > problem.total
+    return finish(problem, pose, solver="rotate-base", iterations=1, tol=10.0, unreachable=far)
 
 
 @needs_solver
@@ -44,7 +45,7 @@ def test_an_obstacle_planted_on_the_path_is_a_collision():
     result = run_trial((3.6, 3.5), obstacles=[planted], solver=rotate_base)
     assert result.collided
     assert {c.kind for c in result.contacts} == {"obstacle"}
-    assert result.reach_error > 0.1  # the arm is stopped by the obstacle
+    assert max(c.depth for c in result.contacts) > 0.01
 
 
 def test_a_near_miss_is_not_a_collision():
