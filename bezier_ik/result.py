@@ -78,6 +78,24 @@ class IKResult:
         object.__setattr__(self, "iterations", int(self.iterations))
         object.__setattr__(self, "info", types.MappingProxyType(dict(self.info)))
 
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
+        # The read-only info mapping does not pickle; rebuild from a plain dict (processes).
+        return (
+            IKResult,
+            (
+                np.array(self.joints),
+                self.status,
+                self.error,
+                self.iterations,
+                self.link_error,
+                self.clearance,
+                None if self.control_points is None else np.array(self.control_points),
+                self.curve,
+                self.solver,
+                dict(self.info),
+            ),
+        )
+
     @property
     def reached(self) -> bool:
         """Whether the status is :attr:`Status.REACHED`."""

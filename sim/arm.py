@@ -3,14 +3,18 @@
 :class:`Arm` wraps a model from :mod:`sim.model` (or any MJCF that follows its names: hinge
 joints with position actuators, link geoms ``link*``, ``floor``, ``obstacle*``, site ``tip``).
 
-Contacts. Every colliding geom has a contact margin and gap of
-:data:`~sim.model.NEAR_MISS_GAP`, so MuJoCo lists a pair as soon as it comes that close, as an
-inactive contact (no force) until it touches. The wrapper follows each geom pair over time:
-one touching interval of one pair is one :class:`Contact` event, with its start time, duration
-and deepest penetration. An event deeper than ``collision_depth`` (default
-:data:`COLLISION_DEPTH`) is a collision; every other event is a near miss. Pairs are classified
-as ``"obstacle"`` (link-obstacle), ``"floor"`` (link-floor) or ``"self"`` (two links; MuJoCo
-never pairs adjacent links, which share a joint).
+Contacts. Geoms have no contact margin (:mod:`sim.model`), so MuJoCo makes a contact, and a
+force, only where geoms touch. The wrapper follows each link pair over time: one interval in
+which a pair stays within ``near_gap`` (default :data:`~sim.model.NEAR_MISS_GAP`) of touching is
+one :class:`Contact` event, with its start time, duration and deepest penetration. Touching is
+read from MuJoCo's contacts after every physics step; closeness without touching is measured
+with ``mj_geomDistance`` (link-obstacle for enabled obstacles, link-floor, and links that do not
+share a joint) once per :meth:`Arm.step` call, so a near miss is sampled at the caller's control
+period (a graze shorter than that, which never touches, can go unseen) and an event ends at
+the first such sample that finds the pair neither touching nor near. An event deeper than
+``collision_depth`` (default :data:`COLLISION_DEPTH`) is a collision; every other event is a
+near miss. Pairs are classified as ``"obstacle"`` (link-obstacle), ``"floor"`` (link-floor) or
+``"self"`` (two links; adjacent links, which share a joint, never count).
 
 MuJoCo warnings (unstable step, bad acceleration, full contact buffer) raise ``RuntimeError``
 naming the warning: MuJoCo would otherwise reset the state silently and go on.
@@ -29,6 +33,8 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 import numpy.typing as npt  # noqa: E402
 
+from .model import NEAR_MISS_GAP  # noqa: E402
+
 __all__ = ["COLLISION_DEPTH", "KINDS", "Arm", "Contact"]
 
 COLLISION_DEPTH = 1e-5
@@ -46,12 +52,13 @@ class Contact:
     """One contact event: one geom pair, close or touching for an interval of time.
 
     Attributes:
-        time: Simulated time the pair first came within the near-miss gap [s].
+        time: Simulated time the pair was first seen touching or within the near-miss gap [s].
         kind: ``"obstacle"``, ``"floor"`` or ``"self"``.
         geoms: Names of the two geoms, link first.
         depth: Deepest penetration over the event [link units]; negative when the pair never
             touched (then ``-depth`` is its closest gap).
-        duration: How long the pair stayed within the gap [s].
+        duration: How long the pair stayed within the gap, between the first and last time it
+            was seen there [s].
     """
 
     time: float
@@ -78,10 +85,11 @@ class Arm:
         model: Compiled model (for example from :func:`sim.model.build_scene`).
         data: Its data; a fresh one (at the ``home`` keyframe if any) by default.
         collision_depth: Penetration beyond which a contact is a collision [link units].
+        near_gap: Distance within which a link pair counts as a near miss [link units], >= 0.
 
     Raises:
         ValueError: The model has no hinge joints with one position actuator each, no ``tip``
-            site, or ``collision_depth`` is negative.
+            site, or ``collision_depth`` or ``near_gap`` is negative.
     """
 
     def __init__(
@@ -90,11 +98,14 @@ class Arm:
         data: mujoco.MjData | None = None,
         *,
         collision_depth: float = COLLISION_DEPTH,
+        near_gap: float = NEAR_MISS_GAP,
     ) -> None:
         if not isinstance(model, mujoco.MjModel):
             raise TypeError(f"model: expected a mujoco.MjModel, got {type(model).__name__}")
         if not (np.isfinite(collision_depth) and collision_depth >= 0):
             raise ValueError(f"collision_depth: expected a number >= 0, got {collision_depth!r}")
+        if not (np.isfinite(near_gap) and near_gap >= 0):
+            raise ValueError(f"near_gap: expected a number >= 0, got {near_gap!r}")
         if model.nu != model.njnt or model.nu == 0:
             raise ValueError(
                 f"model: expected one actuator per joint, got {model.njnt} joints and "
@@ -105,7 +116,7 @@ class Arm:
         self.model = model
         self.data = mujoco.MjData(model) if data is None else data
         self.collision_depth = float(collision_depth)
-        self.near_gap = float(model.geom_margin.max()) if model.ngeom else 0.0
+        self.near_gap = float(near_gap)
         self._tip = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "tip")
         if self._tip < 0:
             raise ValueError("model: expected a site named 'tip' at the end of the chain")
@@ -125,6 +136,8 @@ class Arm:
         self._link_geoms = np.flatnonzero(category == _LINK)
         self._obstacle_geoms = np.flatnonzero(category == _OBSTACLE)
         self._joint_dofs = model.jnt_dofadr.copy()
+        self._pairs = self._near_pairs()
+        self._bounded = model.geom_type[self._pairs[:, 1]] != mujoco.mjtGeom.mjGEOM_PLANE
         self._warnings = self.data.warning.number.copy()
         self.reset()
 
@@ -169,7 +182,10 @@ class Arm:
         self._warnings = self.data.warning.number.copy()
         self._active: dict[tuple[int, int], _Event] = {}
         self._closed: list[Contact] = []
-        self._record_contacts(float(self.data.time))
+        self._seen: set[tuple[int, int]] = set()
+        now = float(self.data.time)
+        self._record_touching(now)
+        self._sample(now)
 
     def _angles(self, angles: npt.ArrayLike) -> np.ndarray:
         q = np.asarray(angles, dtype=float)
@@ -208,7 +224,11 @@ class Arm:
         return self.out_of_range(q)
 
     def step(self, n: int = 1) -> None:
-        """Advance the simulation ``n`` physics steps, following contacts at every step.
+        """Advance the simulation ``n`` physics steps, following contacts.
+
+        Touching pairs are read after every physics step; near misses (closer than
+        ``near_gap`` without touching) are measured once, at the end: call it once per
+        control period.
 
         Raises:
             RuntimeError: MuJoCo raised a warning (named in the message) during the steps.
@@ -220,10 +240,11 @@ class Arm:
         dt = model.opt.timestep
         for _ in range(n):
             mujoco.mj_step(model, data)
-            if data.ncon or self._active:
+            if data.ncon:
                 # mj_step detects contacts before it integrates: they belong to t - dt.
-                self._record_contacts(float(data.time) - dt)
+                self._record_touching(float(data.time) - dt)
         self._check_warnings()
+        self._sample(float(data.time))
 
     def _check_warnings(self) -> None:
         counts = self.data.warning.number
@@ -268,31 +289,80 @@ class Arm:
             return None
         return ("self", "floor", "obstacle")[c2], (g1, g2)
 
-    def _record_contacts(self, time: float) -> None:
+    def _near_pairs(self) -> np.ndarray:
+        """Geom pairs (P, 2) whose distance is measured: link-obstacle, link-floor, and links
+        on bodies that are not parent and child (MuJoCo never collides those)."""
+        model = self.model
+        links = [int(g) for g in self._link_geoms]
+        others = [int(g) for g in np.flatnonzero(self._category == _FLOOR)]
+        others += [int(g) for g in self._obstacle_geoms]
+        pairs = [(a, b) for a in links for b in others]
+        parent = model.body_parentid
+        for i, a in enumerate(links):
+            for b in links[i + 1 :]:
+                ba, bb = model.geom_bodyid[a], model.geom_bodyid[b]
+                if ba != bb and parent[ba] != bb and parent[bb] != ba:
+                    pairs.append((min(a, b), max(a, b)))
+        return np.array(pairs, dtype=int).reshape(-1, 2)
+
+    def _near(self) -> list[tuple[tuple[int, int], float]]:
+        """Pairs closer than ``near_gap`` (or touching) at the current kinematics, with their
+        signed distances [link units]."""
+        model, data = self.model, self.data
+        if not len(self._pairs):
+            return []
+        g1, g2 = self._pairs[:, 0], self._pairs[:, 1]
+        ct, ca = model.geom_contype, model.geom_conaffinity
+        live = ((ct[g1] & ca[g2]) | (ct[g2] & ca[g1])) != 0
+        # Bounding spheres first: most pairs are far apart (planes have no bound).
+        centre = np.linalg.norm(data.geom_xpos[g1] - data.geom_xpos[g2], axis=1)
+        bound = centre - model.geom_rbound[g1] - model.geom_rbound[g2]
+        live &= ~self._bounded | (bound < self.near_gap)
+        out = []
+        for a, b in self._pairs[live].tolist():
+            dist = mujoco.mj_geomDistance(model, data, a, b, self.near_gap, None)
+            if dist < self.near_gap:
+                out.append(((a, b), float(dist)))
+        return out
+
+    def _open(self, pair: tuple[int, int], kind: str, time: float, depth: float) -> None:
+        self._seen.add(pair)
+        event = self._active.get(pair)
+        if event is None:
+            names = (self._names[pair[0]], self._names[pair[1]])
+            self._active[pair] = _Event(names, kind, time, depth)
+        else:
+            event.last = max(event.last, time)
+            event.depth = max(event.depth, depth)
+
+    def _record_touching(self, time: float) -> None:
+        """Log the link pairs in MuJoCo's contact list (touching: geoms have no margin)."""
         data = self.data
-        seen: set[tuple[int, int]] = set()
-        if data.ncon:
-            geoms = data.contact.geom
-            dists = data.contact.dist
-            for (g1, g2), dist in zip(geoms.tolist(), dists.tolist(), strict=True):
-                if dist >= self.near_gap and self.near_gap > 0:
-                    continue
-                found = self._kind(g1, g2)
-                if found is None:
-                    continue
-                kind, pair = found
-                if kind == "self":
-                    pair = (min(pair), max(pair))
-                seen.add(pair)
-                event = self._active.get(pair)
-                if event is None:
-                    names = (self._names[pair[0]], self._names[pair[1]])
-                    self._active[pair] = _Event(names, kind, time, -dist)
-                else:
-                    event.last = time
-                    event.depth = max(event.depth, -dist)
-        for pair in [p for p in self._active if p not in seen]:
+        if not data.ncon:
+            return
+        for (g1, g2), dist in zip(
+            data.contact.geom.tolist(), data.contact.dist.tolist(), strict=True
+        ):
+            if dist >= self.near_gap and dist >= 0:
+                continue
+            found = self._kind(g1, g2)
+            if found is None:
+                continue
+            kind, pair = found
+            if kind == "self":
+                pair = (min(pair), max(pair))
+            self._open(pair, kind, time, -dist)
+
+    def _sample(self, time: float) -> None:
+        """Measure near pairs now, then end the events of pairs neither touched since the last
+        sample nor near now."""
+        self._kinematics()
+        for pair, dist in self._near():
+            kind = ("self", "floor", "obstacle")[self._category[pair[1]]]
+            self._open(pair, kind, time, -dist)
+        for pair in [p for p in self._active if p not in self._seen]:
             self._closed.append(self._active.pop(pair).close())
+        self._seen = set()
 
     def events(self) -> tuple[Contact, ...]:
         """Every contact event so far (closed and ongoing), in order of start time."""
@@ -308,15 +378,16 @@ class Arm:
         return tuple(c for c in self.events() if c.depth <= self.collision_depth)
 
     def current_contacts(self) -> tuple[Contact, ...]:
-        """Pairs touching or within the gap right now (duration 0), from the last step."""
+        """Pairs touching or within ``near_gap`` at the current pose (duration 0).
+
+        Measured now with ``mj_geomDistance`` (also right after :meth:`set_pose`); ``depth`` is
+        the penetration, negative for a gap.
+        """
+        self._kinematics()
         out = []
-        for (g1, g2), dist in zip(
-            self.data.contact.geom.tolist(), self.data.contact.dist.tolist(), strict=True
-        ):
-            found = self._kind(g1, g2)
-            if found is not None and dist < max(self.near_gap, self.collision_depth):
-                kind, (a, b) = found
-                out.append(Contact(self.time, kind, (self._names[a], self._names[b]), -dist))
+        for (a, b), dist in self._near():
+            kind = ("self", "floor", "obstacle")[self._category[b]]
+            out.append(Contact(self.time, kind, (self._names[a], self._names[b]), -dist))
         return tuple(out)
 
     # --- distances ---------------------------------------------------------------------------

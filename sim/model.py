@@ -23,6 +23,13 @@ Values and where they come from:
 - Gravity is fully compensated on every link (``gravcomp="1"``), as a real arm's controller
   would; the servos then hold any pose with zero steady-state error.
 - ``implicitfast`` at 2 ms: stiff servo damping is integrated implicitly.
+- Contacts: margin = gap = 0 on every geom, so there is a contact (and a force) only where geoms
+  touch; near misses (closer than :data:`NEAR_MISS_GAP`) are measured by :class:`sim.arm.Arm`
+  with ``mj_geomDistance``, not by MuJoCo's contact margin (which would exert forces).
+- Obstacle slots are static bodies with one capsule each; :func:`set_obstacles` moves them and
+  refreshes their collision bounds (``geom_rbound``, ``geom_aabb``, the body's BVH), so the
+  mid-phase stays on and a filled slot collides like a compiled obstacle.
+- A gradient skybox (:data:`SKYBOX_RGB`), so renders above the horizon are not black.
 """
 
 from __future__ import annotations
@@ -60,6 +67,8 @@ __all__ = [
     "NEAR_MISS_GAP",
     "OBSTACLE_HALF_WIDTH",
     "SERVO_OMEGA",
+    "SKYBOX_RGB",
+    "SKYBOX_SIZE",
     "TIMESTEP",
     "build_scene",
     "camera_poses",
@@ -103,8 +112,15 @@ FLOOR_CLEARANCE = 0.05
 OBSTACLE_HALF_WIDTH = 0.25
 """Half length of a disc obstacle's capsule across the arm's plane (world y) [link units]."""
 NEAR_MISS_GAP = 0.01
-"""Contact margin and gap of every colliding geom [link units]: MuJoCo lists pairs closer than
-this as inactive contacts (no force until they touch), which is how near misses are seen."""
+"""Distance within which a link pair counts as a near miss [link units]. Not a contact margin:
+every geom has margin = gap = 0, so MuJoCo makes contacts (and forces) only when geoms touch;
+:class:`sim.arm.Arm` measures near misses with ``mj_geomDistance`` instead. (A margin would push
+the arm away: MuJoCo adds both geoms' margins and ``gap`` does not lower the pair's
+``includemargin``, so margin = gap = 0.01 made pairs 0.02 apart exert forces.)"""
+SKYBOX_RGB = ((0.3, 0.5, 0.7), (0.0, 0.0, 0.0))
+"""Top and bottom colours of the gradient skybox."""
+SKYBOX_SIZE = 64
+"""Width of the skybox texture [px] (height 6x): a smooth gradient needs few pixels."""
 
 # A disabled obstacle slot is parked here, far outside any arm's reach.
 _PARKED = (0.0, 1000.0, -1000.0)
@@ -216,15 +232,11 @@ def _defaults(spec: mujoco.MjSpec) -> None:
     collision.geom.group = 3
     collision.geom.type = mujoco.mjtGeom.mjGEOM_CAPSULE
     collision.geom.density = 0.0
-    collision.geom.margin = NEAR_MISS_GAP
-    collision.geom.gap = NEAR_MISS_GAP
     obstacle = spec.add_default("obstacle", spec.default)
     obstacle.geom.group = 1
     obstacle.geom.type = mujoco.mjtGeom.mjGEOM_CAPSULE
     obstacle.geom.rgba = [0.85, 0.35, 0.2, 1.0]
     obstacle.geom.density = 0.0
-    obstacle.geom.margin = NEAR_MISS_GAP
-    obstacle.geom.gap = NEAR_MISS_GAP
 
 
 def _obstacle_pose(obstacle: Capsule) -> tuple[np.ndarray, np.ndarray, float, float]:
@@ -315,6 +327,13 @@ def build_scene(
     spec.visual.global_.offheight = 960
     _defaults(spec)
 
+    sky = spec.add_texture()
+    sky.name = "skybox"
+    sky.type = mujoco.mjtTexture.mjTEXTURE_SKYBOX
+    sky.builtin = mujoco.mjtBuiltin.mjBUILTIN_GRADIENT
+    sky.rgb1, sky.rgb2 = SKYBOX_RGB
+    sky.width = SKYBOX_SIZE
+    sky.height = 6 * SKYBOX_SIZE
     tex = spec.add_texture()
     tex.name = "groundplane"
     tex.type = mujoco.mjtTexture.mjTEXTURE_2D
@@ -354,8 +373,6 @@ def build_scene(
         ground.size = [0.0, 0.0, 0.05]
         ground.pos = to_world(base) + [0.0, 0.0, floor_height(radius)]
         ground.material = "groundplane"
-        ground.margin = NEAR_MISS_GAP
-        ground.gap = NEAR_MISS_GAP
     pedestal = world.add_geom(spec.find_default("visual"))
     pedestal.name = "base"
     pedestal.type = mujoco.mjtGeom.mjGEOM_CYLINDER
@@ -494,7 +511,8 @@ def set_obstacles(model: mujoco.MjModel, obstacles: Sequence[Capsule]) -> None:
         model.body_pos[bid] = pos
         model.body_quat[bid] = quat
         model.geom_size[gid] = [radius, half, 0.0]
-        # Collision bounds were computed at compile time for the old size: refresh them.
+        # Collision bounds were computed at compile time for the old size: refresh them, or the
+        # broad phase misses a slot that grew (tests/test_model.py checks it).
         model.geom_rbound[gid] = radius + half
         model.geom_aabb[gid] = [0.0, 0.0, 0.0, radius, radius, radius + half]
         if model.body_bvhnum[bid] == 1:

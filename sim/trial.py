@@ -3,9 +3,12 @@
 A trial starts the arm at rest at its start pose, solves the IK problem with a solver from
 :data:`bezier_ik.SOLVERS`, and drives the actuators along a motion:
 
-- ``"interpolate"`` (default): a quintic (minimum-jerk) ramp in joint space from the start
-  angles to the solved setpoints, lasting ``max(MIN_MOVE_TIME, 1.875 * max|dq| /
-  MAX_JOINT_SPEED)`` so that no joint's peak speed exceeds :data:`MAX_JOINT_SPEED`.
+- ``"interpolate"`` (default): a quintic (minimum-jerk) ramp along a joint-space path from the
+  start angles to the solved setpoints, lasting ``max(MIN_MOVE_TIME, 1.875 * length /
+  MAX_JOINT_SPEED)`` so that no joint's peak speed exceeds :data:`MAX_JOINT_SPEED`. The path is
+  the straight joint-space line when that keeps :data:`PLAN_MARGIN` from every obstacle, the
+  floor and the arm itself; otherwise a collision-free path searched by :func:`sim.plan.plan_path`
+  (an IK solver says where to end, not how to get there).
 - ``"track"``: the target moves from the start tip to the goal along a straight line (same
   quintic timing, peak speed :data:`TRACK_SPEED`); the solver re-solves every control step,
   warm-started from the arm's current pose as MuJoCo measures it (how games and animation use IK).
@@ -17,6 +20,8 @@ every joint slower than :data:`SETTLE_JOINT_SPEED` and the tip slower than
 :data:`SETTLE_TIP_SPEED`, continuously for :data:`SETTLE_HOLD`; the trial gives up
 :data:`SETTLE_TIMEOUT` after the motion ended. Control runs every :data:`CONTROL_DT`; contacts are
 followed at every physics step (:mod:`sim.arm`).
+
+The solver sees the floor as an obstacle (``avoid_floor=True``), as the arm in MuJoCo does.
 
 A solver result that is not REACHED (UNREACHABLE, BLOCKED, NOT_CONVERGED) is not an error: the
 trial still drives the arm to that pose, and the result records the status.
@@ -42,13 +47,14 @@ import numpy.typing as npt
 from tqdm import tqdm
 
 from bezier_ik.chain import as_joints, as_point, link_lengths
-from bezier_ik.obstacles import Capsule, as_obstacles
+from bezier_ik.obstacles import Capsule, Floor, as_obstacles
 from bezier_ik.result import IKResult
 from bezier_ik.scenes import PAPER_JOINTS
 from bezier_ik.solvers import get_solver
 
 from .arm import COLLISION_DEPTH, Arm, Contact
-from .model import LINK_RADIUS, build_scene, set_obstacles, set_target
+from .model import LINK_RADIUS, build_scene, floor_height, joint_ranges, set_obstacles, set_target
+from .plan import JointPath, PathChecker, plan_path
 from .setpoints import joint_angles
 
 __all__ = [
@@ -56,6 +62,7 @@ __all__ = [
     "MAX_JOINT_SPEED",
     "MIN_MOVE_TIME",
     "MOTIONS",
+    "PLAN_MARGIN",
     "RECORD_HZ",
     "SETTLE_HOLD",
     "SETTLE_JOINT_SPEED",
@@ -90,6 +97,9 @@ SETTLE_HOLD = 0.05
 """... for this long without a break [s]."""
 SETTLE_TIMEOUT = 5.0
 """Simulated time allowed after the motion ends before a trial counts as not settled [s]."""
+PLAN_MARGIN = 0.01
+"""Clearance the interpolating path keeps from obstacles, floor and the arm itself [link units]
+(the near-miss gap: servo lag while moving stays well below it)."""
 
 SolverArg = str | Callable[..., IKResult]
 
@@ -133,6 +143,10 @@ class TrialResult:
         qpos: Joint angles of the recorded frames (T, m-1) [rad] (MuJoCo's qpos).
         ik_frames: For ``track``, the IKResult in effect at each recorded frame; else just
             ``(ik,)``.
+        path: Joint-space waypoints (k, m-1) of the commanded path [rad] (``interpolate``).
+        planned: Whether the straight joint-space ramp collided and a path was searched.
+        path_clearance: Smallest clearance along the commanded path, from the solver
+            library's geometry [link units] (``nan`` for ``track`` and ``step``).
     """
 
     name: str
@@ -159,9 +173,12 @@ class TrialResult:
     times: np.ndarray
     qpos: np.ndarray
     ik_frames: tuple[IKResult, ...] = field(default=())
+    path: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
+    planned: bool = False
+    path_clearance: float = float("nan")
 
     def __post_init__(self) -> None:
-        for name in ("target", "start", "setpoints", "times", "qpos"):
+        for name in ("target", "start", "setpoints", "times", "qpos", "path"):
             object.__setattr__(self, name, _frozen(getattr(self, name)))
 
     @property
@@ -228,6 +245,16 @@ def _smooth(s: float) -> float:
     return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
 
 
+def _along(waypoints: np.ndarray, knots: np.ndarray, u: float) -> np.ndarray:
+    """The point at arc length ``u`` of a piecewise-linear joint-space path."""
+    if knots[-1] <= 0.0:
+        return waypoints[-1].copy()
+    k = min(int(np.searchsorted(knots, u, side="right")) - 1, len(knots) - 2)
+    span = knots[k + 1] - knots[k]
+    s = 0.0 if span <= 0.0 else min(1.0, max(0.0, (u - knots[k]) / span))
+    return waypoints[k] + s * (waypoints[k + 1] - waypoints[k])
+
+
 def _resolve_solver(solver: SolverArg) -> tuple[str, Callable[..., IKResult]]:
     if callable(solver):
         return getattr(solver, "__name__", type(solver).__name__), solver
@@ -247,6 +274,8 @@ def run_trial(
     record_hz: float = RECORD_HZ,
     timeout: float = SETTLE_TIMEOUT,
     name: str = "",
+    avoid_floor: bool = True,
+    plan: bool = True,
     **options: Any,
 ) -> TrialResult:
     """Solve one reach problem and check the solution in MuJoCo.
@@ -262,6 +291,9 @@ def run_trial(
         record_hz: Rate of the recorded trajectory [Hz], > 0.
         timeout: Simulated time allowed after the motion to settle [s], > 0.
         name: Label for reports and clips.
+        avoid_floor: Give the solver the floor as an obstacle.
+        plan: For ``interpolate``, search a collision-free path when the straight ramp
+            collides (else always ramp straight).
         **options: Passed to the solver unchanged (for example ``tol``).
 
     Returns:
@@ -298,16 +330,18 @@ def run_trial(
 
     ik_time = 0.0
     solves = 0
+    seen = (*items, Floor(floor_height(radius))) if avoid_floor else items
 
     def timed_solve(pose: np.ndarray, point: np.ndarray) -> IKResult:
         nonlocal ik_time, solves
         tic = time.perf_counter()
-        result = solve(pose, point, obstacles=items, link_radius=radius, **options)
+        result = solve(pose, point, obstacles=seen, link_radius=radius, **options)
         ik_time += time.perf_counter() - tic
         solves += 1
         return result
 
     start_tip = chain[-1].copy()
+    path: JointPath | None = None
     if motion == "track":
         distance = float(np.hypot(*(goal_point - start_tip)))
         duration = max(MIN_MOVE_TIME, 1.875 * distance / TRACK_SPEED)
@@ -319,8 +353,24 @@ def run_trial(
         if motion == "step":
             duration = 0.0
         else:
-            duration = max(MIN_MOVE_TIME, 1.875 * float(np.abs(goal - start_angles).max())
-                           / MAX_JOINT_SPEED)
+            checker = PathChecker(
+                link_lengths(chain),
+                chain[0],
+                (*items, Floor(floor_height(radius))),
+                radius,
+                limits=joint_ranges(len(start_angles)),
+            )
+            if plan:
+                path = plan_path(start_angles, goal, checker, margin=PLAN_MARGIN)
+            else:
+                clear = checker.segment(start_angles, goal, -math.inf)
+                path = JointPath(np.array([start_angles, goal]), clear, False, clear)
+            waypoints = path.waypoints
+            # Arc length along the path in the max-norm, for timing and for lookup.
+            knots = np.concatenate(
+                [[0.0], np.cumsum(np.abs(np.diff(waypoints, axis=0)).max(axis=1))]
+            )
+            duration = max(MIN_MOVE_TIME, 1.875 * float(knots[-1]) / MAX_JOINT_SPEED)
     out_of_range = set(arm.out_of_range(goal))
 
     steps = max(1, round(CONTROL_DT / arm.model.opt.timestep))
@@ -336,7 +386,7 @@ def run_trial(
     while True:
         t = arm.time - t0
         if motion == "interpolate":
-            ctrl = start_angles + _smooth(t / duration) * (goal - start_angles)
+            ctrl = _along(waypoints, knots, _smooth(t / duration) * knots[-1])
         elif tracking:
             if t < duration:
                 point = start_tip + _smooth(t / duration) * (goal_point - start_tip)
@@ -404,6 +454,9 @@ def run_trial(
         times=np.array(times),
         qpos=np.array(frames),
         ik_frames=tuple(ik_frames) if motion == "track" else (ik,),
+        path=path.waypoints if path is not None else np.empty((0, len(start_angles))),
+        planned=path.planned if path is not None else False,
+        path_clearance=path.clearance if path is not None else float("nan"),
     )
 
 
@@ -468,9 +521,24 @@ PAPER_IK_ERROR = 5.0180e-4
 """The paper's average end-effector position error (abstract; it writes "mm")."""
 
 _COLUMNS = (
-    "name", "target", "obstacles", "solver", "motion", "status", "ik_error", "reach_error",
-    "settled", "settle_time", "collided", "contacts", "near_misses", "out_of_range",
-    "ik_time", "ik_solves", "sim_time", "wall_time",
+    "name",
+    "target",
+    "obstacles",
+    "solver",
+    "motion",
+    "status",
+    "ik_error",
+    "reach_error",
+    "settled",
+    "settle_time",
+    "collided",
+    "contacts",
+    "near_misses",
+    "out_of_range",
+    "ik_time",
+    "ik_solves",
+    "sim_time",
+    "wall_time",
 )
 
 
@@ -491,8 +559,13 @@ def _row(result: TrialResult) -> dict[str, Any]:
         "settle_time": None if math.isnan(result.settle_time) else result.settle_time,
         "collided": result.collided,
         "contacts": [
-            {"time": c.time, "kind": c.kind, "geoms": list(c.geoms), "depth": c.depth,
-             "duration": c.duration}
+            {
+                "time": c.time,
+                "kind": c.kind,
+                "geoms": list(c.geoms),
+                "depth": c.depth,
+                "duration": c.duration,
+            }
             for c in result.contacts
         ],
         "near_misses": len(result.near_misses),
@@ -550,7 +623,8 @@ def write_report(results: Sequence[TrialResult], out_dir: str | Path) -> Path:
         target = "(" + ", ".join(f"{v:g}" for v in row["target"]) + ")"
         obstacles = (
             "; ".join(
-                f"({o.a[0]:g}, {o.a[1]:g}) r {o.radius:g}" if o.is_disc
+                f"({o.a[0]:g}, {o.a[1]:g}) r {o.radius:g}"
+                if o.is_disc
                 else f"({o.a[0]:g}, {o.a[1]:g})-({o.b[0]:g}, {o.b[1]:g}) r {o.radius:g}"
                 for o in r.obstacles
             )
@@ -590,4 +664,3 @@ def write_report(results: Sequence[TrialResult], out_dir: str | Path) -> Path:
     path = out / "report.md"
     path.write_text("\n".join(lines) + "\n")
     return path
-

@@ -105,7 +105,8 @@ def test_solver_clearance_and_mujoco_distance_agree_on_static_poses():
         )
 
 
-def test_a_mujoco_warning_fails_loudly(arm):
+def test_a_mujoco_warning_fails_loudly(arm, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo appends the warning to ./MUJOCO_LOG.TXT
     arm.reset()
     arm.data.ctrl[0] = math.nan
     with pytest.raises(RuntimeError, match="mjWARN_BADCTRL"):

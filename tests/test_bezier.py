@@ -7,6 +7,7 @@ not read from the result), so that a solver that reports a wrong figure fails to
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 
 import numpy as np
 import pytest
@@ -15,7 +16,7 @@ from hypothesis import assume, example, given
 from hypothesis import strategies as st
 
 import bezier_ik
-from bezier_ik import SOLVERS, Status, solve
+from bezier_ik import SOLVERS, Capsule, Status, solve
 from bezier_ik.chain import forward_kinematics, link_lengths, reach_limits
 from bezier_ik.problem import make_problem
 from bezier_ik.scenes import PAPER_JOINTS, PAPER_TARGETS
@@ -80,7 +81,7 @@ def test_solve_does_not_modify_its_inputs():
     np.testing.assert_array_equal(target, [3.0, 2.0])
 
 
-# --------------------------------------------------------------------------- random reachable targets
+# ------------------------------------------------------------------------- random reachable targets
 
 
 @given(reachable())
@@ -112,8 +113,7 @@ def test_rotating_and_translating_the_problem_rotates_and_translates_the_answer(
     total = problem.total
     # Keep away from the decisions that rounding may flip: the workspace's edges and the side.
     assume(problem.r_min * (1 + 1e-9) + 1e-9 * total < problem.distance < total * (1 - 1e-9))
-    u = (target - start[0]) / max(problem.distance, 1e-300)
-    assume(problem.distance == 0 or abs(cross(u, start[-1] - start[0])) > 1e-6 * total)
+    assume(abs(arm_side(start, target)) > 1e-6 * total)
     rot, move = rotation(angle), np.array(shift)
     a = solve(start, target)
     b = solve(start @ rot.T + move, rot @ target + move)
@@ -129,7 +129,7 @@ def test_reflecting_the_problem_about_the_base_target_line_reflects_the_answer(c
     assume(problem.r_min * (1 + 1e-9) + 1e-9 * total < problem.distance < total * (1 - 1e-9))
     base = start[0]
     u = (target - base) / problem.distance
-    assume(abs(cross(u, start[-1] - base)) > 1e-6 * total)
+    assume(abs(arm_side(start, target)) > 1e-6 * total)
     mirror = 2.0 * np.outer(u, u) - np.eye(2)
     a = solve(start, target)
     b = solve((start - base) @ mirror.T + base, target)
@@ -174,7 +174,7 @@ def test_results_own_their_arrays_and_are_read_only(case):
 def _arrays_in(value):
     if isinstance(value, np.ndarray):
         yield value
-    elif isinstance(value, dict | type(bezier_ik.IKResult(np.zeros((2, 2)), Status.REACHED, 0, 0).info)):
+    elif isinstance(value, Mapping):
         for item in value.values():
             yield from _arrays_in(item)
     elif isinstance(value, list | tuple):
@@ -182,9 +182,18 @@ def _arrays_in(value):
             yield from _arrays_in(item)
 
 
-@pytest.mark.parametrize("target", [(0.1, 0.0), (3.0, 2.0)], ids=["arc", "quadratic"])
-def test_arrays_inside_result_info_are_read_only(target):
-    result = solve(PAPER_JOINTS, target)
+@pytest.mark.parametrize(
+    ("target", "options"),
+    [
+        ((0.1, 0.0), {}),
+        ((3.0, 2.0), {}),
+        ((2.0, 4.0), {"obstacles": [Capsule.disc((1.5, 3.9), 0.1)]}),
+    ],
+    ids=["arc", "quadratic", "attempts"],
+)
+def test_arrays_inside_result_info_are_read_only(target, options):
+    # info is a read-only mapping; the arrays it holds (arc centre, attempts) must be too.
+    result = solve(PAPER_JOINTS, target, **options)
     arrays = list(_arrays_in(result.info))
     if not arrays:
         pytest.skip("no arrays in info for this result")
@@ -268,7 +277,9 @@ def test_targets_beyond_the_chain_length_are_unreachable_with_the_arm_stretched_
     np.testing.assert_allclose(link_lengths(result.joints), lengths, atol=REL * total, rtol=0)
     u = (target - start[0]) / distance
     offsets = np.concatenate([[0.0], np.cumsum(lengths)])
-    np.testing.assert_allclose(result.joints, start[0] + offsets[:, None] * u, atol=1e-12 * distance)
+    np.testing.assert_allclose(
+        result.joints, start[0] + offsets[:, None] * u, atol=1e-12 * distance
+    )
     assert result.error == pytest.approx(distance - total, abs=1e-12 * distance)
 
 
@@ -299,7 +310,9 @@ def test_targets_inside_the_inner_disc_are_unreachable_and_folded_toward_them(st
     if problem.distance > 1e-6 * total:
         # Folded flat toward the target: the tip is on the ray at the inner radius.
         u = (target - start[0]) / problem.distance
-        np.testing.assert_allclose(result.joints[-1], start[0] + problem.r_min * u, atol=REL * total)
+        np.testing.assert_allclose(
+            result.joints[-1], start[0] + problem.r_min * u, atol=REL * total
+        )
 
 
 def test_dominant_link_chain_inside_its_inner_disc_is_unreachable_by_the_gap():
@@ -334,21 +347,29 @@ def _interior_sides(result, start, target):
     return np.sign(cross(u, result.joints[1:-1] - base))
 
 
+def arm_side(start, target) -> float:
+    """The documented side rule's measure: the sum of the joints' signed distances."""
+    start = np.asarray(start, dtype=float)
+    u = np.asarray(target, dtype=float) - start[0]
+    u = u / np.hypot(*u)
+    return float(np.sum(cross(u, start[1:] - start[0])))
+
+
 @given(reachable())
-def test_the_curve_bends_toward_the_side_of_the_current_tip(case):
+def test_the_curve_bends_toward_the_side_on_which_the_current_arm_lies(case):
     start, target, problem = case
     total = problem.total
     assume(problem.distance > 1e-6 * total and problem.distance < total * (1 - 1e-9))
-    u = (target - start[0]) / problem.distance
-    tip_side = cross(u, start[-1] - start[0])
-    assume(abs(tip_side) > 1e-9 * total)
+    measure = arm_side(start, target)
+    assume(abs(measure) > 1e-9 * total * problem.n_links)
     result = solve(start, target)
-    expected = 1 if tip_side > 0 else -1
+    expected = 1 if measure > 0 else -1
     assert result.info["side"] == expected
     if result.curve in ("quadratic", "arc"):
         # Both curves lie entirely on the bulge side of the base-target line.
         assert np.all(_interior_sides(result, start, target) == expected)
     if result.curve == "quadratic":
+        u = (target - start[0]) / problem.distance
         assert np.sign(cross(u, result.control_points[1] - start[0])) == expected
 
 
@@ -360,16 +381,15 @@ def test_paper_arm_bends_toward_its_tip(flip):
     assert np.all(np.sign(result.joints[1:-1, 1]) == flip)
 
 
-def test_a_tip_on_the_line_lets_the_nearest_joint_off_the_line_decide():
-    # Tip (2, 0) is on the base-target line (the x axis); joint 3 lies below it (right side).
-    start = [(0.0, 0.0), (0.5, 0.5), (1.0, 1.0), (1.5, -0.5), (2.0, 0.0)]
-    start = np.asarray(start)
-    # Lengths: sqrt(.5), sqrt(.5), sqrt(2.5), sqrt(.5); joint 3 (below) is the nearest to the tip.
-    result = solve(start, (1.5, 0.0))
-    assert_exact(start, (1.5, 0.0), result)
+def test_the_side_of_the_arm_bulge_decides_over_the_side_of_the_tip():
+    # Target on the x axis; the tip is just above it, the rest of the arm well below.
+    start = np.array([(0.0, 0.0), (0.6, -0.8), (1.6, -0.8), (2.0, 0.1)])
+    target = (1.5, 0.0)
+    assert arm_side(start, target) < 0 < start[-1, 1]
+    result = solve(start, target)
+    assert_exact(start, target, result)
     assert result.info["side"] == -1
-    mirrored = solve(start * [1.0, -1.0], (1.5, 0.0))
-    assert mirrored.info["side"] == 1
+    assert solve(start * [1.0, -1.0], target).info["side"] == 1
 
 
 @pytest.mark.parametrize(
