@@ -12,7 +12,8 @@ Search order (the documented selection rule):
 2. On the same side, P1 shifted along the base->target line by ``+-step, +-2 step, ...`` up to
    ``max_shift`` (in units of the base->target distance); at each shift size the two
    directions are both tried and the freer pose (larger clearance) wins. Then the circular arc
-   and the exact fold on that side.
+   and the exact fold on that side. A direction stops once it has left the interval of P1
+   positions where the parabola holds the chain.
 3. The same on the reflected side (the paper's reflection), unless the side was fixed.
 
 The first shift size that yields a collision-free pose decides: the collision-free pose
@@ -126,14 +127,25 @@ def avoid_obstacles(
             groups.append([(f"fold side={s:+d}", "fold", along, 0.0)])
         # Nearby shifts have nearby solutions: each direction warm-starts from its last one.
         warm: dict[float, dict[str, Any]] = {1.0: {}, -1.0: {}}
+        # The positions of P1 where the parabola holds the chain form an interval: once a
+        # direction has left it (a failure after a success, or P1 beyond the family's
+        # domain), that direction is closed.
+        entered = {1.0: False, -1.0: False}
+        closed = {1.0: False, -1.0: False}
         for group in groups:
             found = []
             for label, kind, value, direction in group:
+                if kind == "q" and closed[direction]:
+                    continue
                 if kind == "q":
                     state = warm[direction]
                     cand = quadratic_candidate(problem, s, value, max_iter, warm=state)
-                    if cand.joints is None:
+                    if cand.joints is None or not cand.converged:
                         state.clear()  # a failed solve leaves no useful start behind
+                        if entered[direction] or cand.evaluations == 0:
+                            closed[direction] = True
+                    else:
+                        entered[direction] = True
                 elif kind == "arc":
                     cand = arc_candidate(problem, s, max_iter)
                 else:

@@ -142,6 +142,7 @@ def _chord_walk(
     """
     bx, by = tx - 2.0 * px, -2.0 * py  # B = P0 - 2 P1 + P2 (P0 at the origin)
     bb = bx * bx + by * by
+    sqrt = math.sqrt
     t = 0.0
     tau = 0.0  # dt/dpy
     valid = True
@@ -153,26 +154,33 @@ def _chord_walk(
         vb = vx * bx + vy * by
         s = guesses[i]
         if s <= 0.0:
-            s = d / math.sqrt(vv) if vv > 0 else math.sqrt(d / math.sqrt(bb))
+            if vv > 0.0:
+                s = d / sqrt(vv)
+                s *= max(0.5, 1.0 - s * vb / vv)  # second order: |s v + s^2 B| ~ d
+            else:
+                s = sqrt(d / sqrt(bb))
         lo, hi = 0.0, math.inf
         for _ in range(60):
             # w = s v + s^2 B; |w|^2 = s^2 vv + 2 s^3 vb + s^4 bb
             s2 = s * s
-            dist = math.sqrt(s2 * vv + 2.0 * s2 * s * vb + s2 * s2 * bb)
+            dist = sqrt(s2 * (vv + 2.0 * s * vb + s2 * bb))
             g = dist - d
-            if g < 0:
+            if g < 0.0:
                 lo = s
-            elif g > 0:
+            elif g > 0.0:
                 hi = s
             else:
                 break
-            slope = (s * vv + 3.0 * s2 * vb + 2.0 * s2 * s * bb) / dist if dist > 0 else 0.0
-            new = s - g / slope if slope > 0 else -1.0
+            slope = s * (vv + 3.0 * s * vb + 2.0 * s2 * bb) / dist if dist > 0.0 else 0.0
+            if slope > 0.0:
+                step = g / slope
+                if abs(step) <= 4.0 * _EPS * s:
+                    break  # converged: the correction is below rounding
+                new = s - step
+            else:
+                new = -1.0
             if not (lo < new < hi):
                 new = 0.5 * (lo + hi) if hi < math.inf else 2.0 * max(s, lo)
-            if abs(new - s) <= 4.0 * _EPS * new:
-                s = new
-                break
             s = new
         guesses[i] = s
         # Distance from C(t) grows along the curve while 2 bb s^2 + 3 vb s + vv > 0.

@@ -255,7 +255,16 @@ class ClearanceFunction:
         self.radius = np.array([c.radius for c in capsules])
         self.floor = max(floors) if floors else None
         self.empty = not capsules and self.floor is None
-        self._capsules = [(*c.a.tolist(), *c.b.tolist(), c.radius) for c in capsules]
+        self._capsules = [
+            (
+                *c.a.tolist(),
+                *c.b.tolist(),
+                c.radius,
+                *(0.5 * (c.a + c.b)).tolist(),
+                0.5 * float(np.hypot(*(c.b - c.a))),
+            )
+            for c in capsules
+        ]
 
     def per_obstacle(self, joints: np.ndarray) -> tuple[np.ndarray, float]:
         """Gaps (capsule count,) of the nearest link to each capsule, and the floor's gap."""
@@ -284,9 +293,17 @@ class ClearanceFunction:
             gaps, _ = self.per_obstacle(joints)
             return min(best, float(gaps.min()))
         # Small problems (the usual case): Python floats beat numpy's per-call overhead.
-        for ax, ay, bx, by, r in self._capsules:
+        links = list(zip(rows, rows[1:], strict=False))
+        for ax, ay, bx, by, r, cx, cy, half in self._capsules:
             reach = r + self.link_radius
-            for (px, py), (qx, qy) in zip(rows, rows[1:], strict=False):
-                gap = _segment_distance(px, py, qx, qy, ax, ay, bx, by) - reach
+            for (px, py), (qx, qy) in links:
+                # The axis lies within `half` of its midpoint: a cheap lower bound first.
+                near = _point_segment(cx, cy, px, py, qx, qy)
+                if near - half - reach >= best:
+                    continue
+                if half == 0.0:
+                    gap = near - reach  # a disc: exact already
+                else:
+                    gap = _segment_distance(px, py, qx, qy, ax, ay, bx, by) - reach
                 best = min(best, gap)
         return best

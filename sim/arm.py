@@ -290,8 +290,11 @@ class Arm:
         return ("self", "floor", "obstacle")[c2], (g1, g2)
 
     def _near_pairs(self) -> np.ndarray:
-        """Geom pairs (P, 2) whose distance is measured: link-obstacle, link-floor, and links
-        on bodies that are not parent and child (MuJoCo never collides those)."""
+        """Geom pairs (P, 2) whose distance is measured, each (link, other).
+
+        Link-obstacle, link-floor, and links on bodies that are not parent and child (MuJoCo
+        never collides those).
+        """
         model = self.model
         links = [int(g) for g in self._link_geoms]
         others = [int(g) for g in np.flatnonzero(self._category == _FLOOR)]
@@ -306,18 +309,21 @@ class Arm:
         return np.array(pairs, dtype=int).reshape(-1, 2)
 
     def _near(self) -> list[tuple[tuple[int, int], float]]:
-        """Pairs closer than ``near_gap`` (or touching) at the current kinematics, with their
-        signed distances [link units]."""
+        """Pairs closer than ``near_gap`` at the current kinematics, with distances.
+
+        Returns:
+            ``((geom1, geom2), signed distance [link units])`` per pair, negative if touching.
+        """
         model, data = self.model, self.data
         if not len(self._pairs):
             return []
         g1, g2 = self._pairs[:, 0], self._pairs[:, 1]
-        ct, ca = model.geom_contype, model.geom_conaffinity
-        live = ((ct[g1] & ca[g2]) | (ct[g2] & ca[g1])) != 0
         # Bounding spheres first: most pairs are far apart (planes have no bound).
-        centre = np.linalg.norm(data.geom_xpos[g1] - data.geom_xpos[g2], axis=1)
-        bound = centre - model.geom_rbound[g1] - model.geom_rbound[g2]
-        live &= ~self._bounded | (bound < self.near_gap)
+        diff = data.geom_xpos[g1] - data.geom_xpos[g2]
+        reach = model.geom_rbound[g1] + model.geom_rbound[g2] + self.near_gap
+        live = ~self._bounded | (np.einsum("ij,ij->i", diff, diff) < reach * reach)
+        ct, ca = model.geom_contype, model.geom_conaffinity  # disabled obstacle slots are 0
+        live &= ((ct[g1] & ca[g2]) | (ct[g2] & ca[g1])) != 0
         out = []
         for a, b in self._pairs[live].tolist():
             dist = mujoco.mj_geomDistance(model, data, a, b, self.near_gap, None)
@@ -354,8 +360,7 @@ class Arm:
             self._open(pair, kind, time, -dist)
 
     def _sample(self, time: float) -> None:
-        """Measure near pairs now, then end the events of pairs neither touched since the last
-        sample nor near now."""
+        """Sample near pairs now, and end events of pairs neither near nor touched since."""
         self._kinematics()
         for pair, dist in self._near():
             kind = ("self", "floor", "obstacle")[self._category[pair[1]]]

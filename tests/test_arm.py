@@ -141,3 +141,55 @@ def test_same_setpoints_give_the_same_trajectory():
 def test_bad_input_raises_a_clear_error(arm, call, error, match):
     with pytest.raises(error, match=match):
         call(arm)
+
+
+def _beside(joints, link, gap, obstacle_radius=0.1):
+    """A disc ``gap`` clear of the capsule of ``link`` (0-based), beside its midpoint."""
+    a, b = joints[link], joints[link + 1]
+    normal = np.array([-(b - a)[1], (b - a)[0]]) / np.hypot(*(b - a))
+    return Capsule.disc((a + b) / 2 + normal * (0.05 + obstacle_radius + gap), obstacle_radius)
+
+
+@pytest.mark.parametrize("gap", [0.012, 0.008, 0.002])
+def test_a_link_near_but_clear_of_an_obstacle_feels_no_contact_force(gap):
+    q = np.array([0.3, -0.5, 0.8, 0.1, -0.4])
+    joints = joint_positions(q, np.ones(5))
+    arm = Arm(build_scene(PAPER_JOINTS, [_beside(joints, 3, gap)]))
+    arm.reset(q)
+    assert arm.geom_distance("link4", "obstacle0") == pytest.approx(gap, abs=1e-9)
+    assert arm.data.ncon == 0 and arm.data.nefc == 0
+    np.testing.assert_array_equal(arm.data.qfrc_constraint, 0.0)
+    assert arm.contacts() == ()
+    if gap < NEAR_MISS_GAP:
+        (miss,) = arm.near_misses()
+        assert miss.geoms == ("link4", "obstacle0")
+        assert miss.depth == pytest.approx(-gap, abs=1e-9)
+    else:
+        assert arm.events() == ()
+
+
+def test_a_pose_0_005_from_an_obstacle_holds_its_setpoint_without_contact_force():
+    q = np.array([0.3, -0.5, 0.8, 0.1, -0.4])
+    joints = joint_positions(q, np.ones(5))
+    arm = Arm(build_scene(PAPER_JOINTS, [_beside(joints, 4, 0.005)]))
+    arm.reset(q)
+    arm.set_setpoints(q)
+    for _ in range(100):  # 1 s in 10 ms control periods
+        arm.step(5)
+        assert np.hypot(*(arm.tip() - joints[-1])) <= 1e-5
+        assert arm.data.nefc == 0
+    assert arm.contacts() == ()
+    (miss,) = arm.near_misses()  # one event over the whole hold, not one per period
+    assert miss.geoms == ("link5", "obstacle0")
+    assert miss.duration == pytest.approx(arm.time, abs=1e-9)
+
+
+def test_a_touching_contact_between_near_miss_samples_is_still_recorded():
+    arm = Arm(build_scene(PAPER_JOINTS, [Capsule.disc((1.2, 2.8), 0.1)]))
+    arm.reset()
+    arm.set_setpoints([-0.8, 0, 0, 0, 0])
+    arm.step(400)  # one call: near misses sampled only at its ends, touching at every step
+    assert arm.contacts()
+    for event in arm.contacts():
+        assert event.kind == "obstacle" and event.depth > COLLISION_DEPTH and event.duration > 0
+        assert arm.geom_distance(*event.geoms) > NEAR_MISS_GAP  # swept past: clear at the end

@@ -187,7 +187,7 @@ def _arrays_in(value):
     [
         ((0.1, 0.0), {}),
         ((3.0, 2.0), {}),
-        ((2.0, 4.0), {"obstacles": [Capsule.disc((1.5, 3.9), 0.1)]}),
+        ((2.0, 4.0), {"obstacles": [Capsule.disc((1.5, 3.9), 0.1)], "link_radius": 0.05}),
     ],
     ids=["arc", "quadratic", "attempts"],
 )

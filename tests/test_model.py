@@ -227,3 +227,36 @@ def test_set_obstacles_rejects_more_obstacles_than_slots():
     m = sm.build_scene(chain(2), obstacle_slots=1)
     with pytest.raises(ValueError, match="1 obstacle slots"):
         sm.set_obstacles(m, [Capsule.disc((1, 1), 0.1)] * 2)
+
+
+@pytest.mark.parametrize(
+    "obstacle",
+    [
+        Capsule.disc((0.0, 2.5), 0.3),  # larger than the slot's compiled size
+        Capsule.disc((0.3, 2.5), 0.3),  # touches only through the grown radius
+        Capsule((-3.0, 2.5), (0.1, 2.5), 0.05),  # long: crosses the arm far from its centre
+    ],
+)
+def test_a_filled_obstacle_slot_collides_with_the_mid_phase_on(obstacle):
+    m = sm.build_scene(PAPER_JOINTS, (), obstacle_slots=1)
+    assert not m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_MIDPHASE
+    sm.set_obstacles(m, [obstacle])
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    pairs = {(m.geom(c.geom1).name, m.geom(c.geom2).name) for c in d.contact[: d.ncon]}
+    assert pairs == {("link3", "obstacle0")}
+    expected = mujoco.mj_geomDistance(m, d, m.geom("link3").id, m.geom("obstacle0").id, 1.0, None)
+    assert d.contact.dist[0] == pytest.approx(expected, abs=1e-9) and expected < 0
+
+
+def test_geoms_have_no_contact_margin(model):
+    np.testing.assert_array_equal(model.geom_margin, 0.0)
+    np.testing.assert_array_equal(model.geom_gap, 0.0)
+
+
+def test_shipped_and_built_scenes_have_the_same_gradient_skybox():
+    for m in (shipped(), built_paper()):
+        sky = m.texture("skybox")
+        assert sky.type[0] == mujoco.mjtTexture.mjTEXTURE_SKYBOX
+        assert (sky.width[0], sky.height[0]) == (sm.SKYBOX_SIZE, 6 * sm.SKYBOX_SIZE)
+    np.testing.assert_array_equal(shipped().tex_data, built_paper().tex_data)

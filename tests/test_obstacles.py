@@ -238,3 +238,10 @@ def test_clearance_agrees_with_dense_sampling_of_links_and_capsules(joints, caps
             brute = min(brute, float(lowest) - radius - floor)
     assert exact <= brute + 1e-12
     assert brute - exact <= spacing + 1e-12
+
+
+@pytest.mark.parametrize("bad", [object(), (1.0, 2.0), "floor"])
+def test_clearance_rejects_items_that_are_not_obstacles(bad):
+    # Silently skipping an unknown item would report a collision-free pose that is not.
+    with pytest.raises(InvalidObstacleError, match="Capsule or Floor"):
+        clearance(PAPER_JOINTS, [Capsule.disc((0.0, 2.5), 0.2), bad])

@@ -19,8 +19,10 @@
     kp * 0.25 rad. I = 41.72, 21.39, 9.052, 2.718, 0.384 kg m^2.
   - Gravity is compensated on every link (gravcomp="1"), so the servos hold any pose without
     steady-state error.
-  - Contacts: collision geoms have margin = gap = 0.01 (sim.model.NEAR_MISS_GAP), so MuJoCo lists
-    pairs closer than that as inactive contacts (no force) and near misses are seen.
+  - Contacts: no margin or gap (MuJoCo's default 0), so only touching geoms exert forces; near
+    misses (closer than sim.model.NEAR_MISS_GAP = 0.01) are measured by sim.arm.Arm with
+    mj_geomDistance. A margin would push the arm away: MuJoCo adds both geoms' margins and gap
+    does not lower the pair's includemargin.
 -->
 <mujoco model="arm5">
   <compiler angle="radian" autolimits="true"/>
@@ -55,7 +57,7 @@
       <geom contype="0" conaffinity="0" group="2" density="0"/>
     </default>
     <default class="collision">
-      <geom type="capsule" group="3" density="0" margin="0.01" gap="0.01"/>
+      <geom type="capsule" group="3" density="0"/>
     </default>
   </default>
 

@@ -9,7 +9,8 @@
   across the plane (axis along world y, half length 0.25), so that its section in the arm's
   plane is exactly the solver's disc. The floor is 0.05 below a link lying on the paper's
   x axis (z = -(link radius + 0.05) = -0.1), so targets at paper y = 0 are reachable without
-  touching it.
+  touching it. Geoms have no contact margin: only touching geoms exert forces (near misses are
+  measured by sim.arm.Arm). The gradient skybox is small (64 px wide): it is a smooth gradient.
 -->
 <mujoco model="arm5_scene">
   <include file="arm5.xml"/>
@@ -22,12 +23,13 @@
 
   <default>
     <default class="obstacle">
-      <geom type="capsule" group="1" rgba="0.85 0.35 0.2 1" density="0" margin="0.01"
-          gap="0.01"/>
+      <geom type="capsule" group="1" rgba="0.85 0.35 0.2 1" density="0"/>
     </default>
   </default>
 
   <asset>
+    <texture name="skybox" type="skybox" builtin="gradient" rgb1="0.3 0.5 0.7" rgb2="0 0 0"
+        width="64" height="384"/>
     <texture name="groundplane" type="2d" builtin="checker" mark="edge" rgb1="0.2 0.3 0.4"
         rgb2="0.1 0.2 0.3" markrgb="0.8 0.8 0.8" width="300" height="300"/>
     <material name="groundplane" texture="groundplane" texuniform="true" texrepeat="5 5"
@@ -39,8 +41,7 @@
     <!-- side: along +y at the arm's plane; overview: front left, above (sim.model.camera_poses). -->
     <camera name="side" pos="1.5 -8.5 2.5" xyaxes="1 0 0 0 0 1"/>
     <camera name="overview" pos="-3 -7.5 6.5" xyaxes="0.8575 -0.5145 0 0.214 0.3566 0.9094"/>
-    <geom name="floor" type="plane" size="0 0 0.05" pos="0 0 -0.1" material="groundplane"
-        margin="0.01" gap="0.01"/>
+    <geom name="floor" type="plane" size="0 0 0.05" pos="0 0 -0.1" material="groundplane"/>
     <!-- Each obstacle is a static body with one capsule at its origin, so that
          sim.model.set_obstacles can move it in place. quat turns the capsule's axis to world y. -->
     <body name="obstacle0" pos="1.5 0 3.9" quat="0.70710678 -0.70710678 0 0">
