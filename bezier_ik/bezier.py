@@ -59,6 +59,8 @@ _EPS = 2.220446049250313e-16
 
 
 def _parse_side(value: Any) -> int | None:
+    if isinstance(value, bool) or not isinstance(value, str | int | float | None):
+        value = repr(value)  # only strings, +-1 or None are accepted below
     if value in ("auto", None):
         return None
     if value in ("left", 1, +1.0):
@@ -216,5 +218,12 @@ def _parse_options(options: dict[str, Any]) -> dict[str, Any]:
             )
         out["curve"] = options["curve"]
     if "search" in options:
-        out["search"] = bool(options["search"])
+        if not isinstance(options["search"], bool):
+            raise InvalidOptionError(
+                f"bezier: search expected True or False, got {options['search']!r}",
+                "search",
+                options["search"],
+                (True, False),
+            )
+        out["search"] = options["search"]
     return out

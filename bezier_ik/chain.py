@@ -16,6 +16,7 @@ from .errors import InvalidChainError, InvalidTargetError
 __all__ = [
     "absolute_angles",
     "as_joints",
+    "as_lengths",
     "chain_and_lengths",
     "as_point",
     "forward_kinematics",
@@ -112,8 +113,12 @@ def _lengths(array: np.ndarray) -> list[float]:
 
 
 def link_lengths(joints: npt.ArrayLike) -> np.ndarray:
-    """Link lengths of a chain, shape (m-1,) [link units]."""
-    return np.array(_lengths(np.asarray(joints, dtype=float)))
+    """Link lengths of a chain, shape (m-1,) [link units].
+
+    Raises:
+        InvalidChainError: Not a valid chain (see :func:`as_joints`).
+    """
+    return np.array(chain_and_lengths(joints)[1])
 
 
 def max_link_error(joints: npt.ArrayLike, lengths: npt.ArrayLike) -> float:
@@ -121,6 +126,30 @@ def max_link_error(joints: npt.ArrayLike, lengths: npt.ArrayLike) -> float:
     actual = _lengths(np.asarray(joints, dtype=float))
     expected = np.asarray(lengths, dtype=float).tolist()
     return max(abs(a - e) for a, e in zip(actual, expected, strict=True))
+
+
+def as_lengths(lengths: npt.ArrayLike, *, name: str = "lengths") -> np.ndarray:
+    """Validate link lengths: a non-empty 1-D array of finite positive numbers (a copy).
+
+    Raises:
+        InvalidChainError: Wrong shape, empty, NaN/inf, or a length <= 0.
+    """
+    try:
+        array = np.array(lengths, dtype=float, copy=True)
+    except (TypeError, ValueError) as exc:
+        raise InvalidChainError(
+            f"{name}: expected a 1-D array of positive numbers, got {lengths!r}", lengths
+        ) from exc
+    if array.ndim != 1 or array.size == 0:
+        raise InvalidChainError(
+            f"{name}: expected a non-empty 1-D array of link lengths, got shape {array.shape}",
+            lengths,
+        )
+    if not (np.isfinite(array).all() and (array > 0).all()):
+        raise InvalidChainError(
+            f"{name}: expected finite positive link lengths, got {array.tolist()}", lengths
+        )
+    return array
 
 
 def reach_limits(lengths: npt.ArrayLike) -> tuple[float, float]:
@@ -131,15 +160,22 @@ def reach_limits(lengths: npt.ArrayLike) -> tuple[float, float]:
 
     Returns:
         ``(r_min, r_max)`` [link units].
+
+    Raises:
+        InvalidChainError: Lengths that are not finite and positive.
     """
-    array = np.asarray(lengths, dtype=float)
+    array = as_lengths(lengths)
     total = float(array.sum())
     return max(0.0, 2.0 * float(array.max()) - total), total
 
 
 def absolute_angles(joints: npt.ArrayLike) -> np.ndarray:
-    """Direction of each link from the x axis, shape (m-1,) [rad]."""
-    delta = np.diff(np.asarray(joints, dtype=float), axis=0)
+    """Direction of each link from the x axis, shape (m-1,) [rad].
+
+    Raises:
+        InvalidChainError: Not a valid chain (see :func:`as_joints`).
+    """
+    delta = np.diff(as_joints(joints), axis=0)
     return np.arctan2(delta[:, 1], delta[:, 0])
 
 
@@ -151,7 +187,8 @@ def relative_angles(joints: npt.ArrayLike, *, base_angle: float = math.pi / 2) -
     """
     absolute = absolute_angles(joints)
     relative = np.diff(np.concatenate([[base_angle], absolute]))
-    return (relative + math.pi) % (2.0 * math.pi) - math.pi
+    wrapped = (relative + math.pi) % (2.0 * math.pi) - math.pi  # in [-pi, pi)
+    return np.where(wrapped <= -math.pi, wrapped + 2.0 * math.pi, wrapped)
 
 
 def forward_kinematics(
@@ -171,13 +208,28 @@ def forward_kinematics(
 
     Returns:
         Joint positions (m, 2) [link units].
+
+    Raises:
+        InvalidChainError: Bad base, lengths, or angles (shape or non-finite values).
     """
-    lengths = np.asarray(lengths, dtype=float)
-    absolute = base_angle + np.cumsum(np.asarray(angles, dtype=float))
+    try:
+        origin = as_point(base, name="base")
+    except InvalidTargetError as exc:
+        raise InvalidChainError(str(exc), base) from exc
+    lengths = as_lengths(lengths)
+    try:
+        theta = np.array(angles, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidChainError(f"angles: expected numbers [rad], got {angles!r}", angles) from exc
+    if theta.shape != lengths.shape or not np.isfinite(theta).all():
+        raise InvalidChainError(
+            f"angles: expected {lengths.size} finite angles (one per link) [rad], got "
+            f"{theta.tolist()}",
+            angles,
+        )
+    absolute = base_angle + np.cumsum(theta)
     steps = lengths[:, None] * np.column_stack([np.cos(absolute), np.sin(absolute)])
-    return np.vstack(
-        [np.asarray(base, dtype=float), np.asarray(base, dtype=float) + np.cumsum(steps, axis=0)]
-    )
+    return np.vstack([origin, origin + np.cumsum(steps, axis=0)])
 
 
 def stretched_pose(base: np.ndarray, lengths: np.ndarray, direction: np.ndarray) -> np.ndarray:

@@ -554,13 +554,20 @@ def fold_candidate(problem: Problem, side: int) -> Candidate:
         r_lo, r_hi = _reach(lengths[i + 1 :])
         dist = math.hypot(tx - px, ty - py)
         lo, hi = max(r_lo, abs(dist - d)), min(r_hi, dist + d)
-        rho = min(max(dist * r_hi / (r_hi + d), lo), hi) if lo <= hi else 0.5 * (lo + hi)
+        # Keep rho off the ends of its interval when it has room: there the two circles only
+        # touch, and the intersection would amplify rounding to sqrt(eps).
+        inset = 0.1 * (hi - lo) if hi > lo else 0.0
+        rho = (
+            min(max(dist * r_hi / (r_hi + d), lo + inset), hi - inset)
+            if lo <= hi
+            else 0.5 * (lo + hi)
+        )
         if dist > 1e-15 * problem.total:
             ex, ey = (tx - px) / dist, (ty - py) / dist
             along = (d * d - rho * rho + dist * dist) / (2.0 * dist)
         else:
             ex, ey, along = f.ux, f.uy, 0.0
-        off = math.sqrt(max(0.0, d * d - along * along))
+        off = math.sqrt(max(0.0, (d - along) * (d + along)))
         px, py = px + along * ex - side * off * ey, py + along * ey + side * off * ex
         joints.append((px, py))
     dist = math.hypot(tx - px, ty - py)
@@ -625,6 +632,8 @@ def candidate_result(
     blocked: bool = False,
 ) -> IKResult:
     """Measure a candidate pose and wrap it as an :class:`IKResult`."""
+    joints = np.array(cand.joints)
+    joints[0] = problem.base  # the base is fixed exactly, whatever rounding the curve did
     info: dict[str, Any] = dict(cand.info or {})
     info["weights"] = (1.0, cand.weight, 1.0)
     info["families_tried"] = tuple(tried)
@@ -632,7 +641,7 @@ def candidate_result(
         info.update(extra)
     return finish(
         problem,
-        cand.joints,
+        joints,
         solver=solver,
         iterations=evaluations,
         tol=tol,

@@ -111,10 +111,15 @@ class Floor:
     height: float = 0.0
 
     def __post_init__(self) -> None:
-        if not np.isfinite(float(self.height)):
+        try:
+            height = float(self.height)
+        except (TypeError, ValueError):
+            height = math.nan
+        if isinstance(self.height, bool) or not math.isfinite(height):
             raise InvalidObstacleError(
                 f"Floor.height: expected a finite number, got {self.height!r}", self.height
             )
+        object.__setattr__(self, "height", height)
 
 
 Obstacle = Capsule | Floor
@@ -233,9 +238,10 @@ def clearance(
     joints: npt.ArrayLike, obstacles: Sequence[Obstacle], link_radius: float = 0.0
 ) -> float:
     """Smallest gap between a link capsule and an obstacle [link units]; ``inf`` if none."""
-    if not obstacles:
+    items = as_obstacles(obstacles)
+    if not items:
         return float("inf")
-    return ClearanceFunction(obstacles, link_radius)(np.asarray(joints, dtype=float))
+    return ClearanceFunction(items, link_radius)(np.asarray(joints, dtype=float))
 
 
 class ClearanceFunction:

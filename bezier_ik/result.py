@@ -37,6 +37,28 @@ def _frozen_array(value: Any, dtype: type = float) -> np.ndarray:
     return array
 
 
+def _freeze(value: Any) -> Any:
+    """Read-only deep copy of solver extras: arrays, mappings and sequences inside ``info``."""
+    if isinstance(value, np.ndarray):
+        return _frozen_array(value, value.dtype.type)
+    if isinstance(value, Mapping):
+        return types.MappingProxyType({k: _freeze(v) for k, v in value.items()})
+    if isinstance(value, list | tuple):
+        return tuple(_freeze(v) for v in value)
+    return value
+
+
+def _thaw(value: Any) -> Any:
+    """Plain (picklable) copy of a frozen value."""
+    if isinstance(value, np.ndarray):
+        return np.array(value)
+    if isinstance(value, Mapping):
+        return {k: _thaw(v) for k, v in value.items()}
+    if isinstance(value, tuple):
+        return tuple(_thaw(v) for v in value)
+    return value
+
+
 @dataclass(frozen=True)
 class IKResult:
     """Outcome of one IK solve. Owns its arrays (read-only copies, never views of inputs).
@@ -76,7 +98,7 @@ class IKResult:
         object.__setattr__(self, "link_error", float(self.link_error))
         object.__setattr__(self, "clearance", float(self.clearance))
         object.__setattr__(self, "iterations", int(self.iterations))
-        object.__setattr__(self, "info", types.MappingProxyType(dict(self.info)))
+        object.__setattr__(self, "info", _freeze(self.info))
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         # The read-only info mapping does not pickle; rebuild from a plain dict (processes).
@@ -92,7 +114,7 @@ class IKResult:
                 None if self.control_points is None else np.array(self.control_points),
                 self.curve,
                 self.solver,
-                dict(self.info),
+                _thaw(self.info),
             ),
         )
 

@@ -329,10 +329,6 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
     def _initialize_simulation(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
         """Compile the scene in memory (no XML file) with K obstacle slots."""
         model = build_scene(self._home, link_radius=self._link_radius, obstacle_slots=self._slots)
-        # Obstacle slots are moved at reset, but the mid-phase bounding-volume tree of the world
-        # body is built at compile time (without the slots that started disabled): with it on,
-        # a moved obstacle is never tested against the links. The world has a few geoms only.
-        model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_MIDPHASE
         model.vis.global_.offwidth = max(model.vis.global_.offwidth, self.width)
         model.vis.global_.offheight = max(model.vis.global_.offheight, self.height)
         return model, mujoco.MjData(model)

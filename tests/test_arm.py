@@ -136,6 +136,7 @@ def test_same_setpoints_give_the_same_trajectory():
         (lambda a: a.geom_distance("link1", "nope"), ValueError, "no geom named"),
         (lambda a: Arm("model"), TypeError, "MjModel"),
         (lambda a: Arm(a.model, collision_depth=-1), ValueError, "collision_depth"),
+        (lambda a: Arm(a.model, near_gap=-0.01), ValueError, "near_gap"),
     ],
 )
 def test_bad_input_raises_a_clear_error(arm, call, error, match):
