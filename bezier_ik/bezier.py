@@ -17,19 +17,26 @@ fits), made exact, frame-invariant and whole-workspace:
 * **Exact joints.** Each joint is the first crossing of the curve with the circle of radius
   ``d_i`` around the previous joint, solved by safeguarded Newton on the continuous curve; the
   end effector is placed the same way and the residual is ``t_tip - 1``.
-* **Continuity.** On the extended parabola, the distance from a curve point to later points is
-  strictly increasing whenever ``9 (v.B)^2 < 8 |v|^2 |B|^2`` or ``v.B >= 0`` (``v`` the tangent,
-  ``B = P0 - 2 P1 + P2``); the worst case is at ``t = 0``, which bounds ``h`` to an interval
-  ``[h_lo(a), h_hi(a)]`` in closed form. Inside it every crossing is unique, the residual is
-  continuous in ``h`` and Brent's bracketing method converges to machine precision.
-* **Whole workspace.** Near the base the paper's parabola cannot hold the chain inside that
-  interval (its "safe zone" fold). The solver then uses the circular arc through P0 and P2 - the
+* **Continuity.** Along the extended parabola the distance from a curve point ``C(t)`` to a
+  later point ``C(t + s)`` grows while ``2|B|^2 s^2 + 3(v.B) s + |v|^2 > 0`` (``v`` the tangent
+  at ``t``, ``B = P0 - 2 P1 + P2``). A walk is *valid* when every joint's crossing lies before
+  the first root of that quadratic: then each crossing is the unique first one and moves
+  smoothly with ``h`` (implicit function theorem), so the residual is continuous and
+  differentiable on every stretch of valid walks; its derivative comes out of the same walk.
+  With the closed-form bound ``h < h_hi(a)`` (``sqrt(2) D`` at ``a = 0.5``) every walk is
+  valid whatever the link lengths. P1's height is found by Newton's method kept inside a
+  bracket, started where the parabola's arc length equals the chain's length; an invalid walk
+  ends the search in this family instead of letting a root finder converge onto a jump.
+* **Whole workspace.** Near the base the paper's parabola cannot hold the chain with valid walks
+  (its "safe zone" fold). The solver then uses the circular arc through P0 and P2 - the
   rational quadratic Bezier on the same three control points with weight ``w = cos(theta/2)``,
-  negative for a major arc - whose chord equation ``sum 2 asin(d_i / 2R) = theta(R)`` is smooth
-  in the curvature. Chains that fit neither (a dominant link close to its inner unreachable
-  disc) are placed by an exact fold: each joint at a circle-circle intersection that keeps the
-  rest of the chain able to reach the target. ``IKResult.curve`` records ``"quadratic"``,
-  ``"arc"`` or ``"fold"``.
+  negative for a major arc - whose chord equation ``sum 2 asin(d_i / 2R) = theta`` is smooth
+  in the arc angle ``theta`` (Brent's method). Chains that fit neither (a dominant link close
+  to its inner unreachable disc) are placed by an exact fold: each joint at a circle-circle
+  intersection that keeps the rest of the chain able to reach the target. ``IKResult.curve``
+  records ``"quadratic"``, ``"arc"`` or ``"fold"`` (``"straight"`` and ``"folded"`` on the
+  workspace's outer and inner boundaries). Switching family is a jump in the pose: a target
+  moving across the switch sees the arm change shape at once.
 """
 
 from __future__ import annotations
@@ -92,31 +99,24 @@ def solve_exact(
     dist = problem.distance
     bend = _parse_side(side)
     chosen_side = bend_side(problem) if bend is None else bend
+    # On the workspace's boundaries the pose is forced: stretched (a target within tol beyond
+    # full reach is reached by the stretched arm) or folded flat (inside the inner disc).
+    boundary = None
     if dist >= problem.total * (1.0 - 4.0 * _EPS):
-        cand = straight_candidate(problem)
+        boundary = straight_candidate(problem), problem.beyond_reach(tol_abs)
+    elif dist < problem.r_min:
+        boundary = folded_candidate(problem), problem.inside_inner_disc(tol_abs)
+    if boundary is not None:
+        pose, unreachable = boundary
         return finish(
             problem,
-            cand.joints,
+            pose.joints,
             solver=solver,
             iterations=0,
             tol=tol_abs,
-            # A target within tol beyond full reach is reached by the stretched arm.
-            unreachable=problem.beyond_reach(tol_abs),
+            unreachable=unreachable,
             min_clearance=min_clearance,
-            curve="straight",
-            info={"side": chosen_side},
-        )
-    if dist < problem.r_min:
-        cand = folded_candidate(problem)
-        return finish(
-            problem,
-            cand.joints,
-            solver=solver,
-            iterations=0,
-            tol=tol_abs,
-            unreachable=problem.inside_inner_disc(tol_abs),
-            min_clearance=min_clearance,
-            curve="folded",
+            curve=pose.curve,
             info={"side": chosen_side},
         )
     cand, tried = exact_candidates(

@@ -23,7 +23,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .chain import stretched_pose
-from .obstacles import Capsule, Floor, Obstacle
+from .obstacles import Capsule, Floor, Obstacle, _segment_distance
 from .problem import Problem, finish, make_problem, option, unknown_options
 from .result import IKResult, Status
 
@@ -223,33 +223,6 @@ def _compile_obstacles(obstacles: Sequence[Obstacle]) -> list[tuple[float, ...]]
     return out
 
 
-def _point_segment(  # noqa: PLR0917 (hot path: plain floats, no tuples)
-    px: float, py: float, ax: float, ay: float, bx: float, by: float
-) -> float:
-    ux = bx - ax
-    uy = by - ay
-    denom = ux * ux + uy * uy
-    t = 0.0 if denom <= 0.0 else min(1.0, max(0.0, ((px - ax) * ux + (py - ay) * uy) / denom))
-    return math.hypot(px - ax - t * ux, py - ay - t * uy)
-
-
-def _segment_segment(  # noqa: PLR0917 (hot path: plain floats, no tuples)
-    px: float, py: float, qx: float, qy: float, ax: float, ay: float, bx: float, by: float
-) -> float:
-    d1 = (qx - px) * (ay - py) - (qy - py) * (ax - px)
-    d2 = (qx - px) * (by - py) - (qy - py) * (bx - px)
-    d3 = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
-    d4 = (bx - ax) * (qy - ay) - (by - ay) * (qx - ax)
-    if d1 * d2 < 0.0 and d3 * d4 < 0.0:
-        return 0.0
-    return min(
-        _point_segment(px, py, ax, ay, bx, by),
-        _point_segment(qx, qy, ax, ay, bx, by),
-        _point_segment(ax, ay, px, py, qx, qy),
-        _point_segment(bx, by, px, py, qx, qy),
-    )
-
-
 def _link_gap(  # noqa: PLR0917 (hot path: plain floats, no tuples)
     px: float,
     py: float,
@@ -263,7 +236,7 @@ def _link_gap(  # noqa: PLR0917 (hot path: plain floats, no tuples)
     gap = math.inf
     for ob in avoid:
         if ob[0] == 0.0:
-            g = _segment_segment(px, py, qx, qy, ob[1], ob[2], ob[3], ob[4]) - ob[5] - radius
+            g = _segment_distance(px, py, qx, qy, ob[1], ob[2], ob[3], ob[4]) - ob[5] - radius
         else:
             low = qy if first else min(py, qy)
             g = low - radius - ob[1]
