@@ -2,7 +2,7 @@
 
 MuJoCo reads ``MUJOCO_GL`` once, at import time. A value the user set is respected; otherwise
 the default is ``egl``, which renders off-screen without a display (through Mesa on a CPU).
-:func:`sim.render.check_backend` probes whether rendering actually works.
+:func:`sim.render.backend_status` probes whether rendering actually works.
 """
 
 from __future__ import annotations

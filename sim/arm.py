@@ -249,10 +249,7 @@ class Arm:
     def _check_warnings(self) -> None:
         counts = self.data.warning.number
         if np.any(counts > self._warnings):
-            names = [
-                mujoco.mjtWarning(i).name
-                for i in np.flatnonzero(counts > self._warnings)
-            ]
+            names = [mujoco.mjtWarning(i).name for i in np.flatnonzero(counts > self._warnings)]
             self._warnings = counts.copy()
             raise RuntimeError(
                 f"MuJoCo warning {', '.join(names)} at t = {self.data.time:.4f} s "

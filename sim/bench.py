@@ -1,49 +1,57 @@
 """Kinematic benchmark of every solver on the same seeded problem sets (no physics).
 
 Every solver in :data:`bezier_ik.SOLVERS` (and ikpy, when it is installed) solves the same
-seeded problems on the paper's arm, starting from its straight-up pose:
+seeded problems on the paper's arm (:mod:`sim.bench_sets`), starting from its straight-up
+pose; in the ``moving`` test each solve starts from the previous pose and the largest joint
+jump per step measures temporal coherence.
 
-- ``random``: tips of forward kinematics of uniformly random joint angles (reachable);
-- ``near-base``: targets closer than 1.5 to the base (uniform over that disc);
-- ``near-boundary``: targets at 0.97-0.999 of full reach;
-- ``unreachable``: targets at 1.05-2 times full reach;
-- ``obstacles``: the paper's two obstacle scenes, then seeded random discs near the straight
-  line from the base to the target (links of radius 0.05);
-- ``moving``: the target walks in small steps around a circle through the workspace and
-  each solve starts from the previous pose; the largest joint jump per step measures
-  temporal coherence.
-
-Success is measured here, not taken from the solver: tip within the stated tolerance, every
-link within it of its length, and, with obstacles, no overlap; for unreachable targets, the
-honest ``UNREACHABLE`` status with the tip as close as full stretch allows. Solvers run with
-their default options. This module imports no MuJoCo (``bezier-ik bench`` stays light).
+Success is measured here, not taken from the solver: tip within :data:`BENCH_TOL`, every link
+within it of its length, and, with obstacles, no overlap; for unreachable targets, the honest
+``UNREACHABLE`` status with the tip as close as full stretch allows. Solvers run with their
+default options. The report is written by :mod:`sim.bench_report`. This module imports no
+MuJoCo (``bezier-ik bench`` stays light).
 """
 
 from __future__ import annotations
 
-import csv
 import datetime
-import json
 import math
 import os
-import platform
-import sys
 import time
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from tqdm import tqdm
 
 import bezier_ik
-from bezier_ik.chain import forward_kinematics, max_link_error, relative_angles
-from bezier_ik.obstacles import Capsule, clearance
+from bezier_ik.chain import forward_kinematics, link_lengths, max_link_error, relative_angles
+from bezier_ik.obstacles import clearance
 from bezier_ik.result import IKResult, Status
-from bezier_ik.scenes import PAPER_JOINTS, PAPER_LINK_RADIUS, PAPER_OBSTACLE_SCENES
+from bezier_ik.scenes import PAPER_JOINTS
+
+from .bench_report import format_markdown, write_csv, write_json, write_markdown, write_plots
+from .bench_sets import (
+    BENCH_TOL,
+    MOVING_CENTER,
+    MOVING_RADIUS,
+    SET_NOTES,
+    SETS,
+    Case,
+    make_cases,
+    moving_path,
+)
+from .reporting import machine_info
 
 __all__ = [
     "BENCH_TOL",
+    "FULL_N",
+    "MOVING_CENTER",
+    "MOVING_RADIUS",
+    "FULL_STEPS",
+    "QUICK_N",
+    "QUICK_STEPS",
     "SETS",
     "Case",
     "format_markdown",
@@ -56,122 +64,10 @@ __all__ = [
     "write_plots",
 ]
 
-BENCH_TOL = 1e-6
-"""Tolerance of the success criterion [link units] (tip error and link drift)."""
-
-SETS = ("random", "near-base", "near-boundary", "unreachable", "obstacles")
-"""The static problem sets, in table order."""
-
-MOVING_CENTER = (0.0, 2.5)
-MOVING_RADIUS = 2.0
-"""The moving target's circle [link units]: from 0.5 above the base to 0.9 of full reach."""
-
 FULL_N, QUICK_N = 200, 20
+"""Problems per static set: full run, ``quick`` run."""
 FULL_STEPS, QUICK_STEPS = 200, 60
-
-_SET_NOTES = {
-    "random": "FK of joint angles uniform in [-pi, pi)",
-    "near-base": "distance < 1.5, uniform over the disc",
-    "near-boundary": "distance in [0.97 L, 0.999 L]",
-    "unreachable": "distance in [1.05 L, 2 L]",
-    "obstacles": "paper Fig. 10 scenes + 1-2 random discs (r 0.1-0.25) near the base-target "
-    "line, link radius 0.05",
-}
-
-
-@dataclass(frozen=True)
-class Case:
-    """One benchmark problem: start pose, target, obstacles, link radius."""
-
-    set: str
-    joints: np.ndarray
-    target: np.ndarray
-    obstacles: tuple[Capsule, ...] = ()
-    link_radius: float = 0.0
-
-
-def _polar(distance: np.ndarray, angle: np.ndarray) -> np.ndarray:
-    return distance[:, None] * np.column_stack([np.cos(angle), np.sin(angle)])
-
-
-# Draws are made point by point (one row of two numbers each), so that the first k points of a
-# set are the same whatever its size.
-
-
-def _ring(rng: np.random.Generator, n: int, low: float, high: float) -> np.ndarray:
-    """Points with distance uniform in [low, high) and direction uniform."""
-    u = rng.uniform(0.0, 1.0, (n, 2))
-    return _polar(low + (high - low) * u[:, 0], 2.0 * math.pi * u[:, 1])
-
-
-def _disc(rng: np.random.Generator, n: int, radius: float) -> np.ndarray:
-    """Points uniform over the disc of ``radius`` around the origin."""
-    u = rng.uniform(0.0, 1.0, (n, 2))
-    return _polar(radius * np.sqrt(u[:, 0]), 2.0 * math.pi * u[:, 1])
-
-
-def _obstacle_cases(rng: np.random.Generator, n: int, total: float) -> list[Case]:
-    cases = [
-        Case("obstacles", s.joints, s.target, tuple(s.obstacles), s.link_radius)
-        for s in PAPER_OBSTACLE_SCENES[:n]
-    ]
-    radius = PAPER_LINK_RADIUS
-    while len(cases) < n:
-        distance = rng.uniform(1.5, 0.95 * total)
-        angle = rng.uniform(0.1 * math.pi, 0.9 * math.pi)
-        direction = np.array([math.cos(angle), math.sin(angle)])
-        target = distance * direction
-        normal = np.array([-direction[1], direction[0]])
-        discs = []
-        for _ in range(int(rng.integers(1, 3))):
-            center = rng.uniform(0.3, 0.9) * target + rng.normal(0.0, 0.3) * normal
-            discs.append(Capsule.disc(center, rng.uniform(0.1, 0.25)))
-        # The tip capsule must fit at the target, and the base must stand clear.
-        fits = all(
-            math.dist(target, d.a) > d.radius + radius + 0.05
-            and math.hypot(*d.a) > d.radius + radius + 0.1
-            for d in discs
-        )
-        if fits:
-            cases.append(Case("obstacles", PAPER_JOINTS, target, tuple(discs), radius))
-    return cases
-
-
-def make_cases(seed: int, n: int) -> dict[str, list[Case]]:
-    """The static problem sets, ``n`` problems each, reproducible from ``seed``.
-
-    Each set draws from its own stream (seeded by ``seed`` and the set's index), so a set's
-    problems do not depend on the others' sizes.
-    """
-    lengths = np.hypot(*np.diff(PAPER_JOINTS, axis=0).T)
-    total = float(lengths.sum())
-    base = PAPER_JOINTS[0]
-    streams = {name: np.random.default_rng([seed, k]) for k, name in enumerate(SETS)}
-    rng = streams["random"]
-    random_targets = [
-        forward_kinematics(base, lengths, rng.uniform(-math.pi, math.pi, len(lengths)))[-1]
-        for _ in range(n)
-    ]
-    targets = {
-        "random": np.array(random_targets),
-        "near-base": _disc(streams["near-base"], n, 1.5),
-        "near-boundary": _ring(streams["near-boundary"], n, 0.97 * total, 0.999 * total),
-        "unreachable": _ring(streams["unreachable"], n, 1.05 * total, 2.0 * total),
-    }
-    cases = {
-        name: [Case(name, PAPER_JOINTS, base + t) for t in points]
-        for name, points in targets.items()
-    }
-    cases["obstacles"] = _obstacle_cases(streams["obstacles"], n, total)
-    return cases
-
-
-def moving_path(steps: int) -> np.ndarray:
-    """Targets of the moving-target test: ``steps + 1`` points around the circle (closed)."""
-    angle = np.linspace(0.0, 2.0 * math.pi, steps + 1)
-    return np.asarray(MOVING_CENTER) + MOVING_RADIUS * np.column_stack(
-        [np.cos(angle), np.sin(angle)]
-    )
+"""Steps of the moving target around its circle: full run, ``quick`` run."""
 
 
 # ---------------------------------------------------------------------------- solvers
@@ -253,7 +149,7 @@ def _wrap(angles: np.ndarray) -> np.ndarray:
 
 def _measure(case: Case, result: IKResult, seconds: float) -> dict[str, Any]:
     joints = np.asarray(result.joints, dtype=float)
-    lengths = np.hypot(*np.diff(case.joints, axis=0).T)
+    lengths = link_lengths(case.joints)
     error = math.dist(joints[-1], case.target)
     drift = max_link_error(joints, lengths)
     gap = clearance(joints, case.obstacles, case.link_radius)
@@ -315,24 +211,10 @@ def _summary(samples: list[dict[str, Any]], failures: int) -> dict[str, Any]:
 
 
 def _machine() -> dict[str, Any]:
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as handle:
-            for line in handle:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    return {
-        "platform": platform.platform(),
-        "cpu": cpu,
-        "cpu_count": os.cpu_count(),
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "bezier_ik": getattr(bezier_ik, "__version__", "?"),
-        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-    }
+    return machine_info(
+        bezier_ik=getattr(bezier_ik, "__version__", "?"),
+        date=datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+    )
 
 
 def run_bench(
@@ -373,7 +255,7 @@ def run_bench(
     cases = make_cases(seed, n)
     path = moving_path(steps)
     total = len(chosen) * (sum(len(c) for c in cases.values()) + len(path))
-    bar = _progress(total, progress)
+    bar = tqdm(total=total, desc="bench", unit="solve", disable=not progress, leave=False)
     rows: list[dict[str, Any]] = []
     coherence: list[dict[str, Any]] = []
     errors: dict[str, str] = {}
@@ -411,7 +293,7 @@ def run_bench(
             "tol": BENCH_TOL,
             "arm": "paper arm: 5 unit links, start straight up from (0, 0)",
             "solver_options": "defaults",
-            "sets": {k: _SET_NOTES[k] for k in SETS},
+            "sets": {k: SET_NOTES[k] for k in SETS},
             "moving": {
                 "center": list(MOVING_CENTER),
                 "radius": MOVING_RADIUS,
@@ -489,232 +371,3 @@ def _add_ratios(rows: list[dict[str, Any]], names: list[str]) -> None:
         if base and "t_median_ms" in row:
             row["t_ratio"] = row["t_median_ms"] / base
         row["t_reference"] = reference
-
-
-class _NoBar:
-    def update(self, _: int) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
-
-
-def _progress(total: int, enabled: bool) -> Any:
-    if not enabled:
-        return _NoBar()
-    try:
-        from tqdm import tqdm  # noqa: PLC0415 (a dependency, but the bench runs without it)
-    except ImportError:
-        return _NoBar()
-    return tqdm(total=total, desc="bench", unit="solve", file=sys.stderr, leave=False)
-
-
-# ---------------------------------------------------------------------------- output
-
-
-def _g(value: Any, digits: int = 2) -> str:
-    if value is None:
-        return "-"
-    if isinstance(value, float):
-        if value == 0.0:
-            return "0"
-        if abs(value) < 1e-3 or abs(value) >= 1e5:
-            return f"{value:.{digits}e}"
-        return f"{value:.{digits + 1}g}"
-    return str(value)
-
-
-def format_markdown(report: Mapping[str, Any]) -> str:
-    """The report as a markdown document: machine, settings, one table per test."""
-    m, s = report["machine"], report["settings"]
-    mov = s["moving"]
-    lines = [
-        "# bezier-ik bench: kinematic comparison",
-        "",
-        f"Machine: {m['platform']}; CPU: {m['cpu']} ({m['cpu_count']} logical cores); "
-        f"Python {m['python']}; numpy {m['numpy']}; bezier-ik {m['bezier_ik']}; {m['date']}.",
-        "",
-        f"Settings: seed {s['seed']}, {s['n_per_set']} problems per set"
-        f"{' (--quick)' if s['quick'] else ''}; {s['arm']}; solvers at default options. "
-        f"Success: tip within {s['tol']:g} of the target, every link within {s['tol']:g} of "
-        "its length, no overlap with obstacles; for unreachable targets the status "
-        "UNREACHABLE with the tip as close as full stretch allows. Times are wall-clock per "
-        "call (validation included); t/ref is the median time over the reference solver's "
-        f"(`{report['rows'][0].get('t_reference', '-') if report['rows'] else '-'}`) on the "
-        "same set, this run. Angles: bend = relative angles of joints 2..n (joint 1 turns "
-        "the whole arm); displacement = largest joint change from the start pose; medians "
-        "over the set.",
-        "",
-        "Sets: " + "; ".join(f"`{k}`: {v}" for k, v in s["sets"].items()) + ".",
-    ]
-    for name, why in report["skipped"].items():
-        lines += ["", f"Skipped: `{name}`: {why}."]
-    head = (
-        "| solver | set | n | success | err med | err max | drift max | t med [ms] | "
-        "t p95 [ms] | t max [ms] | t/ref | iter med | iter max | bend max [deg] | "
-        "bend std [deg] | displ. [deg] | statuses |"
-    )
-    lines += ["", "## Static targets", "", head, "|" + "---|" * (head.count("|") - 1)]
-    for r in report["rows"]:
-        statuses = ", ".join(f"{k} {v}" for k, v in sorted(r.get("statuses", {}).items()))
-        if r.get("raised"):
-            statuses += f"{', ' if statuses else ''}raised {r['raised']}"
-        lines.append(
-            "| "
-            + " | ".join(
-                [
-                    r["solver"],
-                    r["set"],
-                    str(r["n"]),
-                    f"{100 * r['success']:.0f} %",
-                    *(_g(r.get(k)) for k in ("err_median", "err_max", "drift_max")),
-                    *(_g(r.get(k)) for k in ("t_median_ms", "t_p95_ms", "t_max_ms", "t_ratio")),
-                    _g(r.get("iter_median")),
-                    _g(r.get("iter_max")),
-                    *(_g(r.get(k)) for k in ("bend_max_deg", "bend_std_deg", "displacement_deg")),
-                    statuses,
-                ]
-            )
-            + " |"
-        )
-    lines += [
-        "",
-        "## Moving target (temporal coherence)",
-        "",
-        f"The target walks {mov['steps']} steps of {mov['step_length']:.3f} around the circle "
-        f"centre {tuple(mov['center'])}, radius {mov['radius']}; each solve starts from the "
-        "previous pose. Jump = largest relative-joint change in one step.",
-        "",
-        "| solver | steps | success | jump max [deg] | jump p95 [deg] | jump med [deg] | "
-        "t med [ms] |",
-        "|---|---|---|---|---|---|---|",
-    ]
-    for r in report["coherence"]:
-        lines.append(
-            f"| {r['solver']} | {r['steps']} | {100 * r['success']:.0f} % | "
-            + " | ".join(
-                _g(r.get(k))
-                for k in ("jump_max_deg", "jump_p95_deg", "jump_median_deg", "t_median_ms")
-            )
-            + " |"
-        )
-    if report["errors"]:
-        lines += ["", "## Solver errors (first per solver and set)", ""]
-        lines += [f"- `{k}`: {v}" for k, v in report["errors"].items()]
-    if report.get("plots"):
-        lines += ["", f"Plots: {report['plots']}"]
-    return "\n".join(lines) + "\n"
-
-
-def write_markdown(report: Mapping[str, Any], path: str | os.PathLike[str]) -> Path:
-    """Write :func:`format_markdown` to ``path``."""
-    path = Path(path)
-    path.write_text(format_markdown(report), encoding="utf-8")
-    return path
-
-
-def write_csv(report: Mapping[str, Any], path: str | os.PathLike[str]) -> Path:
-    """One CSV row per solver and set; the moving-target rows have ``set`` = ``moving``."""
-    rows = [dict(r) for r in report["rows"]]
-    for r in rows:
-        r["statuses"] = ";".join(f"{k}={v}" for k, v in sorted(r.get("statuses", {}).items()))
-    rows += [{"set": "moving", **r} for r in report["coherence"]]
-    fields: list[str] = []
-    for r in rows:
-        fields += [k for k in r if k not in fields]
-    path = Path(path)
-    with path.open("w", newline="", encoding="utf-8") as handle:
-        writer = csv.DictWriter(handle, fieldnames=fields)
-        writer.writeheader()
-        writer.writerows(rows)
-    return path
-
-
-def write_json(report: Mapping[str, Any], path: str | os.PathLike[str]) -> Path:
-    """The whole report (samples included) as JSON; non-finite numbers become null."""
-
-    def clean(value: Any) -> Any:
-        if isinstance(value, float) and not math.isfinite(value):
-            return None
-        if isinstance(value, Mapping):
-            return {str(k): clean(v) for k, v in value.items()}
-        if isinstance(value, list | tuple):
-            return [clean(v) for v in value]
-        return value
-
-    path = Path(path)
-    path.write_text(json.dumps(clean(report), indent=1), encoding="utf-8")
-    return path
-
-
-def write_plots(report: Mapping[str, Any], out_dir: str | os.PathLike[str]) -> tuple[list, str]:
-    """PNG plots: time distribution, tip error, coherence; skipped without matplotlib.
-
-    Returns:
-        ``(paths written, one-line note)``.
-    """
-    try:
-        from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: PLC0415
-        from matplotlib.figure import Figure  # noqa: PLC0415
-    except ImportError:
-        note = "skipped: matplotlib is not installed (optional extra: bezier-ik[plots])"
-        print(f"bench: plots {note}", file=sys.stderr)
-        return [], note
-    out = Path(out_dir)
-    samples = report["samples"]
-    names = list(samples)
-    written = []
-
-    def boxes(
-        key: str, sets: Sequence[str], *, floor: float, ylabel: str, title: str, file: str
-    ) -> None:
-        fig = Figure(figsize=(max(6.0, 1.1 * len(names)), 4.0), layout="constrained")
-        FigureCanvasAgg(fig)
-        ax = fig.add_subplot()
-        data = [
-            np.maximum([v for s in sets for v in samples[nm].get(s, {}).get(key, [])], floor)
-            for nm in names
-        ]
-        ax.boxplot([d if len(d) else [np.nan] for d in data], whis=(5, 95))
-        ax.set_xticks(range(1, len(names) + 1), names, rotation=30, ha="right")
-        ax.set_yscale("log")
-        if key == "error":
-            ax.axhline(BENCH_TOL, color="tab:red", lw=0.8, ls="--", label=f"tol {BENCH_TOL:g}")
-            ax.legend(fontsize=7)
-        ax.set_ylabel(ylabel)
-        ax.set_title(title)
-        ax.grid(True, axis="y", alpha=0.3)
-        fig.savefig(out / file, dpi=110)
-        written.append(out / file)
-
-    boxes(
-        "time",
-        SETS,
-        floor=1e-7,
-        ylabel="time per solve [s]",
-        title="Solve time, all static sets",
-        file="time.png",
-    )
-    boxes(
-        "error",
-        ("random", "near-base", "near-boundary", "obstacles"),
-        floor=1e-17,
-        ylabel="tip error [link units] (floored at 1e-17)",
-        title=f"Tip error, reachable sets (tol {BENCH_TOL:g})",
-        file="error.png",
-    )
-    fig = Figure(figsize=(7.0, 4.0), layout="constrained")
-    FigureCanvasAgg(fig)
-    ax = fig.add_subplot()
-    styles = ("-", "--", ":", "-.")
-    for k, nm in enumerate(names):
-        jumps = samples[nm].get("moving", {}).get("jump", [])
-        ax.plot(jumps, label=nm, lw=1.2, ls=styles[k % len(styles)])
-    ax.set_xlabel("step along the circle")
-    ax.set_ylabel("largest joint jump [deg]")
-    ax.set_title("Moving target: joint jump per step (warm start)")
-    ax.legend(fontsize=7, ncol=2)
-    ax.grid(True, alpha=0.3)
-    fig.savefig(out / "coherence.png", dpi=110)
-    written.append(out / "coherence.png")
-    return written, ", ".join(p.name for p in written)

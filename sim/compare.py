@@ -10,14 +10,11 @@ solver, says where the tip ended up and what it touched.
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import json
 import math
 import os
-import platform
 import statistics
-import sys
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -31,7 +28,7 @@ from tqdm import tqdm
 from bezier_ik.obstacles import Capsule
 from bezier_ik.solvers import SOLVERS
 
-from . import ENV_ID  # importing the sim package chose the GL backend before mujoco
+from . import ENV_ID, reporting  # importing sim chose the GL backend before mujoco
 from .policy import MODES, SolverPolicy
 
 __all__ = [
@@ -251,24 +248,7 @@ def _summarise(results: Sequence[EpisodeResult]) -> Summary:
 
 def machine_info() -> dict[str, Any]:
     """Platform, CPU model and count, Python, numpy, MuJoCo and gymnasium versions."""
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as handle:
-            for line in handle:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    return {
-        "platform": platform.platform(),
-        "cpu": cpu,
-        "cpu_count": os.cpu_count(),
-        "python": sys.version.split()[0],
-        "numpy": np.__version__,
-        "mujoco": mujoco.__version__,
-        "gymnasium": gymnasium.__version__,
-    }
+    return reporting.machine_info(mujoco=mujoco.__version__, gymnasium=gymnasium.__version__)
 
 
 def run_comparison(
@@ -347,7 +327,7 @@ def run_comparison(
             "dt": unwrapped.dt,
             "frame_skip": unwrapped.frame_skip,
             "reach_tolerance": unwrapped.reach_tolerance,
-            "env_kwargs": {k: _jsonable(v) for k, v in env_kwargs.items()},
+            "env_kwargs": reporting.jsonable(env_kwargs),
             "solvers": names,
         }
     finally:
@@ -360,30 +340,6 @@ def run_comparison(
 
 
 # ---- writing -------------------------------------------------------------------------------
-
-
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, Capsule):
-        return {"a": value.a.tolist(), "b": value.b.tolist(), "radius": value.radius}
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, Mapping):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_jsonable(v) for v in value]
-    return value
-
-
-def _fmt(value: float, spec: str) -> str:
-    return (
-        "-"
-        if value is None or (isinstance(value, float) and math.isnan(value))
-        else format(value, spec)
-    )
 
 
 def _markdown(comparison: Comparison) -> str:
@@ -404,21 +360,30 @@ def _markdown(comparison: Comparison) -> str:
     if s["env_kwargs"]:
         lines += [f"Environment settings: `{json.dumps(s['env_kwargs'])}`", ""]
     header = (
-        "| solver | success | median error | max error | collisions | steps to reach "
-        "| IK time / solve [ms] | tip path |"
-    )
+        "solver", "success", "median error", "max error", "collisions", "steps to reach",
+        "IK time / solve [ms]", "tip path",
+    )  # fmt: skip
     for scenario in SCENARIOS:
         rows = [x for x in comparison.summaries if x.scenario == scenario]
         if not rows:
             continue
-        lines += [f"## {scenario}", "", header, "|---|---|---|---|---|---|---|---|"]
-        for x in rows:
-            lines.append(
-                f"| {x.solver} | {x.success_rate:.0%} | {x.median_error:.2e} | "
-                f"{x.max_error:.2e} | {x.collision_rate:.0%} | "
-                f"{_fmt(x.mean_steps_to_reach, '.1f')} | "
-                f"{_fmt(x.ik_time_per_solve * 1e3, '.3f')} | {x.mean_tip_path:.2f} |"
-            )
+        lines += [f"## {scenario}", ""]
+        lines += reporting.markdown_table(
+            header,
+            (
+                [
+                    x.solver,
+                    f"{x.success_rate:.0%}",
+                    f"{x.median_error:.2e}",
+                    f"{x.max_error:.2e}",
+                    f"{x.collision_rate:.0%}",
+                    reporting.fmt(x.mean_steps_to_reach, ".1f"),
+                    reporting.fmt(x.ik_time_per_solve * 1e3, ".3f"),
+                    f"{x.mean_tip_path:.2f}",
+                ]
+                for x in rows
+            ),
+        )
         lines.append("")
     if comparison.skipped:
         lines += ["## Skipped", ""]
@@ -432,21 +397,21 @@ def _markdown(comparison: Comparison) -> str:
     return "\n".join(lines)
 
 
-def _pyplot() -> Any:
-    # matplotlib is the optional `plots` extra: imported only when plots are written.
-    import matplotlib  # noqa: PLC0415
+def _figure(**kwargs: Any) -> Any:
+    # matplotlib is the optional `plots` extra: imported only when plots are written. A bare
+    # Figure on its own Agg canvas keeps pyplot's global state (and any GUI backend) out.
+    from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: PLC0415
+    from matplotlib.figure import Figure  # noqa: PLC0415
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # noqa: PLC0415
-
-    return plt
+    fig = Figure(**kwargs)
+    FigureCanvasAgg(fig)
+    return fig
 
 
 def _plot(comparison: Comparison, path: Path) -> Path:
-    plt = _pyplot()
-
     solvers = list(dict.fromkeys(x.solver for x in comparison.summaries))
-    fig, axes = plt.subplots(2, 2, figsize=(11, 8))
+    fig = _figure(figsize=(11, 8))
+    axes = fig.subplots(2, 2)
     width = 0.8 / len(SCENARIOS)
     x = np.arange(len(solvers))
     panels = [
@@ -472,15 +437,13 @@ def _plot(comparison: Comparison, path: Path) -> Path:
     )
     fig.tight_layout()
     fig.savefig(path, dpi=100)
-    plt.close(fig)
     return path
 
 
 def _plot_errors(comparison: Comparison, path: Path) -> Path:
-    plt = _pyplot()
-
     solvers = list(dict.fromkeys(x.solver for x in comparison.summaries))
-    fig, axes = plt.subplots(1, len(SCENARIOS), figsize=(11, 4), sharey=True)
+    fig = _figure(figsize=(11, 4))
+    axes = fig.subplots(1, len(SCENARIOS), sharey=True)
     for ax, scenario in zip(axes, SCENARIOS, strict=True):
         data = [
             [
@@ -498,7 +461,6 @@ def _plot_errors(comparison: Comparison, path: Path) -> Path:
     axes[0].set_ylabel("final reach error [link units]")
     fig.tight_layout()
     fig.savefig(path, dpi=100)
-    plt.close(fig)
     return path
 
 
@@ -516,12 +478,11 @@ def write_report(comparison: Comparison, out: str | os.PathLike[str]) -> dict[st
         "json": folder / "compare.json",
     }
     paths["markdown"].write_text(_markdown(comparison), encoding="utf-8")
-    columns = [f.name for f in dataclasses.fields(EpisodeResult)]
-    with paths["csv"].open("w", newline="", encoding="utf-8") as handle:
-        writer = csv.DictWriter(handle, fieldnames=columns)
-        writer.writeheader()
-        for r in comparison.results:
-            writer.writerow(dataclasses.asdict(r))
+    reporting.write_csv(
+        (dataclasses.asdict(r) for r in comparison.results),
+        paths["csv"],
+        [f.name for f in dataclasses.fields(EpisodeResult)],
+    )
     payload = {
         "settings": comparison.settings,
         "machine": comparison.machine,
@@ -530,7 +491,7 @@ def write_report(comparison: Comparison, out: str | os.PathLike[str]) -> dict[st
         "summaries": [dataclasses.asdict(x) for x in comparison.summaries],
         "results": [dataclasses.asdict(r) for r in comparison.results],
     }
-    paths["json"].write_text(json.dumps(_jsonable(payload), indent=2), encoding="utf-8")
+    reporting.write_json(payload, paths["json"])
     if comparison.summaries:
         paths["plot"] = _plot(comparison, folder / "compare.png")
         paths["errors_plot"] = _plot_errors(comparison, folder / "compare_errors.png")

@@ -11,7 +11,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from . import _gl
+from . import _checks, _gl
 
 _gl.configure()
 
@@ -25,15 +25,12 @@ from gymnasium.spaces import Box  # noqa: E402
 from bezier_ik.chain import as_joints, as_point, link_lengths, reach_limits  # noqa: E402
 from bezier_ik.obstacles import (  # noqa: E402
     Capsule,
-    Floor,
-    as_obstacles,
-    clearance,
-    point_segment_distance,
 )
 from bezier_ik.scenes import PAPER_JOINTS  # noqa: E402
 
 from .arm import COLLISION_DEPTH  # noqa: E402
-from .model import ARM5_SCENE, build_scene, set_obstacles, set_target  # noqa: E402
+from .episodes import EpisodeSampler  # noqa: E402
+from .model import ARM5_SCENE, as_capsules, build_scene, set_obstacles, set_target  # noqa: E402
 
 __all__ = ["OBSTACLE_FEATURES", "PlanarArmReachEnv", "human_render_available"]
 
@@ -260,36 +257,45 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
                 f"render_mode: expected None or one of {self.metadata['render_modes']}, "
                 f"got {render_mode!r}{hint}"
             )
+
         self._home = as_joints(PAPER_JOINTS if joints is None else joints, name="joints")
         self._lengths = link_lengths(self._home)
-        self._r_min, self._reach = reach_limits(self._lengths)
-        self._slots = _count("obstacle_slots", obstacle_slots, low=0)
+        r_min, self._reach = reach_limits(self._lengths)
+        self._slots = _checks.count("obstacle_slots", obstacle_slots, low=0)
         low, high = (0, self._slots) if obstacle_count is None else obstacle_count
-        self._count = (_count("obstacle_count[0]", low, low=0), _count("obstacle_count[1]", high))
-        if not self._count[0] <= self._count[1] <= self._slots:
+        count = (_checks.count("obstacle_count[0]", low), _checks.count("obstacle_count[1]", high))
+        if not count[0] <= count[1] <= self._slots:
             raise ValueError(
                 f"obstacle_count: expected 0 <= low <= high <= obstacle_slots={self._slots}, "
                 f"got {obstacle_count!r}"
             )
-        self._link_radius = _number("link_radius", link_radius, low=0.0, open_low=True)
-        self._obstacle_radius = _interval("obstacle_radius", obstacle_radius, low=0.0)
-        self._capsule_probability = _number(
-            "capsule_probability", capsule_probability, low=0.0, high=1.0
+        self._link_radius = _checks.number("link_radius", link_radius, low=0.0, open_low=True)
+        # The rest of the episode distribution; the floor is read from the compiled model.
+        distribution = {
+            "obstacle_count": count,
+            "obstacle_radius": _checks.interval("obstacle_radius", obstacle_radius, low=0.0),
+            "capsule_probability": _checks.number(
+                "capsule_probability", capsule_probability, low=0.0, high=1.0
+            ),
+            "capsule_length": _checks.interval("capsule_length", capsule_length, low=0.0),
+            "margin": _checks.number("obstacle_margin", obstacle_margin, low=0.0),
+            "target_distance": _checks.interval(
+                "target_distance", target_distance, low=0.0, high=1.0
+            ),
+            "target_clearance": _checks.number("target_clearance", target_clearance, low=0.0),
+        }
+        self._reach_tolerance = _checks.number(
+            "reach_tolerance", reach_tolerance, low=0.0, open_low=True
         )
-        self._capsule_length = _interval("capsule_length", capsule_length, low=0.0)
-        self._margin = _number("obstacle_margin", obstacle_margin, low=0.0)
-        self._target_distance = _interval("target_distance", target_distance, low=0.0, high=1.0)
-        self._target_clearance = _number("target_clearance", target_clearance, low=0.0)
-        self._reach_tolerance = _number("reach_tolerance", reach_tolerance, low=0.0, open_low=True)
-        self._settle_speed = _number("settle_speed", settle_speed, low=0.0)
-        self._collision_depth = _number("collision_depth", collision_depth, low=0.0)
+        self._settle_speed = _checks.number("settle_speed", settle_speed, low=0.0)
+        self._collision_depth = _checks.number("collision_depth", collision_depth, low=0.0)
         self._terminate_on_reach = bool(terminate_on_reach)
         self._terminate_on_collision = bool(terminate_on_collision)
-        self._w_dist = _number("reward_dist_weight", reward_dist_weight)
-        self._w_collision = _number("reward_collision_weight", reward_collision_weight)
-        self._w_ctrl = _number("reward_control_weight", reward_control_weight)
-        self._reset_noise_scale = _number("reset_noise_scale", reset_noise_scale, low=0.0)
-        frame_skip = _count("frame_skip", frame_skip, low=1)
+        self._w_dist = _checks.number("reward_dist_weight", reward_dist_weight)
+        self._w_collision = _checks.number("reward_collision_weight", reward_collision_weight)
+        self._w_ctrl = _checks.number("reward_control_weight", reward_control_weight)
+        self._reset_noise_scale = _checks.number("reset_noise_scale", reset_noise_scale, low=0.0)
+        frame_skip = _checks.count("frame_skip", frame_skip, low=1)
         self._options: dict[str, Any] = {}
 
         n = len(self._lengths)
@@ -318,7 +324,15 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
         }
         self._scene = _SceneIndex(self.model, n, self._slots)
         floor = self._scene.floor
-        self._floor = Floor(float(self.model.geom_pos[floor, 2])) if floor >= 0 else None
+        self._floor_height = float(self.model.geom_pos[floor, 2]) if floor >= 0 else -math.inf
+        self._sampler = EpisodeSampler(
+            base=self._home[0].copy(),
+            reach=self._reach,
+            r_min=r_min,
+            link_radius=self._link_radius,
+            floor=self._floor_height,
+            **distribution,
+        )
         self._target = np.zeros(2)
         self._obstacles: tuple[Capsule, ...] = ()
         self._previous_action = np.zeros(n)
@@ -353,11 +367,11 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
         if "target" in options:
             target = as_point(options["target"], name="options['target']")
         else:
-            target = self._draw_target()
+            target = self._sampler.target(self.np_random)
         if "obstacles" in options:
             obstacles = _given_obstacles(options["obstacles"], self._slots)
         else:
-            obstacles = self._draw_obstacles(start, target)
+            obstacles = self._sampler.obstacles(self.np_random, start, target)
         self._target, self._obstacles = target, obstacles
         _place(self.model, self.data, target, obstacles)
         self._previous_action = self.data.qpos.copy()
@@ -457,7 +471,7 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
             "target": self._target.copy(),
             "obstacles": self._obstacles,
             "link_radius": self._link_radius,
-            "floor_height": self._floor.height if self._floor else -math.inf,
+            "floor_height": self._floor_height,
             "distance": distance,
             "settled": bool(distance <= self._reach_tolerance and speed <= self._settle_speed),
         }
@@ -479,127 +493,21 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
         """Tip error under which the arm counts as on the target [link units]."""
         return self._reach_tolerance
 
-    def _draw_target(self) -> np.ndarray:
-        rng = self.np_random
-        base = self._home[0]
-        r_lo = max(self._r_min, self._target_distance[0] * self._reach)
-        r_hi = max(r_lo, self._target_distance[1] * self._reach)
-        lowest = (self._floor.height if self._floor else -np.inf) + self._target_clearance
-        for _ in range(_MAX_DRAWS):
-            radius = math.sqrt(rng.uniform(r_lo**2, r_hi**2))
-            angle = rng.uniform(-math.pi, math.pi)
-            target = base + radius * np.array([math.cos(angle), math.sin(angle)])
-            if target[1] >= lowest:
-                return target
-        raise RuntimeError(
-            f"no target above the floor in {_MAX_DRAWS} draws: target_distance "
-            f"{self._target_distance} and target_clearance {self._target_clearance} leave no room"
-        )
-
-    def _draw_obstacles(self, start: np.ndarray, target: np.ndarray) -> tuple[Capsule, ...]:
-        rng = self.np_random
-        count = int(rng.integers(self._count[0], self._count[1] + 1))
-        base = self._home[0]
-        floor = self._floor.height if self._floor else -np.inf
-        keep = self._margin + self._link_radius
-        obstacles: list[Capsule] = []
-        for _ in range(count):
-            for _ in range(_MAX_DRAWS):
-                radius = rng.uniform(*self._obstacle_radius)
-                centre = base + self._reach * math.sqrt(rng.uniform()) * _direction(rng)
-                if rng.uniform() < self._capsule_probability:
-                    half = 0.5 * rng.uniform(*self._capsule_length) * _direction(rng)
-                    candidate = Capsule(centre - half, centre + half, radius)
-                else:
-                    candidate = Capsule.disc(centre, radius)
-                a, b = candidate.a, candidate.b
-                if (
-                    min(a[1], b[1]) - radius >= floor
-                    and point_segment_distance(base, a, b) - radius >= keep
-                    and point_segment_distance(target, a, b) - radius >= keep
-                    and clearance(start, (candidate,), self._link_radius) >= self._margin
-                ):
-                    obstacles.append(candidate)
-                    break
-        return tuple(obstacles)
-
 
 # ---- helpers ---------------------------------------------------------------------------------
 
-_MAX_DRAWS = 1000
 # MujocoEnv only checks that this path exists; the model itself comes from build_scene.
 _MODEL_PATH = str(ARM5_SCENE if ARM5_SCENE.exists() else Path(__file__).resolve())
 
 
-def _direction(rng: np.random.Generator) -> np.ndarray:
-    angle = rng.uniform(-math.pi, math.pi)
-    return np.array([math.cos(angle), math.sin(angle)])
-
-
 def _given_obstacles(value: Any, slots: int) -> tuple[Capsule, ...]:
-    try:
-        items = as_obstacles(value)
-    except ValueError as exc:
-        raise ValueError(f"options['obstacles']: {exc}") from exc
-    if any(not isinstance(item, Capsule) for item in items):
-        raise ValueError(
-            "options['obstacles']: expected Capsule items (the floor is part of the scene), "
-            f"got {[type(item).__name__ for item in items]}"
-        )
+    items = as_capsules(value, "options['obstacles']")
     if len(items) > slots:
         raise ValueError(
             f"options['obstacles']: expected at most obstacle_slots={slots} obstacles, "
             f"got {len(items)}"
         )
-    return items  # type: ignore[return-value]
-
-
-def _number(
-    name: str,
-    value: Any,
-    *,
-    low: float | None = None,
-    high: float | None = None,
-    open_low: bool = False,
-) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        raise TypeError(f"{name}: expected a number, got {value!r}")
-    number = float(value)
-    bad = (
-        not math.isfinite(number)
-        or (low is not None and (number <= low if open_low else number < low))
-        or (high is not None and number > high)
-    )
-    if bad:
-        bounds = []
-        if low is not None:
-            bounds.append(f"{'>' if open_low else '>='} {low}")
-        if high is not None:
-            bounds.append(f"<= {high}")
-        raise ValueError(f"{name}: expected a finite number {' and '.join(bounds)}, got {value!r}")
-    return number
-
-
-def _count(name: str, value: Any, *, low: int = 0) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise TypeError(f"{name}: expected an integer, got {value!r}")
-    if value < low:
-        raise ValueError(f"{name}: expected an integer >= {low}, got {value!r}")
-    return int(value)
-
-
-def _interval(
-    name: str, value: Sequence[float], *, low: float, high: float | None = None
-) -> tuple[float, float]:
-    try:
-        lo, hi = value  # type: ignore[misc]
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name}: expected a (low, high) pair, got {value!r}") from exc
-    lo = _number(f"{name}[0]", lo, low=low, high=high)
-    hi = _number(f"{name}[1]", hi, low=low, high=high)
-    if lo > hi:
-        raise ValueError(f"{name}: expected low <= high, got {value!r}")
-    return lo, hi
+    return items
 
 
 # ---- the scene: model building and lookups ---------------------------------------------------

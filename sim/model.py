@@ -38,7 +38,7 @@ import math
 from collections.abc import Sequence
 from pathlib import Path
 
-from . import _gl
+from . import _checks, _gl
 
 _gl.configure()
 
@@ -59,6 +59,8 @@ __all__ = [
     "BASE_RANGE",
     "DAMPING_RATIO",
     "FLOOR_CLEARANCE",
+    "FLOOR_HALF_SIZE",
+    "FLOOR_THICKNESS",
     "FORCE_LIMIT_ERROR",
     "INTEGRATOR",
     "JOINT_RANGE",
@@ -70,6 +72,7 @@ __all__ = [
     "SKYBOX_RGB",
     "SKYBOX_SIZE",
     "TIMESTEP",
+    "as_capsules",
     "build_scene",
     "camera_poses",
     "floor_height",
@@ -109,6 +112,10 @@ FORCE_LIMIT_ERROR = 0.25
 """Force limit of each servo, as the angle error at which it saturates [rad]."""
 FLOOR_CLEARANCE = 0.05
 """Gap between the floor and a link capsule lying on the paper's x axis [link units]."""
+FLOOR_HALF_SIZE = 20.0
+"""Smallest half width of the (box) floor [link units]; at least four chain lengths."""
+FLOOR_THICKNESS = 0.1
+"""Thickness of the floor box [link units]; its top face is the floor surface."""
 OBSTACLE_HALF_WIDTH = 0.25
 """Half length of a disc obstacle's capsule across the arm's plane (world y) [link units]."""
 NEAR_MISS_GAP = 0.01
@@ -132,6 +139,32 @@ def _round(x: float) -> float:
     if x == 0:
         return 0.0
     return float(f"{x:.{_SIG_DIGITS}g}")
+
+
+def as_capsules(obstacles: Sequence[Capsule], name: str = "obstacles") -> tuple[Capsule, ...]:
+    """Validate scene obstacles: capsules only (the floor is part of every scene).
+
+    Args:
+        obstacles: Obstacles in the paper plane.
+        name: How the error message names the argument.
+
+    Returns:
+        The obstacles as a tuple.
+
+    Raises:
+        ValueError: Not a sequence of obstacles, or an item that is not a
+            :class:`bezier_ik.Capsule` (a ``Floor`` included).
+    """
+    try:
+        items = as_obstacles(obstacles)
+    except ValueError as exc:
+        raise ValueError(f"{name}: {exc}") from exc
+    wrong = [item for item in items if not isinstance(item, Capsule)]
+    if wrong:
+        raise ValueError(
+            f"{name}: expected Capsule items (the floor is part of the scene), got {wrong[0]!r}"
+        )
+    return tuple(items)  # type: ignore[arg-type]
 
 
 def to_world(point: npt.ArrayLike) -> np.ndarray:
@@ -166,8 +199,8 @@ def servo_parameters(
     """Position-servo gains tuned on each joint's own inertia.
 
     Joint ``k`` sees the sub-chain of links ``k..n`` standing straight (its largest inertia)
-    plus :data:`ARMATURE`; its servo is a critically damped second-order system of natural
-    frequency :data:`SERVO_OMEGA` on that inertia.
+    plus :data:`ARMATURE`; its servo is a second-order system of natural frequency
+    :data:`SERVO_OMEGA` and damping ratio :data:`DAMPING_RATIO` (overdamped) on that inertia.
 
     Args:
         lengths: Link lengths (n,) [link units].
@@ -292,15 +325,8 @@ def build_scene(
         ValueError: Bad chain, obstacle, radius, target or slot count.
     """
     chain = as_joints(joints)
-    items = as_obstacles(obstacles)
-    for item in items:
-        if not isinstance(item, Capsule):
-            raise ValueError(
-                f"obstacles: expected Capsule items (the floor is the `floor` flag), got {item!r}"
-            )
-    radius = float(link_radius)
-    if not math.isfinite(radius) or radius <= 0:
-        raise ValueError(f"link_radius: expected a finite number > 0, got {link_radius!r}")
+    items = as_capsules(obstacles)
+    radius = _checks.number("link_radius", link_radius, low=0.0, open_low=True)
     slots = len(items) if obstacle_slots is None else obstacle_slots
     if isinstance(slots, bool) or not isinstance(slots, int | np.integer) or slots < len(items):
         raise ValueError(
@@ -310,9 +336,7 @@ def build_scene(
     lengths = link_lengths(chain)
     n = len(lengths)
     base = chain[0]
-    marker = (
-        base + np.array([0.0, lengths.sum()]) if target is None else as_point(target)
-    )
+    marker = base + np.array([0.0, lengths.sum()]) if target is None else as_point(target)
 
     spec = mujoco.MjSpec()
     spec.modelname = f"arm{n}_scene"
@@ -369,9 +393,12 @@ def build_scene(
     if floor:
         ground = world.add_geom()
         ground.name = "floor"
-        ground.type = mujoco.mjtGeom.mjGEOM_PLANE
-        ground.size = [0.0, 0.0, 0.05]
-        ground.pos = to_world(base) + [0.0, 0.0, floor_height(radius)]
+        # A wide box, not an infinite plane: MuJoCo draws an infinite plane as 40 000 quads,
+        # about 40 % of a frame in software GL; the box's top face looks and collides the same.
+        half = max(FLOOR_HALF_SIZE, 4.0 * float(lengths.sum()))
+        ground.type = mujoco.mjtGeom.mjGEOM_BOX
+        ground.size = [half, half, FLOOR_THICKNESS / 2]
+        ground.pos = to_world(base) + [0.0, 0.0, floor_height(radius) - FLOOR_THICKNESS / 2]
         ground.material = "groundplane"
     pedestal = world.add_geom(spec.find_default("visual"))
     pedestal.name = "base"
@@ -492,7 +519,7 @@ def set_obstacles(model: mujoco.MjModel, obstacles: Sequence[Capsule]) -> None:
     Raises:
         ValueError: More obstacles than slots, or an item that is not a Capsule.
     """
-    items = as_obstacles(obstacles)
+    items = as_capsules(obstacles)
     ids = _slot_ids(model)
     if len(items) > len(ids):
         raise ValueError(
@@ -500,10 +527,7 @@ def set_obstacles(model: mujoco.MjModel, obstacles: Sequence[Capsule]) -> None:
         )
     for k, (bid, gid) in enumerate(ids):
         if k < len(items):
-            item = items[k]
-            if not isinstance(item, Capsule):
-                raise ValueError(f"obstacles: expected Capsule items, got {item!r}")
-            pos, quat, radius, half = _obstacle_pose(item)
+            pos, quat, radius, half = _obstacle_pose(items[k])
             enabled = True
         else:
             pos, quat = np.array(_PARKED), np.array([1.0, 0.0, 0.0, 0.0])

@@ -161,19 +161,16 @@ def _contact_names(contact: Any) -> tuple[str, ...]:
     )
 
 
+_ZERO3 = np.zeros(3)
+_EYE9 = np.eye(3).ravel()
+
+
 def _add_geom(scene: mujoco.MjvScene, kind: int, rgba: RGBA) -> Any | None:
     mujoco = _mujoco()
     if scene.ngeom >= scene.maxgeom:
         return None
     geom = scene.geoms[scene.ngeom]
-    mujoco.mjv_initGeom(
-        geom,
-        kind,
-        np.zeros(3),
-        np.zeros(3),
-        np.eye(3).ravel(),
-        np.asarray(rgba, dtype=np.float32),
-    )
+    mujoco.mjv_initGeom(geom, kind, _ZERO3, _ZERO3, _EYE9, np.asarray(rgba, dtype=np.float32))
     geom.category = mujoco.mjtCatBit.mjCAT_DECOR
     geom.emission = 0.4
     scene.ngeom += 1
@@ -190,13 +187,17 @@ def _sphere(scene: mujoco.MjvScene, centre: np.ndarray, radius: float, rgba: RGB
 
 def _polyline(scene: mujoco.MjvScene, points: np.ndarray, radius: float, rgba: RGBA) -> None:
     mujoco = _mujoco()
-    for a, b in zip(points[:-1], points[1:], strict=True):
-        if np.allclose(a, b):
-            continue
+    points = np.asarray(points, dtype=float)
+    if len(points) < 2:
+        return
+    # Skip zero-length segments (as np.allclose would), checked for all segments at once.
+    a, b = points[:-1], points[1:]
+    keep = ~np.all(np.abs(b - a) <= 1e-8 + 1e-5 * np.abs(a), axis=1)
+    for i in np.flatnonzero(keep):
         geom = _add_geom(scene, mujoco.mjtGeom.mjGEOM_CAPSULE, rgba)
         if geom is None:
             return
-        mujoco.mjv_connector(geom, mujoco.mjtGeom.mjGEOM_CAPSULE, radius, a, b)
+        mujoco.mjv_connector(geom, mujoco.mjtGeom.mjGEOM_CAPSULE, radius, a[i], b[i])
 
 
 def draw_curve(

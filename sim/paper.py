@@ -26,6 +26,7 @@ from bezier_ik.scenes import PAPER_JOINTS, PAPER_OBSTACLE_SCENES, PAPER_TARGETS,
 from bezier_ik.solvers import SOLVERS
 
 from .overlay import ik_curve
+from .reporting import PAPER_MEAN_ERROR, PAPER_MEAN_TIME
 
 __all__ = [
     "MODES",
@@ -43,11 +44,6 @@ __all__ = [
     "write_report",
 ]
 
-PAPER_MEAN_TIME = 0.0019
-"""Average convergence time over the paper's 100 tests [s] (abstract)."""
-
-PAPER_MEAN_ERROR = 5.0180e-04
-"""Average end-effector to target distance over the paper's 100 tests (abstract; it says mm)."""
 
 MODES = ("bezier", "bezier-paper-binary", "bezier-paper-linear")
 """The Bezier solver's modes compared here: exact, and the paper's two searches."""
@@ -165,11 +161,17 @@ def solve_timed(
     link_radius: float = 0.0,
     **options: Any,
 ) -> Solve:
-    """Solve ``repeats`` times and keep the fastest wall-clock time [s]."""
+    """Solve ``repeats`` times and keep the fastest wall-clock time [s].
+
+    Raises:
+        ValueError: ``repeats`` < 1.
+    """
+    if repeats < 1:
+        raise ValueError(f"repeats: expected an integer >= 1, got {repeats!r}")
     fn = SOLVERS[solver]
     best = math.inf
     result = None
-    for _ in range(max(1, repeats)):
+    for _ in range(repeats):
         start = time.perf_counter()
         result = fn(joints, target, obstacles=obstacles, link_radius=link_radius, **options)
         best = min(best, time.perf_counter() - start)

@@ -49,7 +49,7 @@ class JointPath:
 
     @property
     def length(self) -> float:
-        """JointPath length in the max-norm of joint changes [rad]."""
+        """Length of the path in the max-norm of joint changes [rad]."""
         return float(np.abs(np.diff(self.waypoints, axis=0)).max(axis=1).sum())
 
 

@@ -8,6 +8,9 @@ what is wrong) even when MuJoCo's import fails on a bad ``MUJOCO_GL``.
 
 Fast settings (the default) turn shadows, reflections and multisampling off: in software GL they
 cost about ten times the frame time. ``quality=True`` turns them back on.
+
+(The scene's floor is a wide box rather than an infinite plane, see :mod:`sim.model`: MuJoCo
+draws an infinite plane as 40 000 quads, which cost about 40 % of a fast frame in software GL.)
 """
 
 from __future__ import annotations
@@ -55,6 +58,7 @@ FAST_SLICES = 12
 
 FAST_STACKS = 6
 """Stacks of MuJoCo's built-in meshes in fast mode (its default is 16)."""
+
 
 _PROBE = """
 import mujoco

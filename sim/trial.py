@@ -29,16 +29,12 @@ trial still drives the arm to that pose, and the result records the status.
 
 from __future__ import annotations
 
-import csv
-import json
 import math
 import multiprocessing
 import os
-import platform
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
-from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
@@ -47,14 +43,24 @@ import numpy.typing as npt
 from tqdm import tqdm
 
 from bezier_ik.chain import as_joints, as_point, link_lengths
-from bezier_ik.obstacles import Capsule, Floor, as_obstacles
+from bezier_ik.obstacles import Capsule, Floor
 from bezier_ik.result import IKResult
 from bezier_ik.scenes import PAPER_JOINTS
 from bezier_ik.solvers import get_solver
 
-from .arm import COLLISION_DEPTH, Arm, Contact
-from .model import LINK_RADIUS, build_scene, floor_height, joint_ranges, set_obstacles, set_target
+from . import _checks
+from .arm import Arm, Contact
+from .model import (
+    LINK_RADIUS,
+    as_capsules,
+    build_scene,
+    floor_height,
+    joint_ranges,
+    set_obstacles,
+    set_target,
+)
 from .plan import JointPath, PathChecker, plan_path
+from .report import PAPER_IK_ERROR, PAPER_IK_TIME, write_report
 from .setpoints import joint_angles
 
 __all__ = [
@@ -102,6 +108,10 @@ PLAN_MARGIN = 0.01
 (the near-miss gap: servo lag while moving stays well below it)."""
 
 SolverArg = str | Callable[..., IKResult]
+
+_QUINTIC_PEAK = 1.875
+"""Peak slope of the minimum-jerk profile :func:`_smooth` (at s = 1/2): a ramp over a distance
+``d`` in time ``T`` peaks at ``1.875 d / T``."""
 
 
 def _frozen(value: Any, dtype: type = float) -> np.ndarray:
@@ -300,6 +310,7 @@ def run_trial(
         The :class:`TrialResult`.
 
     Raises:
+        TypeError: A rate, timeout or radius that is not a number.
         ValueError: Bad target, chain, obstacles, motion, rates, or solver options (solver
             errors are ``bezier_ik.BezierIKError``, a ``ValueError``).
         RuntimeError: MuJoCo raised a warning (the simulation went unstable).
@@ -307,19 +318,13 @@ def run_trial(
     wall0 = time.perf_counter()
     goal_point = as_point(target)
     chain = as_joints(PAPER_JOINTS if joints is None else joints)
-    items = as_obstacles(obstacles)
-    for item in items:
-        if not isinstance(item, Capsule):
-            raise ValueError(f"obstacles: expected Capsule items, got {item!r}")
+    items = as_capsules(obstacles)
     if motion not in MOTIONS:
         raise ValueError(f"motion: expected one of {', '.join(MOTIONS)}, got {motion!r}")
-    for label, value in (("record_hz", record_hz), ("timeout", timeout)):
-        if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
-            raise ValueError(f"{label}: expected a number > 0, got {value!r}")
+    record_hz = _checks.number("record_hz", record_hz, low=0.0, open_low=True)
+    timeout = _checks.number("timeout", timeout, low=0.0, open_low=True)
+    radius = _checks.number("link_radius", link_radius, low=0.0, open_low=True)
     solver_name, solve = _resolve_solver(solver)
-    radius = float(link_radius)
-    if not math.isfinite(radius) or radius <= 0:
-        raise ValueError(f"link_radius: expected a finite number > 0, got {link_radius!r}")
 
     arm = _arm_for(chain, radius, len(items))
     set_obstacles(arm.model, items)
@@ -330,7 +335,8 @@ def run_trial(
 
     ik_time = 0.0
     solves = 0
-    seen = (*items, Floor(floor_height(radius))) if avoid_floor else items
+    scene = (*items, Floor(floor_height(radius)))  # the arm in MuJoCo always has the floor
+    seen = scene if avoid_floor else items
 
     def timed_solve(pose: np.ndarray, point: np.ndarray) -> IKResult:
         nonlocal ik_time, solves
@@ -344,8 +350,8 @@ def run_trial(
     path: JointPath | None = None
     if motion == "track":
         distance = float(np.hypot(*(goal_point - start_tip)))
-        duration = max(MIN_MOVE_TIME, 1.875 * distance / TRACK_SPEED)
-        ik = timed_solve(chain, start_tip + _smooth(0.0) * (goal_point - start_tip))
+        duration = max(MIN_MOVE_TIME, _QUINTIC_PEAK * distance / TRACK_SPEED)
+        ik = timed_solve(chain, start_tip)  # the moving target starts at the tip
         goal = joint_angles(ik.joints)
     else:
         ik = timed_solve(chain, goal_point)
@@ -354,11 +360,7 @@ def run_trial(
             duration = 0.0
         else:
             checker = PathChecker(
-                link_lengths(chain),
-                chain[0],
-                (*items, Floor(floor_height(radius))),
-                radius,
-                limits=joint_ranges(len(start_angles)),
+                link_lengths(chain), chain[0], scene, radius, limits=joint_ranges(len(start_angles))
             )
             if plan:
                 path = plan_path(start_angles, goal, checker, margin=PLAN_MARGIN)
@@ -370,7 +372,7 @@ def run_trial(
             knots = np.concatenate(
                 [[0.0], np.cumsum(np.abs(np.diff(waypoints, axis=0)).max(axis=1))]
             )
-            duration = max(MIN_MOVE_TIME, 1.875 * float(knots[-1]) / MAX_JOINT_SPEED)
+            duration = max(MIN_MOVE_TIME, _QUINTIC_PEAK * float(knots[-1]) / MAX_JOINT_SPEED)
     out_of_range = set(arm.out_of_range(goal))
 
     steps = max(1, round(CONTROL_DT / arm.model.opt.timestep))
@@ -513,154 +515,3 @@ def run_trials(
             return results
     finally:
         bar.close()
-
-
-PAPER_IK_TIME = 0.0019
-"""The paper's average convergence time over 100 tests [s] (abstract)."""
-PAPER_IK_ERROR = 5.0180e-4
-"""The paper's average end-effector position error (abstract; it writes "mm")."""
-
-_COLUMNS = (
-    "name",
-    "target",
-    "obstacles",
-    "solver",
-    "motion",
-    "status",
-    "ik_error",
-    "reach_error",
-    "settled",
-    "settle_time",
-    "collided",
-    "contacts",
-    "near_misses",
-    "out_of_range",
-    "ik_time",
-    "ik_solves",
-    "sim_time",
-    "wall_time",
-)
-
-
-def _row(result: TrialResult) -> dict[str, Any]:
-    return {
-        "name": result.name,
-        "target": [float(v) for v in result.target],
-        "obstacles": [
-            {"a": [float(v) for v in o.a], "b": [float(v) for v in o.b], "radius": o.radius}
-            for o in result.obstacles
-        ],
-        "solver": result.solver,
-        "motion": result.motion,
-        "status": result.status,
-        "ik_error": result.ik.error,
-        "reach_error": result.reach_error,
-        "settled": result.settled,
-        "settle_time": None if math.isnan(result.settle_time) else result.settle_time,
-        "collided": result.collided,
-        "contacts": [
-            {
-                "time": c.time,
-                "kind": c.kind,
-                "geoms": list(c.geoms),
-                "depth": c.depth,
-                "duration": c.duration,
-            }
-            for c in result.contacts
-        ],
-        "near_misses": len(result.near_misses),
-        "out_of_range": list(result.out_of_range),
-        "ik_time": result.ik_time,
-        "ik_solves": result.ik_solves,
-        "sim_time": result.sim_time,
-        "wall_time": result.wall_time,
-        "clearance": result.ik.clearance if math.isfinite(result.ik.clearance) else None,
-        "setpoints": [float(v) for v in result.setpoints],
-    }
-
-
-def write_report(results: Sequence[TrialResult], out_dir: str | Path) -> Path:
-    """Write ``report.md`` (table and summary), ``trials.csv`` and ``trials.json``.
-
-    Args:
-        results: Trial results.
-        out_dir: Output folder, created if missing.
-
-    Returns:
-        Path of ``report.md``.
-    """
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    rows = [_row(r) for r in results]
-    (out / "trials.json").write_text(json.dumps(rows, indent=2) + "\n")
-    with (out / "trials.csv").open("w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=_COLUMNS, extrasaction="ignore")
-        writer.writeheader()
-        for row in rows:
-            flat = dict(row)
-            flat["target"] = " ".join(f"{v:g}" for v in row["target"])
-            flat["obstacles"] = len(row["obstacles"])
-            flat["contacts"] = len(row["contacts"])
-            flat["out_of_range"] = " ".join(str(i) for i in row["out_of_range"])
-            writer.writerow(flat)
-
-    def fmt(value: float | None, spec: str = ".2e") -> str:
-        return "-" if value is None or not math.isfinite(value) else format(value, spec)
-
-    lines = [
-        "# Reach trials in MuJoCo",
-        "",
-        "Each trial solves the IK problem, drives the arm's position servos to the solution and "
-        "lets MuJoCo say where the tip ended up and what it touched. Reach error is the final "
-        "tip-target distance measured in the simulation; a collision is a contact deeper than "
-        f"{COLLISION_DEPTH:g} link units; settle time counts from the start of the trial.",
-        "",
-        "| trial | target | obstacles | solver | motion | status | IK error | reach error "
-        "| settled | settle time [s] | collided | contacts | out of range | IK time [ms] |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
-    ]
-    for r, row in zip(results, rows, strict=True):
-        target = "(" + ", ".join(f"{v:g}" for v in row["target"]) + ")"
-        obstacles = (
-            "; ".join(
-                f"({o.a[0]:g}, {o.a[1]:g}) r {o.radius:g}"
-                if o.is_disc
-                else f"({o.a[0]:g}, {o.a[1]:g})-({o.b[0]:g}, {o.b[1]:g}) r {o.radius:g}"
-                for o in r.obstacles
-            )
-            or "-"
-        )
-        lines.append(
-            f"| {r.name or '-'} | {target} | {obstacles} | {r.solver} | {r.motion} | {r.status} "
-            f"| {fmt(r.ik.error)} | {fmt(r.reach_error)} | {'yes' if r.settled else 'no'} "
-            f"| {fmt(r.settle_time, '.3f')} | {'yes' if r.collided else 'no'} "
-            f"| {len(r.contacts)} | {' '.join(map(str, r.out_of_range)) or '-'} "
-            f"| {r.ik_time * 1e3:.3f} |"
-        )
-    if results:
-        ik_times = np.array([r.ik_time / max(r.ik_solves, 1) for r in results])
-        ik_errors = np.array([r.ik.error for r in results])
-        reach = np.array([r.reach_error for r in results])
-        sim_t = sum(r.sim_time for r in results)
-        wall_t = sum(r.wall_time for r in results)
-        lines += [
-            "",
-            "## Summary",
-            "",
-            f"- trials: {len(results)}; reached (solver): "
-            f"{sum(r.ik.reached for r in results)}; settled: {sum(r.settled for r in results)}; "
-            f"collided: {sum(r.collided for r in results)}; with out-of-range setpoints: "
-            f"{sum(bool(r.out_of_range) for r in results)}",
-            f"- IK time per solve: median {np.median(ik_times):.2e} s, mean "
-            f"{ik_times.mean():.2e} s (paper: {PAPER_IK_TIME} s average, its own machine)",
-            f"- IK error: median {np.median(ik_errors):.2e}, mean {ik_errors.mean():.2e} "
-            f"(paper: {PAPER_IK_ERROR:.4e} average)",
-            f"- MuJoCo reach error: median {np.median(reach):.2e}, max {reach.max():.2e} "
-            "link units",
-            f"- simulated {sim_t:.2f} s in {wall_t:.2f} s of wall time "
-            f"(real-time factor {sim_t / wall_t:.0f}); Python {platform.python_version()}, "
-            f"{platform.machine()}",
-        ]
-    path = out / "report.md"
-    path.write_text("\n".join(lines) + "\n")
-    return path

@@ -37,7 +37,7 @@ def test_compare_runs_end_to_end_and_reports_a_missing_solver_as_skipped(tmp_pat
         (BASELINE, scenario) for scenario in SCENARIOS
     }
     for r in comparison.results:
-        assert r.steps >= 1 and r.tip_path > 0 and r.ik_time > 0
+        assert r.steps >= 1 and r.tip_path > 0 and r.solves >= 1
         assert r.success == (r.steps_to_reach is not None and not r.collided)
 
     paths = write_report(comparison, tmp_path)

@@ -140,7 +140,10 @@ def test_shipped_scene_is_what_build_scene_builds():
     np.testing.assert_allclose(a.dof_damping, damping)
     np.testing.assert_allclose(a.actuator_forcerange[:, 1], force)
     assert a.geom("link1").size[0] == sm.LINK_RADIUS
-    assert a.geom("floor").pos[2] == pytest.approx(sm.floor_height())
+    floor = a.geom("floor")
+    # the floor box's top face is the floor surface
+    assert floor.pos[2] + floor.size[2] == pytest.approx(sm.floor_height())
+    assert floor.size[2] == pytest.approx(sm.FLOOR_THICKNESS / 2)
 
 
 def test_shipped_and_built_arm_put_the_tip_at_the_same_place():

@@ -55,10 +55,15 @@ def test_summarize_reports_mean_median_and_reached_fraction():
     assert stats["reached"] == pytest.approx(2 / 3)
 
 
-def test_solve_timed_keeps_the_result_and_a_positive_time():
+def test_solve_timed_keeps_the_result_and_the_fastest_of_the_repeats(monkeypatch):
     _need("fabrik")
-    solve = paper.solve_timed("fabrik", PAPER_JOINTS, (3.0, 2.0), repeats=2)
-    assert solve.status == "reached" and solve.error < 1e-3 and solve.seconds > 0
+    # A fake clock: the three calls take 3, 1 and 2 s, so the fastest kept is 1 s.
+    ticks = iter([0.0, 3.0, 10.0, 11.0, 20.0, 22.0])
+    monkeypatch.setattr(paper.time, "perf_counter", lambda: next(ticks))
+    solve = paper.solve_timed("fabrik", PAPER_JOINTS, (3.0, 2.0), repeats=3)
+    assert solve.status == "reached" and solve.error < 1e-3
+    assert solve.seconds == 1.0
+    assert solve.result.error == solve.error
 
 
 def test_report_engine_writes_figures_and_tables_with_any_solver(tmp_path):
@@ -78,9 +83,10 @@ def test_report_engine_writes_figures_and_tables_with_any_solver(tmp_path):
     assert sum(line.startswith("| fabrik | baseline |") for line in lines) == 1
 
 
-def test_figure10_draws_the_attempts_of_the_search(tmp_path):
+def test_figure10_draws_both_scenes_with_collision_free_final_poses(tmp_path):
     _need("bezier")
-    _, results = paper.figure10(tmp_path / "fig10.png", "bezier")
+    path, results = paper.figure10(tmp_path / "fig10.png", "bezier")
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert len(results) == 2
     assert all(r.clearance > 0 for r in results)
 

@@ -14,10 +14,11 @@ import sim  # noqa: F401  (sets MUJOCO_GL before mujoco is imported)
 from bezier_ik.result import IKResult, Status
 from sim import overlay, render
 
-mujoco = pytest.importorskip("mujoco")
-
+# Probe first (in a subprocess): importing mujoco itself fails under a MUJOCO_GL that cannot load.
 if render.backend_status() is not None:
     pytest.skip(render.backend_status(), allow_module_level=True)
+
+mujoco = pytest.importorskip("mujoco")
 
 # A three-link planar arm in the world x-z plane (hinges about y), named like sim.model's.
 ARM_XML = """
@@ -230,3 +231,20 @@ def test_render_trial_writes_one_frame_per_recorded_sample(tmp_path):
     frames = iio.imread(path, index=None)
     assert path == tmp_path / "trial.mp4"
     assert frames.shape == (len(render.frame_times(trial.times, 15)), 120, 160, 3)
+
+
+# The arm over an infinite, checker-textured floor (size 0 0: MuJoCo's 200 x 200 quad grid).
+FLOOR_XML = ARM_XML.replace(
+    '<geom name="floor" type="plane" size="4 4 0.1" rgba="0.8 0.8 0.8 1"/>',
+    '<geom name="floor" type="plane" size="0 0 0.05" material="checker"/>',
+).replace(
+    "<worldbody>",
+    """<asset>
+    <texture name="checker" type="2d" builtin="checker" width="64" height="64"
+             rgb1="0.2 0.3 0.4" rgb2="0.1 0.2 0.3" mark="edge" markrgb="0.8 0.8 0.8"/>
+    <material name="checker" texture="checker" texuniform="true" texrepeat="5 5"/>
+  </asset>
+  <worldbody>""",
+)
+
+

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from bezier_ik.scenes import PAPER_JOINTS
@@ -42,8 +42,7 @@ def test_angles_round_trip_through_forward_kinematics(q, data):
 def test_positions_round_trip_through_angles(points):
     joints = np.array(points)
     lengths = np.hypot(*np.diff(joints, axis=0).T)
-    if lengths.min() < 1e-3:
-        return
+    assume(lengths.min() >= 1e-3)
     back = joint_positions(joint_angles(joints), lengths, base=joints[0])
     np.testing.assert_allclose(back, joints, atol=1e-9)
 

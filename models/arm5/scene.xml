@@ -41,7 +41,9 @@
     <!-- side: along +y at the arm's plane; overview: front left, above (sim.model.camera_poses). -->
     <camera name="side" pos="1.5 -8.5 2.5" xyaxes="1 0 0 0 0 1"/>
     <camera name="overview" pos="-3 -7.5 6.5" xyaxes="0.8575 -0.5145 0 0.214 0.3566 0.9094"/>
-    <geom name="floor" type="plane" size="0 0 0.05" pos="0 0 -0.1" material="groundplane"/>
+    <!-- The floor is a wide box whose top face is the surface (z = -0.1): it looks and collides
+         like a plane, but an infinite plane is 40 000 quads to draw in software GL. -->
+    <geom name="floor" type="box" size="20 20 0.05" pos="0 0 -0.15" material="groundplane"/>
     <!-- Each obstacle is a static body with one capsule at its origin, so that
          sim.model.set_obstacles can move it in place. quat turns the capsule's axis to world y. -->
     <body name="obstacle0" pos="1.5 0 3.9" quat="0.70710678 -0.70710678 0 0">

@@ -9,17 +9,9 @@ from __future__ import annotations
 import argparse
 import sys
 
+from . import add_common_options, positive_int, solver_names
+
 HELP = "kinematic benchmark of every solver (no physics)"
-
-
-def _positive(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text}")
-    return value
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -31,14 +23,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "registered solver, and ikpy when it is installed)",
     )
     parser.add_argument(
-        "--n", type=_positive, default=None, help="problems per set (default: 200; 20 with --quick)"
+        "--n",
+        type=positive_int,
+        default=None,
+        help="problems per set (default: 200; 20 with --quick)",
     )
-    parser.add_argument("--seed", type=int, default=0, help="seed of the problem sets (default: 0)")
     parser.add_argument(
         "--quick", action="store_true", help="short run: 20 problems per set, 60 moving steps"
     )
-    parser.add_argument("--out", default="out/bench", help="output folder (default: out/bench)")
-    parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    add_common_options(parser, out="out/bench", seed="the problem sets")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -47,7 +40,7 @@ def run(args: argparse.Namespace) -> int:
 
     names = None
     if args.solvers is not None:
-        names = [name.strip() for name in args.solvers.split(",") if name.strip()]
+        names = solver_names(args.solvers)
         if not names:
             print("bench: --solvers names no solver", file=sys.stderr)
             return 2

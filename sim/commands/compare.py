@@ -5,16 +5,11 @@ from __future__ import annotations
 import argparse
 import sys
 
+from . import add_common_options, positive_int, solver_names
+
 HELP = "every solver on the same seeded gymnasium episodes (physics)"
 
 DEFAULT_SOLVERS = "bezier,fabrik,ccd,jacobian-dls"
-
-
-def _positive(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text}")
-    return value
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -25,11 +20,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"comma-separated names from bezier_ik.SOLVERS (default: {DEFAULT_SOLVERS}); "
         "names that are not registered are reported as skipped",
     )
-    parser.add_argument("--episodes", type=_positive, default=20, help="episodes per scenario")
-    parser.add_argument("--seed", type=int, default=0, help="seed of episode 0 (default: 0)")
+    parser.add_argument("--episodes", type=positive_int, default=20, help="episodes per scenario")
     parser.add_argument(
         "--obstacles",
-        type=_positive,
+        type=positive_int,
         default=3,
         metavar="K",
         help="obstacle slots; each obstacle episode has 1..K obstacles (default: 3)",
@@ -41,17 +35,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="solve once per episode, or at every step from the current pose (default: once)",
     )
     parser.add_argument(
-        "--max-steps", type=_positive, default=200, help="step limit per episode (default: 200)"
+        "--max-steps", type=positive_int, default=200, help="step limit per episode (default: 200)"
     )
-    parser.add_argument("--out", default="out/compare", help="output folder (default: out/compare)")
-    parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    add_common_options(parser, out="out/compare", seed="episode 0")
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the comparison and write compare.md, .csv, .json and PNG plots to ``--out``."""
     from sim.compare import run_comparison, write_report  # noqa: PLC0415 (MuJoCo on demand)
 
-    names = [name.strip() for name in args.solvers.split(",") if name.strip()]
+    names = solver_names(args.solvers)
     if not names:
         print("compare: --solvers names no solver", file=sys.stderr)
         return 2

@@ -5,12 +5,14 @@ from __future__ import annotations
 import argparse
 import sys
 
+from . import add_common_options
+
 HELP = "the paper's figures and tables, reproduced beside ours"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the command's options."""
-    parser.add_argument("--out", default="out/paper", help="output folder (default: out/paper)")
+    add_common_options(parser, out="out/paper", progress=False)
     parser.add_argument(
         "--quick",
         action="store_true",

@@ -7,6 +7,8 @@ import re
 import sys
 from pathlib import Path
 
+from . import add_common_options
+
 HELP = "one off-screen clip per trial (mp4 or gif)"
 
 SCENES = ("paper-fig10a", "paper-fig10b", "none")
@@ -60,7 +62,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--quality", action="store_true", help="shadows, reflections, multisampling (slower)"
     )
     parser.add_argument("--no-overlays", action="store_true", help="draw the arm only")
-    parser.add_argument("--out", default="out/render", help="output folder (default: out/render)")
+    add_common_options(parser, out="out/render", progress=False)
 
 
 def _name(index: int, target: tuple[float, float], scene: str, solver: str) -> str:

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from bezier_ik import Capsule
+from bezier_ik.chain import link_lengths
 from bezier_ik.scenes import (
     PAPER_JOINTS,
     PAPER_LINK_RADIUS,
@@ -19,6 +20,8 @@ from bezier_ik.scenes import (
     PAPER_OBSTACLE_SCENES,
     PAPER_TARGETS,
 )
+
+from . import add_common_options, positive_int
 
 HELP = "reach trials in MuJoCo: solve, drive the actuators, measure reach and contacts"
 
@@ -59,33 +62,47 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the command's options."""
     parser.add_argument("--solver", default="bezier", help="solver name (default: bezier)")
     parser.add_argument(
-        "--targets", type=_targets, default=("paper", 0), metavar="paper|random:N",
+        "--targets",
+        type=_targets,
+        default=("paper", 0),
+        metavar="paper|random:N",
         help="the paper's nine targets on its arm, or N seeded random reachable targets",
     )
     parser.add_argument(
-        "--scene", type=_scene, default=("none", 0), metavar="none|paper-obstacles|random:N",
+        "--scene",
+        type=_scene,
+        default=("none", 0),
+        metavar="none|paper-obstacles|random:N",
         help="obstacle scenes added to the target trials: none, the paper's two (Fig. 10), "
         "or N seeded random disc scenes",
     )
     parser.add_argument("--motion", choices=MOTIONS, default="interpolate")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the random targets/scenes")
-    parser.add_argument("--processes", type=int, default=None, help="worker processes")
     parser.add_argument(
-        "--option", type=_option, action="append", default=[], metavar="NAME=VALUE",
+        "--processes",
+        type=positive_int,
+        default=None,
+        help="worker processes (default: one per CPU, at most one per trial)",
+    )
+    parser.add_argument(
+        "--option",
+        type=_option,
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
         help="solver option, repeatable (for example --option tol=1e-9)",
     )
     parser.add_argument(
-        "--clip", action="store_true",
+        "--clip",
+        action="store_true",
         help="render a clip of each obstacle-scene trial (or the first trial) to OUT/clips",
     )
-    parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
-    parser.add_argument("--out", type=Path, required=True, help="output folder")
+    add_common_options(parser, out="out/trials", seed="the random targets and scenes")
 
 
 def _specs(args: argparse.Namespace) -> list[dict[str, Any]]:
     common = {"solver": args.solver, "motion": args.motion, **dict(args.option)}
     rng = np.random.default_rng(args.seed)
-    total = float(len(PAPER_JOINTS) - 1)
+    total = float(link_lengths(PAPER_JOINTS).sum())
 
     def random_target() -> tuple[float, float]:
         # Uniform over the reachable upper half disc, away from the base and the rim.
@@ -101,14 +118,29 @@ def _specs(args: argparse.Namespace) -> list[dict[str, Any]]:
         points = [random_target() for _ in range(count)]
     for point in points:
         name = "target-" + "-".join(f"{v:g}" for v in point).replace("--", "-m")
-        specs.append({"target": point, "joints": PAPER_JOINTS, "link_radius": PAPER_LINK_RADIUS,
-                      "name": name if kind == "paper" else f"random-target-{len(specs):03d}",
-                      **common})
+        specs.append(
+            {
+                "target": point,
+                "joints": PAPER_JOINTS,
+                "link_radius": PAPER_LINK_RADIUS,
+                "name": name if kind == "paper" else f"random-target-{len(specs):03d}",
+                **common,
+            }
+        )
     scene, count = args.scene
     if scene == "paper-obstacles":
         for s in PAPER_OBSTACLE_SCENES:
-            specs.append({"target": tuple(s.target), "joints": s.joints, "obstacles": s.obstacles,
-                          "link_radius": s.link_radius, "name": s.name, "scene": True, **common})
+            specs.append(
+                {
+                    "target": tuple(s.target),
+                    "joints": s.joints,
+                    "obstacles": s.obstacles,
+                    "link_radius": s.link_radius,
+                    "name": s.name,
+                    "scene": True,
+                    **common,
+                }
+            )
     elif scene == "random":
         for k in range(count):
             target = np.array(random_target())
@@ -119,9 +151,17 @@ def _specs(args: argparse.Namespace) -> list[dict[str, Any]]:
                 centre = (1 - along) * PAPER_JOINTS[-1] + along * target + rng.normal(0, 0.4, 2)
                 if np.hypot(*(centre - target)) > 0.4 and centre[1] > 0.3:
                     discs.append(Capsule.disc(centre, PAPER_OBSTACLE_RADIUS))
-            specs.append({"target": tuple(target), "joints": PAPER_JOINTS,
-                          "obstacles": tuple(discs), "link_radius": PAPER_LINK_RADIUS,
-                          "name": f"random-scene-{k:03d}", "scene": True, **common})
+            specs.append(
+                {
+                    "target": tuple(target),
+                    "joints": PAPER_JOINTS,
+                    "obstacles": tuple(discs),
+                    "link_radius": PAPER_LINK_RADIUS,
+                    "name": f"random-scene-{k:03d}",
+                    "scene": True,
+                    **common,
+                }
+            )
     return specs
 
 
@@ -148,8 +188,9 @@ def run(args: argparse.Namespace) -> int:
     specs = _specs(args)
     scene_names = {s["name"] for s in specs if s.pop("scene", False)}
     results = run_trials(specs, processes=args.processes, progress=not args.no_progress)
-    report = write_report(results, args.out)
+    out = Path(args.out)
+    report = write_report(results, out)
     print(f"trials: {len(results)} trials; report {report}")
     if args.clip:
-        _clips(results, scene_names, args.out)
+        _clips(results, scene_names, out)
     return 0

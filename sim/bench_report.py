@@ -1,0 +1,216 @@
+"""Writing the kinematic benchmark's report: markdown, CSV, JSON and PNG plots.
+
+The report is the mapping :func:`sim.bench.run_bench` returns. matplotlib is optional: without
+it the plots are skipped with a note. No MuJoCo.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import reporting
+from .bench_sets import BENCH_TOL, SETS
+
+__all__ = ["format_markdown", "write_csv", "write_json", "write_markdown", "write_plots"]
+
+_STATIC_HEADER = (
+    "solver", "set", "n", "success", "err med", "err max", "drift max", "t med [ms]",
+    "t p95 [ms]", "t max [ms]", "t/ref", "iter med", "iter max", "bend max [deg]",
+    "bend std [deg]", "displ. [deg]", "statuses",
+)  # fmt: skip
+_STATIC_KEYS = (
+    "err_median", "err_max", "drift_max", "t_median_ms", "t_p95_ms", "t_max_ms", "t_ratio",
+    "iter_median", "iter_max", "bend_max_deg", "bend_std_deg", "displacement_deg",
+)  # fmt: skip
+_MOVING_HEADER = (
+    "solver", "steps", "success", "jump max [deg]", "jump p95 [deg]", "jump med [deg]",
+    "t med [ms]",
+)  # fmt: skip
+_MOVING_KEYS = ("jump_max_deg", "jump_p95_deg", "jump_median_deg", "t_median_ms")
+
+
+def _g(value: Any, digits: int = 2) -> str:
+    """A table cell: ``-`` for a missing value, short general or scientific notation else."""
+    if value is None:
+        return "-"
+    if isinstance(value, float):
+        if value == 0.0:
+            return "0"
+        if abs(value) < 1e-3 or abs(value) >= 1e5:
+            return f"{value:.{digits}e}"
+        return f"{value:.{digits + 1}g}"
+    return str(value)
+
+
+def _statuses(row: Mapping[str, Any]) -> str:
+    text = ", ".join(f"{k} {v}" for k, v in sorted(row.get("statuses", {}).items()))
+    if row.get("raised"):
+        text += f"{', ' if text else ''}raised {row['raised']}"
+    return text
+
+
+def format_markdown(report: Mapping[str, Any]) -> str:
+    """The report as a markdown document: machine, settings, one table per test."""
+    m, s = report["machine"], report["settings"]
+    mov = s["moving"]
+    reference = report["rows"][0].get("t_reference", "-") if report["rows"] else "-"
+    lines = [
+        "# bezier-ik bench: kinematic comparison",
+        "",
+        f"Machine: {m['platform']}; CPU: {m['cpu']} ({m['cpu_count']} logical cores); "
+        f"Python {m['python']}; numpy {m['numpy']}; bezier-ik {m['bezier_ik']}; {m['date']}.",
+        "",
+        f"Settings: seed {s['seed']}, {s['n_per_set']} problems per set"
+        f"{' (--quick)' if s['quick'] else ''}; {s['arm']}; solvers at default options. "
+        f"Success: tip within {s['tol']:g} of the target, every link within {s['tol']:g} of "
+        "its length, no overlap with obstacles; for unreachable targets the status "
+        "UNREACHABLE with the tip as close as full stretch allows. Times are wall-clock per "
+        "call (validation included); t/ref is the median time over the reference solver's "
+        f"(`{reference}`) on the same set, this run. Angles: bend = relative angles of joints "
+        "2..n (joint 1 turns the whole arm); displacement = largest joint change from the "
+        "start pose; medians over the set.",
+        "",
+        "Sets: " + "; ".join(f"`{k}`: {v}" for k, v in s["sets"].items()) + ".",
+    ]
+    for name, why in report["skipped"].items():
+        lines += ["", f"Skipped: `{name}`: {why}."]
+    lines += ["", "## Static targets", ""]
+    lines += reporting.markdown_table(
+        _STATIC_HEADER,
+        (
+            [
+                r["solver"],
+                r["set"],
+                r["n"],
+                f"{100 * r['success']:.0f} %",
+                *(_g(r.get(k)) for k in _STATIC_KEYS),
+                _statuses(r),
+            ]
+            for r in report["rows"]
+        ),
+    )
+    lines += [
+        "",
+        "## Moving target (temporal coherence)",
+        "",
+        f"The target walks {mov['steps']} steps of {mov['step_length']:.3f} around the circle "
+        f"centre {tuple(mov['center'])}, radius {mov['radius']}; each solve starts from the "
+        "previous pose. Jump = largest relative-joint change in one step.",
+        "",
+    ]
+    lines += reporting.markdown_table(
+        _MOVING_HEADER,
+        (
+            [r["solver"], r["steps"], f"{100 * r['success']:.0f} %"]
+            + [_g(r.get(k)) for k in _MOVING_KEYS]
+            for r in report["coherence"]
+        ),
+    )
+    if report["errors"]:
+        lines += ["", "## Solver errors (first per solver and set)", ""]
+        lines += [f"- `{k}`: {v}" for k, v in report["errors"].items()]
+    if report.get("plots"):
+        lines += ["", f"Plots: {report['plots']}"]
+    return "\n".join(lines) + "\n"
+
+
+def write_markdown(report: Mapping[str, Any], path: str | os.PathLike[str]) -> Path:
+    """Write :func:`format_markdown` to ``path``."""
+    path = Path(path)
+    path.write_text(format_markdown(report), encoding="utf-8")
+    return path
+
+
+def write_csv(report: Mapping[str, Any], path: str | os.PathLike[str]) -> Path:
+    """One CSV row per solver and set; the moving-target rows have ``set`` = ``moving``."""
+    rows = [dict(r) for r in report["rows"]]
+    for r in rows:
+        r["statuses"] = ";".join(f"{k}={v}" for k, v in sorted(r.get("statuses", {}).items()))
+    rows += [{"set": "moving", **r} for r in report["coherence"]]
+    return reporting.write_csv(rows, path)
+
+
+def write_json(report: Mapping[str, Any], path: str | os.PathLike[str]) -> Path:
+    """The whole report (samples included) as JSON; non-finite numbers become null."""
+    return reporting.write_json(report, path, indent=1)
+
+
+def write_plots(
+    report: Mapping[str, Any], out_dir: str | os.PathLike[str]
+) -> tuple[list[Path], str]:
+    """PNG plots: time distribution, tip error, coherence; skipped without matplotlib.
+
+    Returns:
+        ``(paths written, one-line note)``.
+    """
+    try:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: PLC0415
+        from matplotlib.figure import Figure  # noqa: PLC0415
+    except ImportError:
+        note = "skipped: matplotlib is not installed (optional extra: bezier-ik[plots])"
+        print(f"bench: plots {note}", file=sys.stderr)
+        return [], note
+    out = Path(out_dir)
+    samples = report["samples"]
+    names = list(samples)
+    written: list[Path] = []
+
+    def boxes(
+        key: str, sets: Sequence[str], *, floor: float, ylabel: str, title: str, file: str
+    ) -> None:
+        fig = Figure(figsize=(max(6.0, 1.1 * len(names)), 4.0), layout="constrained")
+        FigureCanvasAgg(fig)
+        ax = fig.add_subplot()
+        data = [
+            np.maximum([v for s in sets for v in samples[nm].get(s, {}).get(key, [])], floor)
+            for nm in names
+        ]
+        ax.boxplot([d if len(d) else [np.nan] for d in data], whis=(5, 95))
+        ax.set_xticks(range(1, len(names) + 1), names, rotation=30, ha="right")
+        ax.set_yscale("log")
+        if key == "error":
+            ax.axhline(BENCH_TOL, color="tab:red", lw=0.8, ls="--", label=f"tol {BENCH_TOL:g}")
+            ax.legend(fontsize=7)
+        ax.set_ylabel(ylabel)
+        ax.set_title(title)
+        ax.grid(True, axis="y", alpha=0.3)
+        fig.savefig(out / file, dpi=110)
+        written.append(out / file)
+
+    boxes(
+        "time",
+        SETS,
+        floor=1e-7,
+        ylabel="time per solve [s]",
+        title="Solve time, all static sets",
+        file="time.png",
+    )
+    boxes(
+        "error",
+        [s for s in SETS if s != "unreachable"],
+        floor=1e-17,
+        ylabel="tip error [link units] (floored at 1e-17)",
+        title=f"Tip error, reachable sets (tol {BENCH_TOL:g})",
+        file="error.png",
+    )
+    fig = Figure(figsize=(7.0, 4.0), layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    styles = ("-", "--", ":", "-.")
+    for k, nm in enumerate(names):
+        jumps = samples[nm].get("moving", {}).get("jump", [])
+        ax.plot(jumps, label=nm, lw=1.2, ls=styles[k % len(styles)])
+    ax.set_xlabel("step along the circle")
+    ax.set_ylabel("largest joint jump [deg]")
+    ax.set_title("Moving target: joint jump per step (warm start)")
+    ax.legend(fontsize=7, ncol=2)
+    ax.grid(True, alpha=0.3)
+    fig.savefig(out / "coherence.png", dpi=110)
+    written.append(out / "coherence.png")
+    return written, ", ".join(p.name for p in written)
