@@ -462,6 +462,19 @@ def write_report(out: str | Path, settings: Settings | None = None) -> Path:
             table.append(
                 (target, mode, solve_timed(mode, chain, target, repeats=repeats, **options))
             )
+    # The paper's remedy in its critical zone: "By shifting the point P1 by 0.2 to the left, a
+    # much more precise distance can be obtained" (target (2, 2), Fig. 8h).
+    critical = np.array([2.0, 2.0])
+    remedy = [
+        (
+            mode,
+            shift,
+            solve_timed(mode, chain, critical, **settings.options.get(mode, {}), p1_shift=shift),
+        )
+        for mode in modes
+        if mode.startswith("bezier-paper")
+        for shift in (0.0, -0.2)
+    ]
     elapsed = time.perf_counter() - started
 
     lines = [
@@ -550,6 +563,23 @@ def write_report(out: str | Path, settings: Settings | None = None) -> Path:
             f"| ({target[0]:g}, {target[1]:g}) | {mode} | {nk} | {solve.iterations} | {formula} "
             f"| {_fmt(solve.error)} | {_fmt(solve.seconds)} | {solve.status} |"
         )
+    if remedy:
+        lines += [
+            "",
+            "## The critical zone: target (2, 2) with P1 shifted",
+            "",
+            "The paper: its lowest distance at (2, 2) 'is clearly not as satisfactory as the other "
+            "results. By shifting the point P1 by 0.2 to the left, a much more precise distance "
+            "can be obtained.' The paper's modes, with P1 at the end effector's x and shifted:",
+            "",
+            "| mode | P1 shift | error | iterations | status |",
+            "|---|---|---|---|---|",
+        ]
+        for mode, shift, solve in remedy:
+            lines.append(
+                f"| {mode} | {shift:+g} | {_fmt(solve.error)} | {solve.iterations} | "
+                f"{solve.status} |"
+            )
     report = folder / "report.md"
     report.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return report
