@@ -36,11 +36,12 @@ PAPER_IK_ERROR = PAPER_MEAN_ERROR
 _CSV_COLUMNS = (
     "name", "target", "obstacles", "solver", "motion", "status", "ik_error", "reach_error",
     "settled", "settle_time", "collided", "contacts", "near_misses", "out_of_range", "ik_time",
-    "ik_solves", "sim_time", "wall_time",
+    "ik_solves", "sim_time", "wall_time", "clearance", "planned", "path_clearance",
 )  # fmt: skip
 _TABLE_HEADER = (
     "trial", "target", "obstacles", "solver", "motion", "status", "IK error", "reach error",
-    "settled", "settle time [s]", "collided", "contacts", "out of range", "IK time [ms]",
+    "settled", "settle time [s]", "collided", "contacts", "near misses", "path",
+    "path clearance", "out of range", "IK time [ms]",
 )  # fmt: skip
 
 
@@ -75,6 +76,8 @@ def trial_row(result: TrialResult) -> dict[str, Any]:
         "sim_time": result.sim_time,
         "wall_time": result.wall_time,
         "clearance": result.ik.clearance,
+        "planned": result.planned,
+        "path_clearance": result.path_clearance,
         "setpoints": result.setpoints.tolist(),
     }
 
@@ -110,6 +113,9 @@ def _table_row(r: TrialResult) -> list[str]:
         fmt(r.settle_time, ".3f"),
         "yes" if r.collided else "no",
         str(len(r.contacts)),
+        str(len(r.near_misses)),
+        "planned" if r.planned else ("straight" if r.path.size else "-"),
+        fmt(r.path_clearance, ".3f"),
         " ".join(map(str, r.out_of_range)) or "-",
         f"{r.ik_time * 1e3:.3f}",
     ]
@@ -161,7 +167,10 @@ def write_report(results: Sequence[TrialResult], out_dir: str | Path) -> Path:
         "Each trial solves the IK problem, drives the arm's position servos to the solution and "
         "lets MuJoCo say where the tip ended up and what it touched. Reach error is the final "
         "tip-target distance measured in the simulation; a collision is a contact deeper than "
-        f"{COLLISION_DEPTH:g} link units; settle time counts from the start of the trial.",
+        f"{COLLISION_DEPTH:g} link units; settle time counts from the start of the trial. Path: "
+        "the joint-space path to the solution, straight or planned around obstacles (when the "
+        "straight one collides), with its smallest clearance from the solver library's geometry "
+        "(obstacles, floor, the arm itself) [link units].",
         "",
         *markdown_table(_TABLE_HEADER, (_table_row(r) for r in results)),
     ]
