@@ -298,14 +298,22 @@ def _parabola_length(px: float, py: float, tx: float) -> float:
 
 
 def _height_for_length(px: float, tx: float, length: float, cap: float) -> float:
-    """P1 height at which the parabola's arc length equals ``length`` (regula falsi)."""
-    lo, hi = 0.0, cap
-    f_lo = _parabola_length(px, lo, tx) - length
+    """P1 height at which the parabola's arc length is about ``length`` (a starting guess).
+
+    The two-chord polyline P0 -> C(1/2) -> P2 is shorter than the arc, so the height at which
+    it has the wanted length (a point on an ellipse with foci P0 and P2, in closed form) is an
+    upper bound; a few regula falsi steps on the closed-form arc length refine it to 1e-3.
+    """
+    cx = 0.5 * px + 0.25 * tx  # C(1/2) = P1 / 2 + P2 / 4 along the line
+    half_minor = math.sqrt(max(0.0, 0.25 * (length * length - tx * tx)))
+    r = (cx - 0.5 * tx) / (0.5 * length)
+    hi = min(cap, 2.0 * half_minor * math.sqrt(max(0.0, 1.0 - r * r)))
     f_hi = _parabola_length(px, hi, tx) - length
+    if f_hi <= 0.0:
+        return hi
+    lo, f_lo = 0.0, _parabola_length(px, 0.0, tx) - length
     if f_lo >= 0.0:
         return 0.0
-    if f_hi <= 0.0:
-        return cap
     side = 0
     h = hi
     for _ in range(40):

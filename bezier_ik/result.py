@@ -37,8 +37,13 @@ def _frozen_array(value: Any, dtype: type = float) -> np.ndarray:
     return array
 
 
+_SCALARS = (float, int, str, bool, type(None))
+
+
 def _freeze(value: Any) -> Any:
     """Read-only deep copy of solver extras: arrays, mappings and sequences inside ``info``."""
+    if type(value) in _SCALARS:
+        return value
     if isinstance(value, np.ndarray):
         return _frozen_array(value, value.dtype.type)
     if isinstance(value, Mapping):
