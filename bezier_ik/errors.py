@@ -19,7 +19,16 @@ __all__ = [
 
 
 class BezierIKError(ValueError):
-    """Root of all errors raised by ``bezier_ik``."""
+    """Root of all errors raised by ``bezier_ik``.
+
+    Subclasses keep the offending values as attributes; ``__reduce__`` passes them back to
+    the constructor, so that errors pickle (they cross process boundaries in parallel runs).
+    """
+
+    _fields: tuple[str, ...] = ()
+
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
+        return type(self), (str(self), *(getattr(self, f) for f in self._fields))
 
 
 class InvalidChainError(BezierIKError):
@@ -28,6 +37,8 @@ class InvalidChainError(BezierIKError):
     Attributes:
         value: The offending input, as given.
     """
+
+    _fields = ("value",)
 
     def __init__(self, message: str, value: Any = None) -> None:
         super().__init__(message)
@@ -41,6 +52,8 @@ class InvalidTargetError(BezierIKError):
         value: The offending input, as given.
     """
 
+    _fields = ("value",)
+
     def __init__(self, message: str, value: Any = None) -> None:
         super().__init__(message)
         self.value = value
@@ -52,6 +65,8 @@ class InvalidObstacleError(BezierIKError):
     Attributes:
         value: The offending input, as given.
     """
+
+    _fields = ("value",)
 
     def __init__(self, message: str, value: Any = None) -> None:
         super().__init__(message)
@@ -66,6 +81,8 @@ class InvalidOptionError(BezierIKError):
         value: The value given.
         valid: A description of what is accepted.
     """
+
+    _fields = ("name", "value", "valid")
 
     def __init__(self, message: str, name: str, value: Any = None, valid: Any = None) -> None:
         super().__init__(message)

@@ -151,3 +151,11 @@ def test_run_trials_rejects_a_spec_without_target():
 def test_default_start_is_the_paper_arm():
     result = run_trial((3.0, 2.0), solver=rotate_base)
     np.testing.assert_array_equal(result.start, PAPER_JOINTS)
+
+
+def test_a_failing_trial_in_a_worker_process_raises_instead_of_hanging():
+    from bezier_ik.errors import InvalidOptionError
+    from sim.trial import run_trials
+
+    with pytest.raises(InvalidOptionError, match="tol"):
+        run_trials([{"target": (3.0, 2.0), "tol": -1.0}], processes=2, progress=False)

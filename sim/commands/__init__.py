@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import argparse
 
-__all__ = ["add_common_options", "positive_int", "solver_names"]
+__all__ = ["add_common_options", "positive_int", "solver_name", "solver_names"]
 
 
 def positive_int(text: str) -> int:
@@ -26,6 +26,19 @@ def positive_int(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {value}")
     return value
+
+
+def solver_name(text: str) -> str:
+    """An argparse type: the name of a solver in :data:`bezier_ik.SOLVERS`.
+
+    Raises:
+        argparse.ArgumentTypeError: Unknown name; the message lists the valid ones.
+    """
+    from bezier_ik import SOLVERS  # noqa: PLC0415 (numpy only; loaded when parsing)
+
+    if text not in SOLVERS:
+        raise argparse.ArgumentTypeError(f"expected one of {', '.join(SOLVERS)}, got {text!r}")
+    return text
 
 
 def solver_names(text: str) -> list[str]:

@@ -7,7 +7,7 @@ import re
 import sys
 from pathlib import Path
 
-from . import add_common_options
+from . import add_common_options, solver_name
 
 HELP = "one off-screen clip per trial (mp4 or gif)"
 
@@ -49,7 +49,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--scene", choices=SCENES, default="none", help="obstacle scene (default: none)"
     )
-    parser.add_argument("--solver", default="bezier", help="solver name (default: bezier)")
+    parser.add_argument(
+        "--solver", type=solver_name, default="bezier", help="solver name (default: bezier)"
+    )
     parser.add_argument(
         "--motion", default=None, help="how the arm moves to the solution (sim.run_trial's motion)"
     )

@@ -21,7 +21,7 @@ from bezier_ik.scenes import (
     PAPER_TARGETS,
 )
 
-from . import add_common_options, positive_int
+from . import add_common_options, positive_int, solver_name
 
 HELP = "reach trials in MuJoCo: solve, drive the actuators, measure reach and contacts"
 
@@ -60,7 +60,9 @@ def _option(text: str) -> tuple[str, Any]:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the command's options."""
-    parser.add_argument("--solver", default="bezier", help="solver name (default: bezier)")
+    parser.add_argument(
+        "--solver", type=solver_name, default="bezier", help="solver name (default: bezier)"
+    )
     parser.add_argument(
         "--targets",
         type=_targets,
