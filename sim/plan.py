@@ -48,9 +48,26 @@ class JointPath:
     nodes: int = 0
 
     @property
+    def knots(self) -> np.ndarray:
+        """Arc length at each waypoint (k,), in the max-norm of joint changes [rad]."""
+        steps = np.abs(np.diff(self.waypoints, axis=0)).max(axis=1)
+        return np.concatenate([[0.0], np.cumsum(steps)])
+
+    @property
     def length(self) -> float:
         """Length of the path in the max-norm of joint changes [rad]."""
-        return float(np.abs(np.diff(self.waypoints, axis=0)).max(axis=1).sum())
+        return float(self.knots[-1])
+
+    def at(self, u: float) -> np.ndarray:
+        """The joint angles at arc length ``u`` along the path (clamped to its ends) [rad]."""
+        knots = self.knots
+        if knots[-1] <= 0.0:
+            return self.waypoints[-1].copy()
+        k = min(int(np.searchsorted(knots, u, side="right")) - 1, len(knots) - 2)
+        k = max(k, 0)
+        span = knots[k + 1] - knots[k]
+        s = 0.0 if span <= 0.0 else min(1.0, max(0.0, (u - knots[k]) / span))
+        return self.waypoints[k] + s * (self.waypoints[k + 1] - self.waypoints[k])
 
 
 class PathChecker:

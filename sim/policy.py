@@ -10,16 +10,21 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from bezier_ik.chain import link_lengths
 from bezier_ik.obstacles import Floor
 from bezier_ik.result import IKResult
 from bezier_ik.solvers import get_solver
 
+from .model import joint_ranges
+from .plan import JointPath, PathChecker, plan_path
 from .setpoints import joint_angles
+from .trial import PLAN_MARGIN
 
 __all__ = ["MODES", "SolverPolicy"]
 
-MODES = ("once", "track")
-"""How often a :class:`SolverPolicy` solves: once per episode, or at every step."""
+MODES = ("once", "track", "plan")
+"""How a :class:`SolverPolicy` acts: solve once and jump there, solve at every step, or solve
+once and follow a collision-free joint-space path there."""
 
 
 class SolverPolicy:
@@ -29,7 +34,11 @@ class SolverPolicy:
     target or the obstacles change) and then returns the same setpoints: the servos carry the
     arm there. ``mode="track"`` solves again at every step from the arm's *current* joint
     positions toward the target, the way games and animation use IK, so the setpoints follow
-    the arm as it moves.
+    the arm as it moves. ``mode="plan"`` solves once like ``"once"``, then plans a joint-space
+    path to the solution that keeps :data:`sim.trial.PLAN_MARGIN` from the obstacles, the floor
+    and the arm itself (:func:`sim.plan.plan_path`; the straight path when that is free) and
+    returns setpoints moving along it by ``max_step`` per call: how a trial's ``interpolate``
+    motion reaches poses behind obstacles.
 
     The solver sees what the environment's ``info`` carries: ``chain``, ``target``,
     ``obstacles`` and ``link_radius``, plus the floor (``info["floor_height"]``) as a
@@ -46,7 +55,8 @@ class SolverPolicy:
 
     Attributes:
         name: Solver name.
-        mode: ``"once"`` or ``"track"``.
+        mode: ``"once"``, ``"track"`` or ``"plan"``.
+        path: The planned :class:`sim.plan.JointPath` (``"plan"`` mode), else ``None``.
         result: The latest :class:`bezier_ik.IKResult`, ``None`` before the first solve.
         solves: Solves since the last :meth:`reset`.
         ik_time: Wall time spent in the solver since the last :meth:`reset` [s].
@@ -58,6 +68,7 @@ class SolverPolicy:
         mode: str = "once",
         *,
         avoid_floor: bool = True,
+        max_step: float = 0.08,
         **solver_options: Any,
     ) -> None:
         """Look the solver up and check the mode.
@@ -66,14 +77,21 @@ class SolverPolicy:
             name: A key of ``bezier_ik.SOLVERS``.
             mode: ``"once"`` or ``"track"``.
             avoid_floor: Pass the scene's floor to the solver as an obstacle.
+            max_step: ``"plan"`` mode: how far the setpoints move along the path per call, in
+                the max-norm of joint changes [rad] (0.08 is 4 rad/s at the env's 0.02 s step).
             **solver_options: Passed to the solver at every solve.
 
         Raises:
             bezier_ik.InvalidOptionError: Unknown solver name (lists the valid ones).
-            ValueError: Unknown mode.
+            ValueError: Unknown mode, or ``max_step`` not > 0.
         """
         if mode not in MODES:
             raise ValueError(f"mode: expected one of {', '.join(MODES)}, got {mode!r}")
+        if not (isinstance(max_step, int | float) and math.isfinite(max_step) and max_step > 0):
+            raise ValueError(f"max_step: expected a number > 0 [rad], got {max_step!r}")
+        self.max_step = float(max_step)
+        self.path: JointPath | None = None
+        self._progress = 0.0
         self._solver = get_solver(name)
         self.name = name
         self.mode = mode
@@ -90,6 +108,8 @@ class SolverPolicy:
         self.result = None
         self._action = None
         self._key = None
+        self.path = None
+        self._progress = 0.0
         self.solves = 0
         self.ik_time = 0.0
 
@@ -111,7 +131,10 @@ class SolverPolicy:
         obstacles = tuple(info.get("obstacles", ()))
         target = np.asarray(info["target"], dtype=float)
         key = (tuple(target), obstacles)
-        if self.mode == "once" and self._action is not None and key == self._key:
+        if self.mode != "track" and self._action is not None and key == self._key:
+            if self.path is not None:
+                self._progress = min(self._progress + self.max_step, self.path.length)
+                return self.path.at(self._progress).astype(np.float32)
             return self._action.copy()
         floor = float(info.get("floor_height", -math.inf))
         scene = obstacles + ((Floor(floor),) if self.avoid_floor and math.isfinite(floor) else ())
@@ -128,6 +151,20 @@ class SolverPolicy:
         self.result = result
         self._key = key
         self._action = joint_angles(result.joints).astype(np.float32)
+        if self.mode == "plan":
+            chain = np.asarray(info["chain"], dtype=float)
+            checker = PathChecker(
+                link_lengths(chain),
+                chain[0],
+                scene,
+                float(info.get("link_radius", 0.0)),
+                limits=joint_ranges(len(chain) - 1),
+            )
+            self.path = plan_path(
+                joint_angles(chain), self._action.astype(float), checker, margin=PLAN_MARGIN
+            )
+            self._progress = min(self.max_step, self.path.length)
+            return self.path.at(self._progress).astype(np.float32)
         return self._action.copy()
 
     def __repr__(self) -> str:

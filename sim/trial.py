@@ -255,16 +255,6 @@ def _smooth(s: float) -> float:
     return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
 
 
-def _along(waypoints: np.ndarray, knots: np.ndarray, u: float) -> np.ndarray:
-    """The point at arc length ``u`` of a piecewise-linear joint-space path."""
-    if knots[-1] <= 0.0:
-        return waypoints[-1].copy()
-    k = min(int(np.searchsorted(knots, u, side="right")) - 1, len(knots) - 2)
-    span = knots[k + 1] - knots[k]
-    s = 0.0 if span <= 0.0 else min(1.0, max(0.0, (u - knots[k]) / span))
-    return waypoints[k] + s * (waypoints[k + 1] - waypoints[k])
-
-
 def _resolve_solver(solver: SolverArg) -> tuple[str, Callable[..., IKResult]]:
     if callable(solver):
         return getattr(solver, "__name__", type(solver).__name__), solver
@@ -367,12 +357,7 @@ def run_trial(
             else:
                 clear = checker.segment(start_angles, goal, -math.inf)
                 path = JointPath(np.array([start_angles, goal]), clear, False, clear)
-            waypoints = path.waypoints
-            # Arc length along the path in the max-norm, for timing and for lookup.
-            knots = np.concatenate(
-                [[0.0], np.cumsum(np.abs(np.diff(waypoints, axis=0)).max(axis=1))]
-            )
-            duration = max(MIN_MOVE_TIME, _QUINTIC_PEAK * float(knots[-1]) / MAX_JOINT_SPEED)
+            duration = max(MIN_MOVE_TIME, _QUINTIC_PEAK * path.length / MAX_JOINT_SPEED)
     out_of_range = set(arm.out_of_range(goal))
 
     steps = max(1, round(CONTROL_DT / arm.model.opt.timestep))
@@ -388,7 +373,7 @@ def run_trial(
     while True:
         t = arm.time - t0
         if motion == "interpolate":
-            ctrl = _along(waypoints, knots, _smooth(t / duration) * knots[-1])
+            ctrl = path.at(_smooth(t / duration) * path.length)
         elif tracking:
             if t < duration:
                 point = start_tip + _smooth(t / duration) * (goal_point - start_tip)

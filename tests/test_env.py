@@ -268,3 +268,23 @@ def test_vector_envs_step_in_sync_and_async_modes(vectorization_mode, vector_kwa
         assert np.all(np.isfinite(obs))
     finally:
         envs.close()
+
+
+@pytest.mark.skipif("bezier" not in SOLVERS, reason="'bezier' is not in SOLVERS yet")
+def test_a_plan_policy_reaches_behind_the_papers_obstacle_where_a_jump_collides(env):
+    # Fig. 10 a): the straight joint-space move to the collision-free pose sweeps link 5
+    # through the disc; the planned path goes around it.
+    from bezier_ik.scenes import PAPER_OBSTACLE_SCENES
+
+    scene = PAPER_OBSTACLE_SCENES[0]
+    options = {"target": scene.target, "obstacles": list(scene.obstacles)}
+    outcome = {}
+    for mode in ("once", "plan"):
+        policy = SolverPolicy("bezier", mode)
+        _, terminated, info = run_episode(env, policy, seed=0, options=options, max_steps=400)
+        outcome[mode] = (terminated, info["collided"], info["distance"])
+        if mode == "plan":
+            assert policy.path is not None and policy.path.planned
+    assert outcome["once"][1], "the jump was expected to hit the obstacle"
+    terminated, collided, distance = outcome["plan"]
+    assert terminated and not collided and distance <= env.reach_tolerance

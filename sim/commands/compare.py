@@ -30,9 +30,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--mode",
-        choices=("once", "track"),
+        choices=("once", "track", "plan"),
         default="once",
-        help="solve once per episode, or at every step from the current pose (default: once)",
+        help="solve once per episode and jump there, solve at every step from the current pose, "
+        "or solve once and follow a collision-free planned path (default: once)",
     )
     parser.add_argument(
         "--max-steps", type=positive_int, default=200, help="step limit per episode (default: 200)"
