@@ -181,7 +181,7 @@ def solve(
             the chain length), ``max_iter`` (residual evaluations per root find, default 100),
             ``side`` ('auto', 'left', 'right'), ``p1_along`` (P1's position along the
             base->target line as a fraction of the distance, default 0.5), ``min_clearance``
-            (clearance REACHED requires [link units], default 0), ``curve`` ('auto',
+            (clearance REACHED requires, >= 0 [link units], default 0), ``curve`` ('auto',
             'quadratic', 'arc', 'fold': force one family), ``search`` (obstacle search on/off).
 
     Returns:
@@ -207,7 +207,9 @@ def _parse_options(options: dict[str, Any]) -> dict[str, Any]:
     if "p1_along" in options:
         out["p1_along"] = option("bezier", "p1_along", options["p1_along"], float, low=-10, high=10)
     if "min_clearance" in options:
-        out["min_clearance"] = option("bezier", "min_clearance", options["min_clearance"], float)
+        out["min_clearance"] = option(
+            "bezier", "min_clearance", options["min_clearance"], float, low=0.0
+        )
     if "curve" in options:
         if options["curve"] not in _CURVES:
             raise InvalidOptionError(

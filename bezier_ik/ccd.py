@@ -19,7 +19,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .chain import stretched_pose
-from .problem import finish, make_problem, option, unknown_options
+from .problem import BASELINE_TOL, finish, make_problem, option, tolerance, unknown_options
 from .result import IKResult
 
 __all__ = ["ccd"]
@@ -35,7 +35,7 @@ def ccd(
     *,
     obstacles: Iterable[object] | None = (),
     link_radius: float = 0.0,
-    tol: float = 1e-6,
+    tol: float | None = None,
     max_iter: int = 5000,
     **options: Any,
 ) -> IKResult:
@@ -47,7 +47,8 @@ def ccd(
         obstacles: Capsules/floor; ignored by the solve but reported in ``clearance`` (a
             reached pose that collides is ``BLOCKED``).
         link_radius: Radius of the link capsules for the clearance [link units].
-        tol: Tip-to-target tolerance [link units].
+        tol: Tip-to-target tolerance [link units]; default 2e-7 times the chain's length
+            (1e-6 on the paper's arm).
         max_iter: Most sweeps (one rotation per joint each). CCD converges linearly and
             crawls where the chain must straighten: on the paper's arm random reachable
             targets need a median of ~6 sweeps for 1e-6, targets within 3 % of full reach a
@@ -63,9 +64,9 @@ def ccd(
         BezierIKError: Bad joints, target, obstacles or options.
     """
     unknown_options("ccd", options, ("max_iter", "tol"))
-    tol = option("ccd", "tol", tol, float, low=0.0, low_open=True)
     max_iter = option("ccd", "max_iter", max_iter, int, low=1)
     problem = make_problem(joints, target, obstacles, link_radius)
+    tol = tolerance("ccd", tol, problem, BASELINE_TOL)
     if problem.distance >= problem.total:
         # Full stretch is the exact answer on the boundary (where CCD converges only
         # sublinearly) and the closest pose beyond it.

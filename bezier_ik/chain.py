@@ -77,7 +77,9 @@ def chain_and_lengths(
     for i, length in enumerate(lengths):
         if length <= _MIN_LINK_FRACTION * scale:
             raise InvalidChainError(
-                f"{name}: expected links of positive length, got length {length:.3g} "
+                f"{name}: expected links of positive length, longer than {_MIN_LINK_FRACTION:g} x "
+                f"the chain's scale "
+                f"(max(|coordinate|, total length, 1) = {scale:.3g}), got length {length:.3g} "
                 f"between joints {i} and {i + 1}",
                 joints,
             )

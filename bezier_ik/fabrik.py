@@ -24,7 +24,15 @@ import numpy.typing as npt
 
 from .chain import stretched_pose
 from .obstacles import Capsule, Floor, Obstacle, _segment_distance
-from .problem import Problem, finish, make_problem, option, unknown_options
+from .problem import (
+    BASELINE_TOL,
+    Problem,
+    finish,
+    make_problem,
+    option,
+    tolerance,
+    unknown_options,
+)
 from .result import IKResult, Status
 
 __all__ = ["fabrik", "fabrik_obstacles"]
@@ -70,7 +78,7 @@ def _settings(
 ) -> tuple[float, int]:
     unknown_options(solver, options, valid)
     return (
-        option(solver, "tol", tol, float, low=0.0, low_open=True),
+        None if tol is None else option(solver, "tol", tol, float, low=0.0, low_open=True),
         option(solver, "max_iter", max_iter, int, low=1),
     )
 
@@ -175,7 +183,7 @@ def fabrik(
     *,
     obstacles: Iterable[object] | None = (),
     link_radius: float = 0.0,
-    tol: float = 1e-6,
+    tol: float | None = None,
     max_iter: int = 2000,
     **options: Any,
 ) -> IKResult:
@@ -187,7 +195,8 @@ def fabrik(
         obstacles: Capsules/floor; ignored by the solve but reported in ``clearance`` (a
             reached pose that collides is ``BLOCKED``).
         link_radius: Radius of the link capsules for the clearance [link units].
-        tol: Tip-to-target tolerance [link units].
+        tol: Tip-to-target tolerance [link units]; default 2e-7 times the chain's length
+            (1e-6 on the paper's arm).
         max_iter: Most iterations; one iteration is a forward plus a backward pass. FABRIK
             converges linearly: on the paper's arm random reachable targets need a median of
             ~7 iterations for 1e-6, but targets within 3 % of full reach a median of ~150 and
@@ -204,6 +213,7 @@ def fabrik(
     """
     tol, max_iter = _settings("fabrik", tol, max_iter, options, ("tol", "max_iter"))
     problem = make_problem(joints, target, obstacles, link_radius)
+    tol = tolerance("fabrik", tol, problem, BASELINE_TOL)
     if _at_or_beyond_reach(problem):
         return _stretched(problem, "fabrik", tol)
     return _solve(problem, solver="fabrik", tol=tol, max_iter=max_iter)
@@ -305,7 +315,7 @@ def fabrik_obstacles(
     *,
     obstacles: Iterable[object] | None = (),
     link_radius: float = 0.0,
-    tol: float = 1e-6,
+    tol: float | None = None,
     max_iter: int = 2000,
     margin: float = 1e-3,
     **options: Any,
@@ -331,7 +341,8 @@ def fabrik_obstacles(
         target: Target (2,) [link units].
         obstacles: Capsules and floors to avoid.
         link_radius: Radius of the link capsules [link units].
-        tol: Tip-to-target tolerance [link units].
+        tol: Tip-to-target tolerance [link units]; default 2e-7 times the chain's length
+            (1e-6 on the paper's arm).
         max_iter: Most iterations per attempt (forward plus backward pass, with rotations);
             ``iterations`` in the result counts all attempts. Near obstacles the rotations
             fight the reaching passes; 2000 (as plain FABRIK, whose near-boundary targets
@@ -352,6 +363,7 @@ def fabrik_obstacles(
     tol, max_iter = _settings(name, tol, max_iter, options, ("margin", "max_iter", "tol"))
     margin = option(name, "margin", margin, float, low=0.0)
     problem = make_problem(joints, target, obstacles, link_radius)
+    tol = tolerance(name, tol, problem, BASELINE_TOL)
     if _at_or_beyond_reach(problem):
         return _stretched(problem, name, tol)
     avoid = _compile_obstacles(problem.obstacles)

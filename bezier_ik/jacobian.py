@@ -23,7 +23,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .chain import absolute_angles, stretched_pose
-from .problem import Problem, finish, make_problem, option, unknown_options
+from .problem import BASELINE_TOL, Problem, finish, make_problem, option, tolerance, unknown_options
 from .result import IKResult
 
 __all__ = ["jacobian_dls", "jacobian_pinv", "jacobian_transpose"]
@@ -180,11 +180,11 @@ def _prepare(
     max_angle: Any,
 ) -> tuple[Problem, float, int, float, float, IKResult | None]:
     unknown_options(solver, options, ("max_angle", "max_iter", "max_step", "tol", *extra))
-    tol = option(solver, "tol", tol, float, low=0.0, low_open=True)
     max_iter = option(solver, "max_iter", max_iter, int, low=1)
     max_step = option(solver, "max_step", max_step, float, low=0.0, low_open=True)
     max_angle = option(solver, "max_angle", max_angle, float, low=0.0, high=math.pi, low_open=True)
     problem = make_problem(joints, target, obstacles, link_radius)
+    tol = tolerance(solver, tol, problem, BASELINE_TOL)
     early = None
     if problem.distance >= problem.total:
         # Full stretch is the exact answer on the boundary, where the Jacobian is singular and
@@ -209,7 +209,7 @@ def jacobian_transpose(
     *,
     obstacles: Iterable[object] | None = (),
     link_radius: float = 0.0,
-    tol: float = 1e-6,
+    tol: float | None = None,
     max_iter: int = 10000,
     max_step: float = 1.0,
     max_angle: float = math.radians(30.0),
@@ -223,7 +223,8 @@ def jacobian_transpose(
         obstacles: Capsules/floor; ignored by the solve but reported in ``clearance`` (a
             reached pose that collides is ``BLOCKED``).
         link_radius: Radius of the link capsules for the clearance [link units].
-        tol: Tip-to-target tolerance [link units].
+        tol: Tip-to-target tolerance [link units]; default 2e-7 times the chain's length
+            (1e-6 on the paper's arm).
         max_iter: Most steps (one Jacobian update each). The transpose method converges
             linearly and badly where J J^T is ill-conditioned: on the paper's arm random
             targets take ~40-300 steps for 1e-6, targets within 3 % of full reach a median of
@@ -278,7 +279,7 @@ def jacobian_pinv(
     *,
     obstacles: Iterable[object] | None = (),
     link_radius: float = 0.0,
-    tol: float = 1e-6,
+    tol: float | None = None,
     max_iter: int = 1000,
     max_step: float = 1.0,
     max_angle: float = math.radians(5.0),
@@ -293,7 +294,8 @@ def jacobian_pinv(
         obstacles: Capsules/floor; ignored by the solve but reported in ``clearance`` (a
             reached pose that collides is ``BLOCKED``).
         link_radius: Radius of the link capsules for the clearance [link units].
-        tol: Tip-to-target tolerance [link units].
+        tol: Tip-to-target tolerance [link units]; default 2e-7 times the chain's length
+            (1e-6 on the paper's arm).
         max_iter: Most steps (one Jacobian update each). With the 5-degree joint clamp the
             paper's arm needs ~25-40 steps (median) for 1e-6; 1000 only binds when the cut-off
             leaves no useful direction.
@@ -349,7 +351,7 @@ def jacobian_dls(
     *,
     obstacles: Iterable[object] | None = (),
     link_radius: float = 0.0,
-    tol: float = 1e-6,
+    tol: float | None = None,
     max_iter: int = 1000,
     max_step: float = 1.0,
     max_angle: float = math.radians(45.0),
@@ -374,7 +376,8 @@ def jacobian_dls(
         obstacles: Capsules/floor; ignored by the solve but reported in ``clearance`` (a
             reached pose that collides is ``BLOCKED``).
         link_radius: Radius of the link capsules for the clearance [link units].
-        tol: Tip-to-target tolerance [link units].
+        tol: Tip-to-target tolerance [link units]; default 2e-7 times the chain's length
+            (1e-6 on the paper's arm).
         max_iter: Most steps (one Jacobian update each); with the default damping the
             paper's arm needs ~10-30 for 1e-6, so 1000 binds only on stalled solves.
         max_step: Longest tip error vector used in one step [mean link lengths] (Buss's

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from .errors import InvalidObstacleError
+from .errors import InvalidChainError, InvalidObstacleError
 
 __all__ = [
     "Capsule",
@@ -29,6 +29,9 @@ __all__ = [
 ]
 
 
+_MAX_COORDINATE = 1e100
+
+
 def _point(value: npt.ArrayLike, name: str) -> np.ndarray:
     try:
         array = np.array(value, dtype=float, copy=True)
@@ -37,6 +40,11 @@ def _point(value: npt.ArrayLike, name: str) -> np.ndarray:
     if array.shape != (2,) or not np.all(np.isfinite(array)):
         raise InvalidObstacleError(
             f"{name}: expected a finite 2-D point of shape (2,), got {value!r}", value
+        )
+    if np.abs(array).max() > _MAX_COORDINATE:
+        # Squared distances of larger coordinates overflow double precision.
+        raise InvalidObstacleError(
+            f"{name}: expected coordinates within +-{_MAX_COORDINATE:g}, got {value!r}", value
         )
     array.setflags(write=False)
     return array
@@ -65,9 +73,11 @@ class Capsule:
             raise InvalidObstacleError(
                 f"Capsule.radius: expected a number >= 0, got {radius!r}", radius
             ) from exc
-        if not np.isfinite(r) or r < 0:
+        if not np.isfinite(r) or r < 0 or r > _MAX_COORDINATE:
             raise InvalidObstacleError(
-                f"Capsule.radius: expected a finite number >= 0, got {radius!r}", radius
+                f"Capsule.radius: expected a finite number >= 0 (at most {_MAX_COORDINATE:g}), "
+                f"got {radius!r}",
+                radius,
             )
         object.__setattr__(self, "radius", r)
 
@@ -237,11 +247,39 @@ def link_clearances(
 def clearance(
     joints: npt.ArrayLike, obstacles: Sequence[Obstacle], link_radius: float = 0.0
 ) -> float:
-    """Smallest gap between a link capsule and an obstacle [link units]; ``inf`` if none."""
+    """Smallest gap between a link capsule and an obstacle [link units]; ``inf`` if none.
+
+    Args:
+        joints: A pose (m, 2) [link units].
+        obstacles: Capsules and floors.
+        link_radius: Radius of the link capsules, >= 0 [link units].
+
+    Raises:
+        BezierIKError: Bad joints, obstacles or link radius (as for the solvers).
+    """
+    try:
+        pose = np.array(joints, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidChainError(
+            f"joints: expected an (m, 2) array, got {joints!r}", joints
+        ) from exc
+    if pose.ndim != 2 or pose.shape[0] < 2 or pose.shape[1] != 2 or not np.isfinite(pose).all():
+        # A degenerate (zero-length) link is measurable; a malformed pose is not.
+        raise InvalidChainError(
+            f"joints: expected a finite (m, 2) array with m >= 2, got {joints!r}", joints
+        )
+    try:
+        radius = float(link_radius)
+    except (TypeError, ValueError):
+        radius = math.nan
+    if isinstance(link_radius, bool) or not math.isfinite(radius) or radius < 0:
+        raise InvalidObstacleError(
+            f"link_radius: expected a finite number >= 0, got {link_radius!r}", link_radius
+        )
     items = as_obstacles(obstacles)
     if not items:
         return float("inf")
-    return ClearanceFunction(items, link_radius)(np.asarray(joints, dtype=float))
+    return ClearanceFunction(items, radius)(pose)
 
 
 class ClearanceFunction:

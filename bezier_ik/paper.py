@@ -58,7 +58,11 @@ PAPER_BINARY = {"n": 5001, "k": 900}
 """The paper's settings for binary search (section IV)."""
 
 _OPTIONS = ("n", "k", "search", "tol", "max_levels", "min_clearance", "p1_shift")
-_DEFAULT_TOL = 1e-2
+_DEFAULT_TOL = 2e-3
+"""Default REACHED tolerance of the paper modes, as a fraction of the chain's length (1e-2 on
+the paper's arm: a few curve-sample spacings)."""
+_MAX_N = 100_000
+_MAX_K = 10_000
 
 
 class _Curve:
@@ -226,13 +230,14 @@ def solve_paper(
     n: int,
     k: int,
     search: str,
-    tol: float = _DEFAULT_TOL,
+    tol: float | None = None,
     max_levels: int | None = None,
     min_clearance: float = 0.0,
     p1_shift: float = 0.0,
     solver: str = "bezier-paper",
 ) -> IKResult:
     """Run the paper's algorithm on a validated problem (see the module doc)."""
+    tol = _DEFAULT_TOL * problem.total if tol is None else tol
     if problem.distance >= problem.total:
         return finish(
             problem,
@@ -301,8 +306,8 @@ def solve_paper(
 def _parse(name: str, defaults: dict[str, int], options: dict[str, Any]) -> dict[str, Any]:
     unknown_options(name, options, _OPTIONS)
     out: dict[str, Any] = {
-        "n": option(name, "n", options.get("n", defaults["n"]), int, low=3),
-        "k": option(name, "k", options.get("k", defaults["k"]), int, low=2),
+        "n": option(name, "n", options.get("n", defaults["n"]), int, low=3, high=_MAX_N),
+        "k": option(name, "k", options.get("k", defaults["k"]), int, low=2, high=_MAX_K),
     }
     search = options.get("search", name.rsplit("-", 1)[-1])
     if search not in ("linear", "binary"):
@@ -318,7 +323,9 @@ def _parse(name: str, defaults: dict[str, int], options: dict[str, Any]) -> dict
     if options.get("max_levels") is not None:
         out["max_levels"] = option(name, "max_levels", options["max_levels"], int, low=1)
     if "min_clearance" in options:
-        out["min_clearance"] = option(name, "min_clearance", options["min_clearance"], float)
+        out["min_clearance"] = option(
+            name, "min_clearance", options["min_clearance"], float, low=0.0
+        )
     if "p1_shift" in options:
         out["p1_shift"] = option(name, "p1_shift", options["p1_shift"], float)
     return out
@@ -341,7 +348,8 @@ def solve_paper_linear(
             paper's reach tests.
         link_radius: Radius of the link capsules [link units].
         **options: ``n`` (curve samples), ``k`` (P1 levels), ``tol`` (REACHED tolerance for the
-            tip and every link [link units], default 1e-2: a few sample spacings),
+            tip and every link [link units], default 2e-3 times the chain's length: 1e-2 on the
+            paper's arm, a few sample spacings),
             ``max_levels`` (budget of P1 levels), ``min_clearance``, ``p1_shift`` (shift of P1
             along x from the end effector, the paper's remedy in its critical zone [link units]).
 

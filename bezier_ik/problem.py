@@ -17,10 +17,22 @@ import numpy.typing as npt
 
 from .chain import as_point, chain_and_lengths, max_link_error
 from .errors import InvalidObstacleError, InvalidOptionError
-from .obstacles import Obstacle, as_obstacles, clearance
+from .obstacles import ClearanceFunction, Obstacle, as_obstacles
 from .result import IKResult, Status
 
-__all__ = ["Problem", "finish", "make_problem", "option", "unknown_options"]
+__all__ = [
+    "BASELINE_TOL",
+    "Problem",
+    "finish",
+    "make_problem",
+    "option",
+    "tolerance",
+    "unknown_options",
+]
+
+BASELINE_TOL = 2e-7
+"""Default tip tolerance of the iterative baselines, as a fraction of the chain's length (1e-6
+link units on the paper's arm): relative, so that scaling a problem scales its tolerance."""
 
 
 @dataclass(frozen=True)
@@ -160,6 +172,17 @@ def option(
     return converted
 
 
+def tolerance(solver: str, tol: Any, problem: Problem, fraction: float) -> float:
+    """A solver's tip tolerance: ``tol`` checked, or ``fraction`` of the chain's length if None.
+
+    Raises:
+        InvalidOptionError: ``tol`` is not a number > 0.
+    """
+    if tol is None:
+        return fraction * problem.total
+    return option(solver, "tol", tol, float, low=0.0, low_open=True)
+
+
 def finish(
     problem: Problem,
     joints: np.ndarray,
@@ -185,14 +208,18 @@ def finish(
     tip = joints[-1].tolist()
     error = math.hypot(tip[0] - problem.target[0], tip[1] - problem.target[1])
     drift = max_link_error(joints, problem.lengths)
-    gap = clearance(joints, problem.obstacles, problem.link_radius)
+    gap = (
+        ClearanceFunction(problem.obstacles, problem.link_radius)(joints)
+        if problem.obstacles
+        else math.inf
+    )
     if unreachable:
         status = Status.UNREACHABLE
     elif blocked:
         status = Status.BLOCKED
     elif not (converged and error <= tol and drift <= tol):
         status = Status.NOT_CONVERGED
-    elif gap < min_clearance:
+    elif not gap >= min_clearance:  # a NaN gap is no proof of a free pose
         status = Status.BLOCKED
     else:
         status = Status.REACHED

@@ -194,10 +194,14 @@ def test_random_scenes_exercise_the_search(random_results):
 
 
 @pytest.mark.parametrize("seed", range(0, 40, 5))
-def test_a_free_default_pose_is_returned_unchanged(random_results, seed):
-    scene, result = random_results[seed]
-    if not result.info.get("default_free"):
-        pytest.skip("the default pose collides in this scene")
+def test_a_free_default_pose_is_returned_unchanged(seed):
+    # The random scenes crowd the default pose (only one of 40 leaves it free), so the same
+    # scenes are used with their obstacles moved far away: the default pose is then free.
+    scene = random_scene(seed)
+    far = tuple(Capsule(c.a + 100.0, c.b + 100.0, c.radius) for c in scene.obstacles)
+    scene = Scene(scene.name, scene.joints, scene.target, far, scene.link_radius)
+    result = _solve(scene)
+    assert result.info["default_free"] is True
     assert result.status is Status.REACHED
     assert result.info["attempts"] == ()
     np.testing.assert_array_equal(result.joints, solve(scene.joints, scene.target).joints)
@@ -323,3 +327,18 @@ def test_attempt_arrays_are_read_only():
 def test_obstacle_problems_still_validate_the_radius():
     problem = make_problem(PAPER_JOINTS, (3.0, 2.0), [Floor()], 0.05)
     assert problem.link_radius == 0.05 and isinstance(problem.obstacles[0], Floor)
+
+
+@pytest.mark.parametrize(("link", "fraction"), [(1, 0.3), (3, 0.3)])
+def test_when_both_directions_of_the_deciding_shift_are_free_the_freer_one_wins(link, fraction):
+    # A small disc on the default pose of target (4, 0): shifting P1 either way by one step
+    # clears it; the documented rule picks the pose with the larger clearance.
+    target = (4.0, 0.0)
+    default = solve(PAPER_JOINTS, target).joints
+    centre = default[link] + fraction * (default[link + 1] - default[link])
+    result = solve(PAPER_JOINTS, target, obstacles=[Capsule.disc(centre, 0.02)])
+    assert result.status is Status.REACHED
+    assert abs(result.info["p1_along"] - 0.5) == pytest.approx(SHIFT_STEP)
+    free = [a for a in result.info["attempts"] if a["clearance"] >= 0.0]
+    assert free, "the other direction was free too: the rule had a choice to make"
+    assert all(a["clearance"] <= result.clearance for a in free)

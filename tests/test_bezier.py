@@ -512,3 +512,12 @@ def test_p1_along_moves_the_control_point_and_keeps_the_pose_exact():
 def test_a_looser_tolerance_is_accepted_and_still_exact():
     result = solve(PAPER_JOINTS, (3.0, 2.0), tol=1e-6)
     assert result.reached and result.error <= 1e-6
+
+
+@given(reachable())
+def test_a_one_evaluation_budget_still_reaches_every_reachable_target_through_the_fold(case):
+    # The fold needs no root finder: when the curve families run out of budget they must give
+    # way to it instead of returning their unconverged pose.
+    start, target, _ = case
+    result = solve(start, target, max_iter=1)
+    assert_exact(start, target, result)

@@ -153,3 +153,26 @@ def test_result_owns_its_arrays_and_leaves_input_alone(name):
     np.testing.assert_array_equal(start, PAPER_JOINTS)
     assert not np.shares_memory(result.joints, start)
     assert not result.joints.flags.writeable
+
+
+BENT = forward_kinematics((0.0, 0.0), np.ones(5), [0.3, -0.2, 0.4, 0.1, -0.3])
+
+
+@pytest.mark.parametrize("name", SOLVES)
+def test_scaling_the_whole_problem_scales_the_answer_and_keeps_the_step_count(name):
+    # max_step and the DLS damping are in mean link lengths: a chain ten times as long, with
+    # a ten times looser tolerance, takes the same steps to the same (scaled) pose.
+    a = SOLVES[name](BENT, (3.0, 2.0))
+    b = SOLVES[name](BENT * 10.0, (30.0, 20.0), tol=1e-5)
+    assert a.status is b.status is Status.REACHED
+    assert a.iterations == b.iterations
+    np.testing.assert_allclose(b.joints, a.joints * 10.0, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", SOLVES)
+def test_one_step_moves_the_tip_by_about_max_step_at_most(name):
+    # Buss's target clamping: a far target is pulled in to max_step before the step is solved.
+    result = SOLVES[name](BENT, (3.0, -2.0), max_iter=1, max_step=0.01)
+    assert result.iterations == 1
+    moved = float(np.hypot(*(result.joints[-1] - BENT[-1])))
+    assert moved <= 1.1 * 0.01

@@ -108,11 +108,22 @@ def test_shipped_scene_is_what_build_scene_builds():
         (mujoco.mjtObj.mjOBJ_BODY, "nbody"): ("body_pos", "body_quat", "body_mocapid"),
         (mujoco.mjtObj.mjOBJ_JOINT, "njnt"): ("jnt_axis", "jnt_range", "jnt_limited"),
         (mujoco.mjtObj.mjOBJ_GEOM, "ngeom"): (
-            "geom_type", "geom_size", "geom_pos", "geom_quat", "geom_contype",
-            "geom_conaffinity", "geom_group", "geom_margin", "geom_gap", "geom_rgba",
+            "geom_type",
+            "geom_size",
+            "geom_pos",
+            "geom_quat",
+            "geom_contype",
+            "geom_conaffinity",
+            "geom_group",
+            "geom_margin",
+            "geom_gap",
+            "geom_rgba",
         ),
         (mujoco.mjtObj.mjOBJ_ACTUATOR, "nu"): (
-            "actuator_gainprm", "actuator_biasprm", "actuator_ctrlrange", "actuator_forcerange",
+            "actuator_gainprm",
+            "actuator_biasprm",
+            "actuator_ctrlrange",
+            "actuator_forcerange",
         ),
         (mujoco.mjtObj.mjOBJ_SITE, "nsite"): ("site_pos", "site_size", "site_rgba"),
         (mujoco.mjtObj.mjOBJ_CAMERA, "ncam"): ("cam_pos", "cam_quat"),
@@ -123,8 +134,10 @@ def test_shipped_scene_is_what_build_scene_builds():
         for name in names_a:
             for field in fields:
                 np.testing.assert_allclose(
-                    getattr(a, field)[names_a[name]], getattr(b, field)[names_b[name]],
-                    atol=1e-6, err_msg=f"{field} of {name!r}",
+                    getattr(a, field)[names_a[name]],
+                    getattr(b, field)[names_b[name]],
+                    atol=1e-6,
+                    err_msg=f"{field} of {name!r}",
                 )
     for k in range(1, 6):
         for field in ("mass", "inertia", "ipos"):
@@ -214,8 +227,14 @@ def test_set_target_moves_the_marker():
     [
         ({"joints": [[0, 0]]}, "at least 2"),
         ({"joints": [[0, 0], [0, 1]], "link_radius": -1}, "link_radius"),
-        ({"joints": [[0, 0], [0, 1]], "obstacles": [Capsule.disc((1, 1), 0.1)],
-          "obstacle_slots": 0}, "obstacle_slots"),
+        (
+            {
+                "joints": [[0, 0], [0, 1]],
+                "obstacles": [Capsule.disc((1, 1), 0.1)],
+                "obstacle_slots": 0,
+            },
+            "obstacle_slots",
+        ),
         ({"joints": [[0, 0], [0, 1]], "obstacles": ["rock"]}, "Capsule"),
         ({"joints": [[0, 0], [0, 1]], "target": (1, np.nan)}, "finite"),
     ],

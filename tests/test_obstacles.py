@@ -245,3 +245,52 @@ def test_clearance_rejects_items_that_are_not_obstacles(bad):
     # Silently skipping an unknown item would report a collision-free pose that is not.
     with pytest.raises(InvalidObstacleError, match="Capsule or Floor"):
         clearance(PAPER_JOINTS, [Capsule.disc((0.0, 2.5), 0.2), bad])
+
+
+def test_the_highest_of_several_floors_decides_the_clearance():
+    # Everything below either floor is solid, so the higher one is the one that counts.
+    low, high = Floor(-1.0), Floor(0.5)
+    assert clearance(PAPER_JOINTS, [low, high]) == pytest.approx(0.5)
+    assert clearance(PAPER_JOINTS, [high, low]) == pytest.approx(0.5)
+
+
+def test_clearance_of_a_large_problem_agrees_with_the_link_by_obstacle_table():
+    # Many links times many capsules take the vectorised path; it must agree with the table,
+    # link radius and floor included.
+    rng = np.random.default_rng(7)
+    joints = np.cumsum(rng.uniform(-0.3, 0.3, (31, 2)), axis=0)
+    capsules = [
+        Capsule(c, c + rng.uniform(-0.4, 0.4, 2), float(rng.uniform(0.0, 0.2)))
+        for c in rng.uniform(-2.0, 2.0, (12, 2))
+    ]
+    for obstacles in (capsules, [*capsules, Floor(float(joints[0, 1]) - 3.0)]):
+        for radius in (0.0, 0.05):
+            table = link_clearances(joints, obstacles, radius)
+            assert clearance(joints, obstacles, radius) == pytest.approx(
+                float(table.min()), abs=1e-12
+            )
+            field = ClearanceFunction(obstacles, radius)
+            gaps, _ = field.per_obstacle(joints)
+            np.testing.assert_allclose(gaps, table[:, : len(capsules)].min(axis=0), atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("joints", "radius"),
+    [
+        ([[0.0, 0.0], [math.nan, 1.0]], 0.0),
+        ([0.0, 0.0, 1.0, 1.0], 0.0),
+        ([[0.0, 0.0]], 0.0),
+        (PAPER_JOINTS, -5.0),
+        (PAPER_JOINTS, "x"),
+    ],
+)
+def test_public_clearance_rejects_malformed_poses_and_radii(joints, radius):
+    # NaN joints used to read as "no collision", and a negative radius as a larger gap.
+    with pytest.raises(BezierIKError, match="expected"):
+        clearance(joints, [Capsule.disc((1.0, 1.0), 0.1)], radius)
+
+
+def test_capsules_beyond_double_precision_squares_are_rejected():
+    # Squared distances of 1e200 overflow: such a capsule would read as far away.
+    with pytest.raises(InvalidObstacleError, match="within"):
+        Capsule((-1e200, 1.05), (1e200, 1.05), 0.1)

@@ -204,3 +204,40 @@ def test_bad_options_raise_an_invalid_option_error_naming_the_option(mode, optio
 def test_bad_chains_and_targets_raise(mode, joints, target):
     with pytest.raises(BezierIKError, match="expected"):
         SOLVERS[mode](joints, target)
+
+
+@pytest.mark.parametrize("target", SAFE, ids=str)
+def test_linear_level_search_keeps_the_better_of_the_two_levels_around_the_fit(target):
+    # Step 10a stops where the last-link mismatch changes sign; of the two levels there the
+    # one with the smaller mismatch is returned.
+    from bezier_ik.paper import _evaluate
+    from bezier_ik.problem import make_problem
+
+    n, k = 801, 40
+    result = solve_paper_linear(PAPER_JOINTS, target, n=n, k=k)
+    if result.curve == "straight":
+        pytest.skip("on the outer boundary the pose is the straight arm")
+    problem = make_problem(PAPER_JOINTS, target)
+    x1, y = result.info["p1"]
+    levels = np.linspace(0.0, float(PAPER_JOINTS[-1, 1]), k)
+    i = int(np.argmin(np.abs(levels - y)))
+    assert levels[i] == y
+    chosen = abs(result.info["last_link_mismatch"])
+    for j in (i - 1, i + 1):
+        if 0 <= j < k:
+            other = _evaluate(problem, x1, float(levels[j]), n, "linear", [0, 0])
+            if other.indices is not None:
+                assert chosen <= abs(other.mismatch), (j, other.mismatch, chosen)
+
+
+@pytest.mark.parametrize("name", ["bezier-paper-linear", "bezier-paper-binary"])
+def test_paper_mode_tolerance_scales_with_the_chain(name):
+    # An absolute 1e-2 passed any pose of a micro-scale chain; the default is relative.
+    small = SOLVERS[name](PAPER_JOINTS * 1e-6, (1e-8, 0.0))
+    assert not small.reached or (small.error <= 2e-3 * 5e-6 and small.link_error <= 1e-8)
+
+
+@pytest.mark.parametrize(("option_name", "value"), [("n", 10**12), ("k", 10**12)])
+def test_paper_mode_sample_counts_are_bounded(option_name, value):
+    with pytest.raises(InvalidOptionError, match=option_name):
+        SOLVERS["bezier-paper-binary"](PAPER_JOINTS, (3.0, 2.0), **{option_name: value})

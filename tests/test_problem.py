@@ -164,3 +164,20 @@ def test_solve_rejects_bad_option_values_naming_expected_and_given(options, name
     assert info.value.name == name
     message = str(info.value)
     assert name in message and "expected" in message and "got" in message
+
+
+def test_a_nan_clearance_is_never_reached(monkeypatch):
+    # `gap < min_clearance` is False for NaN: the rule must ask for proof of a free pose.
+    import bezier_ik.problem as module
+
+    problem = make_problem(PAPER_JOINTS, (0.0, 5.0), [Capsule.disc((3.0, 3.0), 0.1)])
+    monkeypatch.setattr(module, "ClearanceFunction", lambda *args: lambda joints: math.nan)
+    result = finish(problem, PAPER_JOINTS.copy(), solver="x", iterations=0, tol=1e-9)
+    assert result.status is Status.BLOCKED
+
+
+def test_negative_min_clearance_is_refused():
+    with pytest.raises(InvalidOptionError, match="min_clearance"):
+        solve(
+            PAPER_JOINTS, (3.0, 2.0), obstacles=[Capsule.disc((3.0, 3.0), 0.1)], min_clearance=-1.0
+        )

@@ -246,5 +246,3 @@ FLOOR_XML = ARM_XML.replace(
   </asset>
   <worldbody>""",
 )
-
-

@@ -109,8 +109,22 @@ def test_trial_results_pickle_and_run_across_processes(tmp_path):
 def test_cli_writes_a_report(tmp_path, capsys):
     from sim.cli import main
 
-    code = main(["trials", "--solver", "fabrik", "--targets", "random:2", "--scene", "random:1",
-                 "--processes", "1", "--no-progress", "--out", str(tmp_path)])
+    code = main(
+        [
+            "trials",
+            "--solver",
+            "fabrik",
+            "--targets",
+            "random:2",
+            "--scene",
+            "random:1",
+            "--processes",
+            "1",
+            "--no-progress",
+            "--out",
+            str(tmp_path),
+        ]
+    )
     assert code == 0
     assert len(json.loads((tmp_path / "trials.json").read_text())) == 3
 
@@ -120,8 +134,21 @@ def test_cli_without_a_renderer_prints_why_and_goes_on(tmp_path, capsys, monkeyp
     from sim.cli import main
 
     monkeypatch.setattr(render, "backend_status", lambda: "no OpenGL here (test)")
-    code = main(["trials", "--solver", "fabrik", "--targets", "random:1", "--clip",
-                 "--processes", "1", "--no-progress", "--out", str(tmp_path)])
+    code = main(
+        [
+            "trials",
+            "--solver",
+            "fabrik",
+            "--targets",
+            "random:1",
+            "--clip",
+            "--processes",
+            "1",
+            "--no-progress",
+            "--out",
+            str(tmp_path),
+        ]
+    )
     assert code == 0
     assert "no OpenGL here (test)" in capsys.readouterr().err
 
