@@ -1,0 +1,144 @@
+"""The whole-workspace extension: the circular arc through base and target.
+
+The arc is the rational quadratic Bezier on the same three control points as the paper's curve,
+with weight ``cos(theta / 2)`` on P1 (negative for a major arc). Its chord equation is smooth
+in the arc angle and is solved by Brent's bracketing method.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from .frame import EPS as _EPS
+from .frame import Candidate, control_polygon, frame
+from .problem import Problem
+
+__all__ = ["arc_candidate"]
+
+
+def _brent(f: Any, a: float, b: float, fa: float, fb: float, xtol: float, max_iter: int):
+    """Brent's method on a bracket with ``fa * fb <= 0``; returns (x, fx, evaluations, ok)."""
+    if fa == 0.0:
+        return a, fa, 0, True
+    if fb == 0.0:
+        return b, fb, 0, True
+    c, fc = a, fa
+    d = e = b - a
+    for k in range(1, max_iter + 1):
+        if (fb > 0) == (fc > 0):
+            c, fc = a, fa
+            d = e = b - a
+        if abs(fc) < abs(fb):
+            a, b, c = b, c, b
+            fa, fb, fc = fb, fc, fb
+        tol1 = 2.0 * _EPS * abs(b) + 0.5 * xtol
+        xm = 0.5 * (c - b)
+        if abs(xm) <= tol1 or fb == 0.0:
+            return b, fb, k - 1, True
+        if abs(e) >= tol1 and abs(fa) > abs(fb):
+            s = fb / fa
+            if a == c:
+                p, q = 2.0 * xm * s, 1.0 - s
+            else:
+                q, r = fa / fc, fb / fc
+                p = s * (2.0 * xm * q * (q - r) - (b - a) * (r - 1.0))
+                q = (q - 1.0) * (r - 1.0) * (s - 1.0)
+            if p > 0:
+                q = -q
+            p = abs(p)
+            if 2.0 * p < min(3.0 * xm * q - abs(tol1 * q), abs(e * q)):
+                e, d = d, p / q
+            else:
+                d = e = xm
+        else:
+            d = e = xm
+        a, fa = b, fb
+        b += d if abs(d) > tol1 else math.copysign(tol1, xm)
+        fb = f(b)
+    return b, fb, max_iter, False
+
+
+def arc_candidate(problem: Problem, side: int, max_iter: int) -> Candidate:
+    """Exact pose on the circular arc through base and target (a rational quadratic Bezier).
+
+    Chord ``d_i`` of a circle of radius ``R`` subtends ``2 asin(d_i / 2R)``; the joints fit when
+    these angles add up to the arc angle ``theta`` from base to target. When the target is at
+    least as far as the longest link, the unknown is ``theta`` itself, over ``(0, 2 pi)``: minor
+    arcs, the semicircle, then major arcs, one continuous family with
+    ``R = D / (2 sin(theta / 2))``. Closer targets leave a gap of radii that the longest link
+    cannot span; there the unknown is ``x = 1 / 2R`` on the major arcs.
+    """
+    f = frame(problem, side)
+    dist = f.dist
+    lengths = problem.lengths.tolist()
+    d_max = max(lengths)
+    count = 0
+    two_pi = 2.0 * math.pi
+    asin = math.asin
+    if dist >= d_max:
+        ratios = [d / dist for d in lengths]
+
+        def excess(theta: float) -> float:  # (chord angles - theta) / theta
+            nonlocal count
+            count += 1
+            if theta <= 0.0:
+                return problem.total / dist - 1.0
+            half_sin = math.sin(0.5 * theta)
+            acc = 0.0
+            for r in ratios:
+                acc += asin(min(1.0, r * half_sin))
+            return (2.0 * acc - theta) / theta
+
+        theta, _, _, ok = _brent(
+            excess, 0.0, two_pi, problem.total / dist - 1.0, -1.0, 1e-15, max_iter
+        )
+        half_sin = math.sin(0.5 * theta)
+        steps = [2.0 * asin(min(1.0, r * half_sin)) for r in ratios]
+        radius = dist / (2.0 * half_sin)
+    else:
+
+        def major(x: float) -> float:
+            nonlocal count
+            count += 1
+            acc = asin(min(1.0, dist * x))
+            for d in lengths:
+                acc += asin(min(1.0, d * x))
+            return 2.0 * acc - two_pi
+
+        x_max = 1.0 / d_max
+        g_top = major(x_max)
+        if g_top < 0.0:
+            return Candidate(None, "arc", evaluations=count)
+        x, _, _, ok = _brent(major, 0.0, x_max, -two_pi, g_top, 1e-18, max_iter)
+        if x <= 0.0:
+            return Candidate(None, "arc", evaluations=count, converged=False)
+        steps = [2.0 * asin(min(1.0, d * x)) for d in lengths]
+        radius = 0.5 / x
+        theta = two_pi - 2.0 * asin(min(1.0, dist * x))
+    half = 0.5 * dist
+    cy = -radius * math.cos(0.5 * theta)  # centre below the chord for minor arcs, above for major
+    start = math.atan2(-cy, -half)
+    angles = [start]
+    for step in steps:
+        angles.append(angles[-1] - step)  # clockwise in the local frame: over the bulge
+    joints = f.points((half + radius * math.cos(a), cy + radius * math.sin(a)) for a in angles)
+    weight = math.cos(0.5 * theta)
+    control = None
+    if dist > 0.0 and abs(weight) > 1e-9:
+        control = control_polygon(problem, f, half, half * math.tan(0.5 * theta))
+    # World angles: the local frame is the world frame rotated by atan2(u), reflected if side < 0.
+    base_angle = math.atan2(f.uy, f.ux)
+    info = {
+        "arc": {
+            "center": np.array(f.world(half, cy)),
+            "radius": radius,
+            "start": base_angle + side * start,
+            "sweep": side * (angles[-1] - angles[0]),
+        },
+        "side": side,
+        "arc_angle": theta,
+    }
+    return Candidate(joints, "arc", control, weight, count, ok, info)
