@@ -25,7 +25,7 @@ from bezier_ik.obstacles import ClearanceFunction, Obstacle, segment_distances
 
 from .setpoints import joint_positions
 
-__all__ = ["JointPath", "PathChecker", "plan_path"]
+__all__ = ["JointPath", "PathChecker", "end_margin", "plan_path"]
 
 
 @dataclass(frozen=True)
@@ -164,6 +164,17 @@ def _shortcut(
         if checker.segment(path[i], path[j], margin) >= margin:
             path = path[: i + 1] + path[j:]
     return path
+
+
+def end_margin(checker: PathChecker, start: np.ndarray, goal: np.ndarray, margin: float) -> float:
+    """``margin``, or half the clearance the start or the goal keeps when that is less.
+
+    A goal 0.003 from an obstacle is a valid goal; a path to it can only keep less than that.
+    """
+    ends = min(
+        checker.clearance(np.asarray(start, float)), checker.clearance(np.asarray(goal, float))
+    )
+    return min(margin, 0.5 * ends) if ends > 0 else margin
 
 
 def plan_path(

@@ -16,7 +16,7 @@ from bezier_ik.result import IKResult
 from bezier_ik.solvers import get_solver
 
 from .model import joint_ranges
-from .plan import JointPath, PathChecker, plan_path
+from .plan import JointPath, PathChecker, end_margin, plan_path
 from .setpoints import joint_angles
 from .trial import PLAN_MARGIN
 
@@ -25,6 +25,22 @@ __all__ = ["MODES", "SolverPolicy"]
 MODES = ("once", "track", "plan")
 """How a :class:`SolverPolicy` acts: solve once and jump there, solve at every step, or solve
 once and follow a collision-free joint-space path there."""
+
+
+def _rest_to_rest(path: JointPath, max_step: float) -> list[np.ndarray]:
+    """Setpoints along ``path``, one per call, coming to rest at every waypoint.
+
+    Each segment follows a quintic (minimum-jerk) profile whose largest step is ``max_step``:
+    the servos lag a moving setpoint, and a lagging arm would cut a waypoint's corner.
+    """
+    out: list[np.ndarray] = []
+    for a, b in zip(path.waypoints, path.waypoints[1:], strict=False):
+        length = float(np.abs(b - a).max())
+        calls = max(1, math.ceil(1.875 * length / max_step))  # quintic peak speed 1.875
+        s = np.arange(1, calls + 1) / calls
+        s = s**3 * (10.0 - 15.0 * s + 6.0 * s**2)
+        out.extend((a + si * (b - a)).astype(np.float32) for si in s)
+    return out or [path.waypoints[-1].astype(np.float32)]
 
 
 class SolverPolicy:
@@ -37,8 +53,8 @@ class SolverPolicy:
     the arm as it moves. ``mode="plan"`` solves once like ``"once"``, then plans a joint-space
     path to the solution that keeps :data:`sim.trial.PLAN_MARGIN` from the obstacles, the floor
     and the arm itself (:func:`sim.plan.plan_path`; the straight path when that is free) and
-    returns setpoints moving along it by ``max_step`` per call: how a trial's ``interpolate``
-    motion reaches poses behind obstacles.
+    returns setpoints moving along it, at most ``max_step`` per call and coming to rest at each
+    waypoint: how a trial's ``interpolate`` motion reaches poses behind obstacles.
 
     The solver sees what the environment's ``info`` carries: ``chain``, ``target``,
     ``obstacles`` and ``link_radius``, plus the floor (``info["floor_height"]``) as a
@@ -91,7 +107,7 @@ class SolverPolicy:
             raise ValueError(f"max_step: expected a number > 0 [rad], got {max_step!r}")
         self.max_step = float(max_step)
         self.path: JointPath | None = None
-        self._progress = 0.0
+        self._schedule: list[np.ndarray] = []
         self._solver = get_solver(name)
         self.name = name
         self.mode = mode
@@ -109,7 +125,7 @@ class SolverPolicy:
         self._action = None
         self._key = None
         self.path = None
-        self._progress = 0.0
+        self._schedule = []
         self.solves = 0
         self.ik_time = 0.0
 
@@ -132,9 +148,10 @@ class SolverPolicy:
         target = np.asarray(info["target"], dtype=float)
         key = (tuple(target), obstacles)
         if self.mode != "track" and self._action is not None and key == self._key:
-            if self.path is not None:
-                self._progress = min(self._progress + self.max_step, self.path.length)
-                return self.path.at(self._progress).astype(np.float32)
+            if self._schedule:
+                return (
+                    self._schedule.pop(0) if len(self._schedule) > 1 else self._schedule[0]
+                ).copy()
             return self._action.copy()
         floor = float(info.get("floor_height", -math.inf))
         scene = obstacles + ((Floor(floor),) if self.avoid_floor and math.isfinite(floor) else ())
@@ -160,11 +177,11 @@ class SolverPolicy:
                 float(info.get("link_radius", 0.0)),
                 limits=joint_ranges(len(chain) - 1),
             )
-            self.path = plan_path(
-                joint_angles(chain), self._action.astype(float), checker, margin=PLAN_MARGIN
-            )
-            self._progress = min(self.max_step, self.path.length)
-            return self.path.at(self._progress).astype(np.float32)
+            start, goal = joint_angles(chain), self._action.astype(float)
+            margin = end_margin(checker, start, goal, PLAN_MARGIN)
+            self.path = plan_path(start, goal, checker, margin=margin)
+            self._schedule = _rest_to_rest(self.path, self.max_step)
+            return self._schedule.pop(0).copy() if len(self._schedule) > 1 else self._schedule[0]
         return self._action.copy()
 
     def __repr__(self) -> str:

@@ -59,7 +59,7 @@ from .model import (
     set_obstacles,
     set_target,
 )
-from .plan import JointPath, PathChecker, plan_path
+from .plan import JointPath, PathChecker, end_margin, plan_path
 from .report import PAPER_IK_ERROR, PAPER_IK_TIME, write_report
 from .setpoints import joint_angles
 
@@ -353,11 +353,20 @@ def run_trial(
                 link_lengths(chain), chain[0], scene, radius, limits=joint_ranges(len(start_angles))
             )
             if plan:
-                path = plan_path(start_angles, goal, checker, margin=PLAN_MARGIN)
+                margin = end_margin(checker, start_angles, goal, PLAN_MARGIN)
+                path = plan_path(start_angles, goal, checker, margin=margin)
             else:
                 clear = checker.segment(start_angles, goal, -math.inf)
                 path = JointPath(np.array([start_angles, goal]), clear, False, clear)
-            duration = max(MIN_MOVE_TIME, _QUINTIC_PEAK * path.length / MAX_JOINT_SPEED)
+            # Rest to rest on every segment: the servos lag a moving setpoint (by about
+            # 2 zeta / omega times its speed), and at a waypoint a lagging arm would cut the
+            # corner, off the checked path.
+            seg_lengths = np.diff(path.knots)
+            seg_times = np.maximum(
+                _QUINTIC_PEAK * seg_lengths / MAX_JOINT_SPEED, MIN_MOVE_TIME / len(seg_lengths)
+            )
+            seg_starts = np.concatenate([[0.0], np.cumsum(seg_times)])
+            duration = float(seg_starts[-1])
     out_of_range = set(arm.out_of_range(goal))
 
     steps = max(1, round(CONTROL_DT / arm.model.opt.timestep))
@@ -373,7 +382,9 @@ def run_trial(
     while True:
         t = arm.time - t0
         if motion == "interpolate":
-            ctrl = path.at(_smooth(t / duration) * path.length)
+            k = min(int(np.searchsorted(seg_starts, t, side="right")) - 1, len(seg_times) - 1)
+            s = _smooth((t - seg_starts[k]) / seg_times[k])
+            ctrl = path.waypoints[k] + s * (path.waypoints[k + 1] - path.waypoints[k])
         elif tracking:
             if t < duration:
                 point = start_tip + _smooth(t / duration) * (goal_point - start_tip)

@@ -42,10 +42,20 @@ def test_paper_targets_settle_within_1e_5_without_contact(solver, target):
 
 def test_an_obstacle_planted_on_the_path_is_a_collision():
     planted = Capsule.disc((3 * np.sin(0.4), 3 * np.cos(0.4)), 0.1)
-    result = run_trial((3.6, 3.5), obstacles=[planted], solver=rotate_base)
+    # The straight joint-space ramp (no planning) sweeps link 3 through the disc.
+    result = run_trial((3.6, 3.5), obstacles=[planted], solver=rotate_base, plan=False)
     assert result.collided
     assert {c.kind for c in result.contacts} == {"obstacle"}
     assert max(c.depth for c in result.contacts) > 0.01
+    assert result.path_clearance < 0
+
+
+def test_a_planned_path_goes_around_the_obstacle_the_straight_ramp_hits():
+    planted = Capsule.disc((3 * np.sin(0.4), 3 * np.cos(0.4)), 0.1)
+    result = run_trial((3.6, 3.5), obstacles=[planted], solver=rotate_base)
+    assert result.planned and len(result.path) > 2
+    assert result.path_clearance > 0
+    assert not result.collided and result.settled
 
 
 def test_a_near_miss_is_not_a_collision():

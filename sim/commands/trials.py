@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from bezier_ik import Capsule
+from bezier_ik import Capsule, clearance
 from bezier_ik.chain import link_lengths
 from bezier_ik.scenes import (
     PAPER_JOINTS,
@@ -151,8 +151,12 @@ def _specs(args: argparse.Namespace) -> list[dict[str, Any]]:
                 # Near the straight path from the home tip to the target, off the target.
                 along = rng.uniform(0.2, 0.8)
                 centre = (1 - along) * PAPER_JOINTS[-1] + along * target + rng.normal(0, 0.4, 2)
-                if np.hypot(*(centre - target)) > 0.4 and centre[1] > 0.3:
-                    discs.append(Capsule.disc(centre, PAPER_OBSTACLE_RADIUS))
+                disc = Capsule.disc(centre, PAPER_OBSTACLE_RADIUS)
+                # Off the target, above the floor, and clear of the arm's start pose (a scene
+                # that starts in collision says nothing about the solver).
+                start_gap = clearance(PAPER_JOINTS, [disc], PAPER_LINK_RADIUS)
+                if np.hypot(*(centre - target)) > 0.4 and centre[1] > 0.3 and start_gap > 0.05:
+                    discs.append(disc)
             specs.append(
                 {
                     "target": tuple(target),
