@@ -21,9 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from bezier_ik.obstacles import ClearanceFunction, Obstacle, segment_distances
-
-from .setpoints import joint_positions
+from bezier_ik.obstacles import ClearanceFunction, Obstacle, _segment_distance
 
 __all__ = ["JointPath", "PathChecker", "end_margin", "plan_path"]
 
@@ -103,20 +101,37 @@ class PathChecker:
         self.lipschitz = float(np.cumsum(self.lengths[::-1]).sum())
         # Non-adjacent link pairs (adjacent links share a joint and always touch).
         self._pairs = [(i, j) for i in range(n) for j in range(i + 2, n)]
+        self._lengths = self.lengths.tolist()
+        self._base = tuple(self.base.tolist())
+        self._low, self._high = (None, None) if limits is None else np.asarray(limits).T
+
+    def positions(self, angles: np.ndarray) -> list[tuple[float, float]]:
+        """Joint positions of ``angles`` in Python floats (the checker's hot path).
+
+        The same convention as :func:`sim.setpoints.joint_positions`: all zero is straight up,
+        counter-clockwise positive, each angle relative to the previous link.
+        """
+        x, y = self._base
+        heading = math.pi / 2
+        out = [(x, y)]
+        for angle, length in zip(angles.tolist(), self._lengths, strict=True):
+            heading += angle
+            x += length * math.cos(heading)
+            y += length * math.sin(heading)
+            out.append((x, y))
+        return out
 
     def clearance(self, angles: np.ndarray) -> float:
         """Smallest gap to obstacles, floor and the arm's own non-adjacent links [link units]."""
-        joints = joint_positions(angles, self.lengths, base=self.base)
-        gap = self.field(joints)
-        if self._pairs:
-            p, q = joints[:-1], joints[1:]
-            i, j = np.array(self._pairs).T
-            self_gap = float(segment_distances(p[i], q[i], p[j], q[j]).min())
-            gap = min(gap, self_gap - 2.0 * self.link_radius)
-        if self.limits is not None:
-            low, high = self.limits.T
-            if np.any(angles < low) or np.any(angles > high):
-                return -math.inf
+        if self._low is not None and (np.any(angles < self._low) or np.any(angles > self._high)):
+            return -math.inf
+        rows = self.positions(angles)
+        gap = self.field(np.array(rows))
+        reach = 2.0 * self.link_radius
+        for i, j in self._pairs:
+            (px, py), (qx, qy) = rows[i], rows[i + 1]
+            (ax, ay), (bx, by) = rows[j], rows[j + 1]
+            gap = min(gap, _segment_distance(px, py, qx, qy, ax, ay, bx, by) - reach)
         return gap
 
     def segment(self, a: np.ndarray, b: np.ndarray, margin: float) -> float:
