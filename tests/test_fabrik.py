@@ -174,3 +174,15 @@ def test_any_chain_keeps_links_and_base_and_is_honest(lengths, angles):
         assert math.hypot(*target) > lengths.sum()
     else:
         assert result.reached == (result.error <= 1e-6)
+
+
+@pytest.mark.parametrize("margin", [0.05, 0.1])
+def test_fabrik_obstacles_keeps_the_requested_margin_from_the_planted_disc(margin):
+    # The default margin leaves the links just clear (1e-3); a larger one keeps them farther.
+    target = (3.0, 2.0)
+    plain = fabrik(PAPER_JOINTS, target)
+    disc = Capsule.disc(0.5 * (plain.joints[2] + plain.joints[3]), 0.1)
+    tight = fabrik_obstacles(PAPER_JOINTS, target, obstacles=[disc], link_radius=0.05)
+    wide = fabrik_obstacles(PAPER_JOINTS, target, obstacles=[disc], link_radius=0.05, margin=margin)
+    assert tight.reached and wide.reached
+    assert tight.clearance < margin <= wide.clearance
