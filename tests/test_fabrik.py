@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from bezier_ik import SOLVERS, Capsule, Floor, InvalidOptionError, Status
 from bezier_ik.chain import forward_kinematics, link_lengths, stretched_pose
 from bezier_ik.fabrik import fabrik, fabrik_obstacles
+from bezier_ik.problem import BASELINE_TOL
 from bezier_ik.scenes import PAPER_JOINTS, PAPER_OBSTACLE_SCENES, PAPER_TARGETS
 
 SOLVES = {"fabrik": fabrik, "fabrik-obstacles": fabrik_obstacles}
@@ -173,7 +174,7 @@ def test_any_chain_keeps_links_and_base_and_is_honest(lengths, angles):
     if result.status is Status.UNREACHABLE:  # FK rounding can put the tip a hair beyond reach
         assert math.hypot(*target) > lengths.sum()
     else:
-        assert result.reached == (result.error <= 1e-6)
+        assert result.reached == (result.error <= BASELINE_TOL * lengths.sum())
 
 
 @pytest.mark.parametrize("margin", [0.05, 0.1])
