@@ -6,13 +6,10 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from bezier_ik import SOLVERS, Capsule, InvalidOptionError, Status
 from bezier_ik.ccd import ccd
 from bezier_ik.chain import forward_kinematics, link_lengths, stretched_pose
-from bezier_ik.problem import BASELINE_TOL
 from bezier_ik.scenes import PAPER_JOINTS, PAPER_TARGETS
 
 LENGTHS = link_lengths(PAPER_JOINTS)
@@ -90,21 +87,3 @@ def test_result_owns_its_arrays_and_leaves_input_alone():
     np.testing.assert_array_equal(start, PAPER_JOINTS)
     assert not np.shares_memory(result.joints, start)
     assert not result.joints.flags.writeable
-
-
-@settings(max_examples=40, deadline=None)
-@given(
-    lengths=st.lists(st.floats(0.2, 2.0), min_size=2, max_size=7),
-    angles=st.lists(st.floats(-3.0, 3.0), min_size=7, max_size=7),
-)
-def test_any_chain_keeps_links_and_base_and_is_honest(lengths, angles):
-    lengths = np.array(lengths)
-    start = forward_kinematics((0.0, 0.0), lengths, np.zeros(len(lengths)))
-    target = forward_kinematics((0.0, 0.0), lengths, angles[: len(lengths)])[-1]
-    result = ccd(start, target, max_iter=300)
-    np.testing.assert_allclose(link_lengths(result.joints), lengths, atol=1e-9)
-    np.testing.assert_array_equal(result.joints[0], start[0])
-    if result.status is Status.UNREACHABLE:  # FK rounding can put the tip a hair beyond reach
-        assert math.hypot(*target) > lengths.sum()
-    else:
-        assert result.reached == (result.error <= BASELINE_TOL * lengths.sum())

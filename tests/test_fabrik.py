@@ -6,13 +6,10 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from bezier_ik import SOLVERS, Capsule, Floor, InvalidOptionError, Status
 from bezier_ik.chain import forward_kinematics, link_lengths, stretched_pose
 from bezier_ik.fabrik import fabrik, fabrik_obstacles
-from bezier_ik.problem import BASELINE_TOL
 from bezier_ik.scenes import PAPER_JOINTS, PAPER_OBSTACLE_SCENES, PAPER_TARGETS
 
 SOLVES = {"fabrik": fabrik, "fabrik-obstacles": fabrik_obstacles}
@@ -157,24 +154,6 @@ def test_fabrik_obstacles_lifts_links_off_the_floor():
 def test_fabrik_obstacles_margin_is_checked():
     with pytest.raises(InvalidOptionError, match="margin"):
         fabrik_obstacles(PAPER_JOINTS, (3.0, 2.0), margin=-1.0)
-
-
-@settings(max_examples=40, deadline=None)
-@given(
-    lengths=st.lists(st.floats(0.2, 2.0), min_size=2, max_size=7),
-    angles=st.lists(st.floats(-3.0, 3.0), min_size=7, max_size=7),
-)
-def test_any_chain_keeps_links_and_base_and_is_honest(lengths, angles):
-    lengths = np.array(lengths)
-    start = forward_kinematics((0.0, 0.0), lengths, np.zeros(len(lengths)))
-    target = forward_kinematics((0.0, 0.0), lengths, angles[: len(lengths)])[-1]
-    result = fabrik(start, target)
-    np.testing.assert_allclose(link_lengths(result.joints), lengths, atol=1e-9)
-    np.testing.assert_array_equal(result.joints[0], start[0])
-    if result.status is Status.UNREACHABLE:  # FK rounding can put the tip a hair beyond reach
-        assert math.hypot(*target) > lengths.sum()
-    else:
-        assert result.reached == (result.error <= BASELINE_TOL * lengths.sum())
 
 
 @pytest.mark.parametrize("margin", [0.05, 0.1])

@@ -15,11 +15,11 @@ import math
 import numpy as np
 import pytest
 from conftest import chains
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bezier_ik import SOLVERS, Capsule, Floor, Status
-from bezier_ik.chain import link_lengths
+from bezier_ik.chain import forward_kinematics, link_lengths
 from bezier_ik.obstacles import link_clearances
 from bezier_ik.paper import _DEFAULT_TOL as PAPER_TOL
 from bezier_ik.problem import BASELINE_TOL
@@ -99,3 +99,24 @@ def test_every_solver_is_held_to_the_property(name):
     # The property above runs over SOLVERS; a solver whose default tolerance this file does
     # not know would make it vacuous or wrong.
     assert default_tol(name, 1.0) > 0.0
+
+
+@pytest.mark.parametrize(("name", "options"), [("fabrik", {}), ("ccd", {"max_iter": 300})])
+@settings(max_examples=40, deadline=None)
+@given(
+    lengths=st.lists(st.floats(0.2, 2.0), min_size=2, max_size=7),
+    angles=st.lists(st.floats(-3.0, 3.0), min_size=7, max_size=7),
+)
+def test_baselines_keep_links_and_base_and_reach_exactly_when_within_tol(
+    name, options, lengths, angles
+):
+    lengths = np.array(lengths)
+    start = forward_kinematics((0.0, 0.0), lengths, np.zeros(len(lengths)))
+    target = forward_kinematics((0.0, 0.0), lengths, angles[: len(lengths)])[-1]
+    result = SOLVERS[name](start, target, **options)
+    np.testing.assert_allclose(link_lengths(result.joints), lengths, atol=1e-9)
+    np.testing.assert_array_equal(result.joints[0], start[0])
+    if result.status is Status.UNREACHABLE:  # FK rounding can put the tip a hair beyond reach
+        assert math.hypot(*target) > lengths.sum()
+    else:
+        assert result.reached == (result.error <= BASELINE_TOL * lengths.sum())
