@@ -11,9 +11,9 @@ from collections.abc import Mapping
 
 import numpy as np
 import pytest
-from conftest import at_distance, chains, cross, reachable, rotation
 from hypothesis import assume, example, given
 from hypothesis import strategies as st
+from strategies import at_distance, chains, cross, reachable, rotation
 
 import bezier_ik
 from bezier_ik import SOLVERS, Capsule, Status, solve

@@ -6,9 +6,9 @@ import math
 
 import numpy as np
 import pytest
-from conftest import ANGLES, COORDS, LENGTHS
 from hypothesis import given
 from hypothesis import strategies as st
+from strategies import ANGLES, COORDS, LENGTHS
 
 from bezier_ik import (
     BezierIKError,

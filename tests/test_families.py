@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 import pytest
-from conftest import cross, reachable
 from hypothesis import assume, given
+from strategies import cross, reachable
 
 from bezier_ik.chain import link_lengths
 from bezier_ik.curves import quadratic_bezier, rational_quadratic_bezier

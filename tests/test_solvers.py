@@ -14,9 +14,9 @@ import math
 
 import numpy as np
 import pytest
-from conftest import chains
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from strategies import chains
 
 from bezier_ik import SOLVERS, Capsule, Floor, Status
 from bezier_ik.chain import forward_kinematics, link_lengths

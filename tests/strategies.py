@@ -1,0 +1,70 @@
+"""Hypothesis strategies and geometry helpers shared by the solver tests.
+
+Random chains as issue 2 states them (2-10 links, lengths 0.1-3, base in [-5, 5]^2, random
+start pose) and targets built from them. Imported by name (``from strategies import chains``);
+the Hypothesis profile lives in ``conftest.py``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from hypothesis import assume
+from hypothesis import strategies as st
+
+from bezier_ik.chain import forward_kinematics
+from bezier_ik.problem import Problem, make_problem
+
+ANGLES = st.floats(-math.pi, math.pi, allow_nan=False)
+LENGTHS = st.floats(0.1, 3.0, allow_nan=False)
+COORDS = st.floats(-5.0, 5.0, allow_nan=False)
+
+
+@st.composite
+def chains(draw, min_links: int = 2, max_links: int = 10, lengths=LENGTHS) -> np.ndarray:
+    """A start pose (m, 2): random link lengths, base and relative angles."""
+    m = draw(st.integers(min_links, max_links))
+    values = [draw(lengths) for _ in range(m)]
+    base = [draw(COORDS), draw(COORDS)]
+    angles = [draw(ANGLES) for _ in range(m)]
+    return forward_kinematics(base, values, angles)
+
+
+def at_distance(start: np.ndarray, radius: float, phi: float) -> np.ndarray:
+    """The point at ``radius`` from the base of ``start`` in direction ``phi``."""
+    return start[0] + radius * np.array([math.cos(phi), math.sin(phi)])
+
+
+@st.composite
+def reachable(draw, chain=None) -> tuple[np.ndarray, np.ndarray, Problem]:
+    """A chain, a target it can reach, and the validated problem.
+
+    The target comes from forward kinematics of random angles or from a random distance in
+    ``[r_min, L]``; it is kept only when reachable by the problem's own measure
+    (``r_min <= D <= L`` as :func:`bezier_ik.problem.make_problem` computes them), so REACHED is
+    the only honest answer.
+    """
+    start = draw(chain if chain is not None else chains())
+    problem = make_problem(start, (0.0, 0.0))
+    if draw(st.booleans()):
+        angles = [draw(ANGLES) for _ in problem.lengths]
+        target = forward_kinematics(start[0], problem.lengths, angles)[-1]
+    else:
+        radius = draw(st.floats(problem.r_min, problem.total))
+        target = at_distance(start, radius, draw(ANGLES))
+    problem = make_problem(start, target)
+    assume(problem.r_min <= problem.distance <= problem.total)
+    return start, target, problem
+
+
+def cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """z component of the cross product of 2-D vectors (broadcast)."""
+    u, v = np.asarray(u, dtype=float), np.asarray(v, dtype=float)
+    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+
+def rotation(angle: float) -> np.ndarray:
+    """2x2 rotation matrix [rad]."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s], [s, c]])
