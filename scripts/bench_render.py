@@ -25,10 +25,10 @@ import numpy as np
 import sim  # noqa: F401  (chooses MUJOCO_GL before mujoco is imported)
 from bezier_ik import SOLVERS
 from bezier_ik.scenes import PAPER_OBSTACLE_SCENES
-from sim import overlay, render
-from sim.model import build_scene
-from sim.setpoints import joint_angles
-from sim.trial import run_trial
+from sim.pipeline.scene import build_scene
+from sim.pipeline.setpoints import joint_angles
+from sim.pipeline.trial import run_trial
+from sim.render import backend, clips, frames, overlay
 
 
 class Setting:
@@ -66,7 +66,7 @@ class Setting:
         self.trail = np.column_stack(
             [np.linspace(0, 2, 60), np.full(60, -0.15), np.linspace(5, 4, 60)]
         )
-        self.renderer = render.FrameRenderer(model, width=width, height=height, **options)
+        self.renderer = frames.FrameRenderer(model, width=width, height=height, **options)
         self.renderer.update(self.angles)
         self.offset = self.renderer.toward_camera(self.style.depth)
         self.frame = self.one()  # warm-up (shader compilation, first upload)
@@ -107,7 +107,7 @@ def main() -> None:
     parser.add_argument("--size", default="640x480", help="WxH")
     args = parser.parse_args()
     width, height = (int(v) for v in args.size.lower().split("x"))
-    status = render.backend_status()
+    status = backend.backend_status()
     if status is not None:
         raise SystemExit(status)
     print(
@@ -147,9 +147,9 @@ def main() -> None:
         for suffix in (".mp4", ".gif"):
             path = Path(tmp) / f"clip{suffix}"
             start = time.perf_counter()
-            render.render_trial(trial, path, width=width, height=height)
+            clips.render_trial(trial, path, width=width, height=height)
             seconds = time.perf_counter() - start
-            count = len(render.frame_times(trial.times, 30))
+            count = len(frames.frame_times(trial.times, 30))
             print(
                 f"clip {suffix}: {count} frames ({trial.times[-1]:.2f} s of motion) written in "
                 f"{seconds:.2f} s ({count / seconds:.0f} frames/s incl. encoding), "

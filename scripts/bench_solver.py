@@ -24,46 +24,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-from bezier_ik import SOLVERS, Capsule, forward_kinematics
-from bezier_ik.obstacles import point_segment_distance
+from bezier_ik import SOLVERS
 from bezier_ik.scenes import PAPER_JOINTS
-
-LENGTHS = np.ones(5)
-
-
-def random_targets(rng: np.random.Generator, n: int) -> np.ndarray:
-    angles = rng.uniform(-np.pi, np.pi, (n, 5))
-    return np.array([forward_kinematics((0.0, 0.0), LENGTHS, a)[-1] for a in angles])
-
-
-def near_base_targets(rng: np.random.Generator, n: int) -> np.ndarray:
-    radius = rng.uniform(0.0, 1.5, n)
-    phi = rng.uniform(-np.pi, np.pi, n)
-    return np.column_stack([radius * np.cos(phi), radius * np.sin(phi)])
-
-
-def obstacle_scenes(rng: np.random.Generator, n: int, count: int) -> list[tuple]:
-    """Targets with ``count`` capsules placed on or near the default pose's links."""
-    scenes = []
-    while len(scenes) < n:
-        target = random_targets(rng, 1)[0]
-        free = SOLVERS["bezier"](PAPER_JOINTS, target)
-        caps = []
-        for _ in range(count):
-            link = rng.integers(1, 4)
-            s = rng.uniform(0.2, 0.8)
-            centre = free.joints[link] + s * (free.joints[link + 1] - free.joints[link])
-            centre = centre + rng.normal(0.0, 0.15, 2)
-            axis = rng.normal(0.0, 0.15, 2) if rng.random() < 0.5 else np.zeros(2)
-            caps.append(Capsule(centre - axis, centre + axis, rng.uniform(0.05, 0.2)))
-        clear = all(
-            point_segment_distance(p, c.a, c.b) > c.radius + 0.05
-            for c in caps
-            for p in (target, PAPER_JOINTS[0])
-        )
-        if clear:  # neither the target nor the base inside a capsule
-            scenes.append((target, tuple(caps)))
-    return scenes
+from sim.problems import annulus_points, capsule_scenes, fk_targets, stream
 
 
 def run(solver: Callable, targets, **options) -> dict:
@@ -98,8 +61,10 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--obstacles", action="store_true", help="also time obstacle scenes")
     args = parser.parse_args()
-    rng = np.random.default_rng(args.seed)
-    sets = {"random": random_targets(rng, args.n), "near-base": near_base_targets(rng, args.n)}
+    sets = {
+        "random": fk_targets(stream(args.seed, "random"), args.n),
+        "near-base": annulus_points(stream(args.seed, "near-base"), args.n, 0.0, 1.5),
+    }
     print(f"# bench_solver: {platform.platform()}, {os.cpu_count()} CPUs, Python "
           f"{platform.python_version()}, numpy {np.__version__}, seed {args.seed}")
     print("| set | solver | n | median µs | p95 µs | max µs | iters (median) | worst tip err "
@@ -123,11 +88,13 @@ def main() -> int:
         print("\n| capsules | scenes | median µs | p95 µs | solved (REACHED) | default pose free |")
         print("|---|---|---|---|---|---|")
         for count in (1, 3, 5):
-            scenes = obstacle_scenes(rng, max(50, args.n // 5), count)
+            scenes = capsule_scenes(args.seed, max(50, args.n // 5), count, SOLVERS["bezier"])
             times, solved, free = [], 0, 0
-            for target, caps in scenes:
+            for case in scenes:
                 t0 = time.perf_counter()
-                r = SOLVERS["bezier"](PAPER_JOINTS, target, obstacles=caps, link_radius=0.05)
+                r = SOLVERS["bezier"](
+                    case.joints, case.target, obstacles=case.obstacles, link_radius=0.05
+                )
                 times.append(time.perf_counter() - t0)
                 solved += r.reached
                 free += bool(r.info.get("default_free"))

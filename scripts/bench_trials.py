@@ -20,8 +20,8 @@ import mujoco
 
 from bezier_ik import SOLVERS
 from bezier_ik.scenes import PAPER_JOINTS, PAPER_TARGETS
-from sim.model import build_scene
-from sim.trial import run_trial
+from sim.pipeline.scene import build_scene
+from sim.pipeline.trial import run_trial
 
 
 def main() -> None:

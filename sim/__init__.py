@@ -1,7 +1,19 @@
-"""MuJoCo harness for planar IK solvers: model, physics trials, rendering, gymnasium env.
+"""MuJoCo harness for planar IK solvers: physics trials, rendering, gymnasium env, reports.
+
+Layers, each importing only those below it (``bezier_ik`` is the numpy-only solver library)::
+
+    commands, cli   one module per ``bezier-ik`` subcommand: parse, validate, call, print
+    reports         write only: ``write(data, out_dir) -> Path``, one form for every report
+    studies         measure and return data: bench, compare, paper
+    gym    render   the gymnasium env and solver policies | GL backend, frames, overlays, clips
+    pipeline        target -> TrialResult: scene, setpoints, arm and contacts, motion, plan, trial
+    problems        every seeded target, scene and episode set, in one place
+    records _checks machine description and JSON data | argument checks
+    bezier_ik       the solver library (numpy only)
 
 Importing ``sim`` registers the gymnasium environment ``BezierIK/PlanarArmReach-v0`` and sets
-a headless OpenGL backend default; MuJoCo itself is imported only when a submodule needs it.
+a headless OpenGL backend default (``sim._gl``) before any submodule imports MuJoCo; the public
+names below load on first use, so that ``import sim`` (and ``bezier-ik bench``) stays light.
 """
 
 from __future__ import annotations
@@ -15,26 +27,26 @@ _gl.configure()
 
 import gymnasium  # noqa: E402
 
-ENV_ID = "BezierIK/PlanarArmReach-v0"
+from .gym import ENV_ID  # noqa: E402 (the package's __init__ only: no MuJoCo)
 
 if ENV_ID not in gymnasium.registry:
     gymnasium.register(
         id=ENV_ID,
-        entry_point="sim.env:PlanarArmReachEnv",
+        entry_point="sim.gym.env:PlanarArmReachEnv",
         max_episode_steps=200,
     )
 
-# Public names, loaded on first use so that `import sim` (and the `bench` command) stays light.
 _LAZY = {
-    "run_trial": "sim.trial",
-    "run_trials": "sim.trial",
-    "TrialResult": "sim.trial",
-    "Contact": "sim.arm",
-    "Arm": "sim.arm",
-    "joint_angles": "sim.setpoints",
-    "joint_positions": "sim.setpoints",
-    "SolverPolicy": "sim.policy",
-    "PlanarArmReachEnv": "sim.env",
+    "run_trial": "sim.pipeline.trial",
+    "run_trials": "sim.pipeline.runner",
+    "TrialResult": "sim.pipeline.result",
+    "Contact": "sim.pipeline.contacts",
+    "Arm": "sim.pipeline.arm",
+    "joint_angles": "sim.pipeline.setpoints",
+    "joint_positions": "sim.pipeline.setpoints",
+    "build_scene": "sim.pipeline.scene",
+    "SolverPolicy": "sim.gym.policy",
+    "PlanarArmReachEnv": "sim.gym.env",
 }
 
 __all__ = [
@@ -44,6 +56,7 @@ __all__ = [
     "PlanarArmReachEnv",
     "SolverPolicy",
     "TrialResult",
+    "build_scene",
     "joint_angles",
     "joint_positions",
     "run_trial",

@@ -2,7 +2,8 @@
 
 MuJoCo reads ``MUJOCO_GL`` once, at import time. A value the user set is respected; otherwise
 the default is ``egl``, which renders off-screen without a display (through Mesa on a CPU).
-:func:`sim.render.backend_status` probes whether rendering actually works.
+:func:`sim.render.backend.backend_status` probes whether rendering actually works. Only
+``sim/__init__.py`` calls :func:`configure`: every submodule is imported after it.
 """
 
 from __future__ import annotations

@@ -8,9 +8,10 @@ import pytest
 from bezier_ik import Capsule
 from bezier_ik.obstacles import link_clearances
 from bezier_ik.scenes import PAPER_JOINTS
-from sim.arm import COLLISION_DEPTH, Arm
-from sim.model import NEAR_MISS_GAP, build_scene
-from sim.setpoints import joint_angles, joint_positions
+from sim.pipeline.arm import COLLISION_DEPTH, Arm
+from sim.pipeline.params import NEAR_MISS_GAP
+from sim.pipeline.scene import build_scene
+from sim.pipeline.setpoints import joint_angles, joint_positions
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +53,7 @@ def test_contacts_are_classified_as_floor_self_and_obstacle(arm):
     assert ("self", ("link2", "link4")) in kinds(arm.current_contacts())
     arm.set_pose([1.7, 0, 0, 0, 0])
     assert {c.kind for c in arm.current_contacts()} == {"floor"}
-    from sim.model import set_obstacles
+    from sim.pipeline.index import set_obstacles
 
     set_obstacles(arm.model, [Capsule.disc((0.0, 2.5), 0.1)])
     try:
@@ -132,7 +133,7 @@ def test_same_setpoints_give_the_same_trajectory():
     [
         (lambda a: a.set_setpoints([0.0, 0.0]), ValueError, r"shape \(5,\)"),
         (lambda a: a.set_setpoints([0, 0, 0, 0, np.inf]), ValueError, "finite"),
-        (lambda a: a.step(0), ValueError, "positive integer"),
+        (lambda a: a.step(0), ValueError, r"n: expected an integer >= 1"),
         (lambda a: a.geom_distance("link1", "nope"), ValueError, "no geom named"),
         (lambda a: Arm("model"), TypeError, "MjModel"),
         (lambda a: Arm(a.model, collision_depth=-1), ValueError, "collision_depth"),

@@ -9,7 +9,8 @@ import pytest
 
 from bezier_ik import SOLVERS
 from sim.cli import main
-from sim.compare import SCENARIOS, draw_episodes, run_comparison, write_report
+from sim.reports.compare import write as write_report
+from sim.studies.compare import SCENARIOS, draw_episodes, run_comparison
 
 BASELINE = "fabrik"
 needs_baseline = pytest.mark.skipif(BASELINE not in SOLVERS, reason="'fabrik' is not in SOLVERS")
@@ -40,17 +41,18 @@ def test_compare_runs_end_to_end_and_reports_a_missing_solver_as_skipped(tmp_pat
         assert r.steps >= 1 and r.tip_path > 0 and r.solves >= 1
         assert r.success == (r.steps_to_reach is not None and not r.collided)
 
-    paths = write_report(comparison, tmp_path)
-    assert {"markdown", "csv", "json", "plot", "errors_plot"} <= set(paths)
-    markdown = paths["markdown"].read_text()
+    report = write_report(comparison, tmp_path)
+    assert report == tmp_path / "compare.md"
+    markdown = report.read_text()
     assert "| solver | success |" in markdown and "no-such-solver" in markdown
     assert "Machine:" in markdown
-    with paths["csv"].open() as handle:
+    with (tmp_path / "compare.csv").open() as handle:
         rows = list(csv.DictReader(handle))
     assert len(rows) == len(comparison.results)
-    payload = json.loads(paths["json"].read_text())
+    payload = json.loads((tmp_path / "compare.json").read_text())
     assert payload["settings"]["episodes"] == 2 and len(payload["episodes"]) == 2
-    assert paths["plot"].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    for name in ("compare.png", "compare_errors.png"):
+        assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 @needs_baseline

@@ -16,8 +16,8 @@ import sim
 from bezier_ik import SOLVERS, Capsule, clearance
 from bezier_ik.chain import link_lengths
 from bezier_ik.obstacles import point_segment_distance
-from sim.env import OBSTACLE_FEATURES, PlanarArmReachEnv, human_render_available
-from sim.policy import SolverPolicy
+from sim.gym.env import OBSTACLE_FEATURES, PlanarArmReachEnv, human_render_available
+from sim.gym.policy import SolverPolicy
 
 # Policy mechanics are tested with a baseline that has no modes of its own; the Bezier solver
 # is tested where the shared brief asks for it ("once": solve, then let the servos carry it).

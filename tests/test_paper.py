@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 
 from bezier_ik import SOLVERS
-from bezier_ik.chain import link_lengths
 from bezier_ik.scenes import PAPER_JOINTS
-from sim import paper
 from sim.cli import main
+from sim.reports.paper import figure10
+from sim.reports.paper import write as write_paper
+from sim.studies import paper
 
 PAPER_MODES = ("bezier", "bezier-paper-linear", "bezier-paper-binary")
 
@@ -29,17 +30,6 @@ def test_iteration_formulas_are_the_papers():
     assert binary == pytest.approx(math.log2(900) * 4 * math.log2(5001))
     with pytest.raises(ValueError, match="bezier-paper-linear"):
         paper.formula_iterations("bezier", 6, 10, 10)
-
-
-def test_random_targets_are_seeded_reachable_and_in_the_test_region():
-    a = paper.random_targets(200, seed=3)
-    b = paper.random_targets(200, seed=3)
-    c = paper.random_targets(200, seed=4)
-    assert np.array_equal(a, b) and not np.array_equal(a, c)
-    total = link_lengths(PAPER_JOINTS).sum()
-    r = np.hypot(*a.T)
-    assert np.all(r < total) and np.all(r >= 0.4 * total - 1e-12)
-    assert np.all(a >= 0)
 
 
 def test_summarize_reports_mean_median_and_reached_fraction():
@@ -69,7 +59,7 @@ def test_solve_timed_keeps_the_result_and_the_fastest_of_the_repeats(monkeypatch
 def test_report_engine_writes_figures_and_tables_with_any_solver(tmp_path):
     _need("fabrik")
     settings = paper.Settings.quick(modes=("fabrik", "no-such-solver"), figure_solver="fabrik")
-    report = paper.write_report(tmp_path, settings)
+    report = write_paper(paper.run_paper(settings), tmp_path)
     text = report.read_text()
     for name in ("fig8.png", "fig10.png"):
         assert (tmp_path / name).stat().st_size > 10_000
@@ -85,10 +75,11 @@ def test_report_engine_writes_figures_and_tables_with_any_solver(tmp_path):
 
 def test_figure10_draws_both_scenes_with_collision_free_final_poses(tmp_path):
     _need("bezier")
-    path, results = paper.figure10(tmp_path / "fig10.png", "bezier")
+    study = paper.run_paper(paper.Settings.quick(modes=("bezier",)))
+    path = figure10(tmp_path / "fig10.png", study.fig10, "bezier")
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert len(results) == 2
-    assert all(r.clearance > 0 for r in results)
+    assert len(study.fig10) == 2
+    assert all(result.clearance > 0 for _, result in study.fig10)
 
 
 def test_paper_command_quick_runs_end_to_end(tmp_path, capsys):

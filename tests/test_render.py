@@ -12,15 +12,16 @@ import pytest
 
 import sim  # noqa: F401  (sets MUJOCO_GL before mujoco is imported)
 from bezier_ik.result import IKResult, Status
-from sim import overlay, render
+from sim.render import backend, clips, overlay
+from sim.render import frames as rf
 
 # Probe first (in a subprocess): importing mujoco itself fails under a MUJOCO_GL that cannot load.
-if render.backend_status() is not None:
-    pytest.skip(render.backend_status(), allow_module_level=True)
+if backend.backend_status() is not None:
+    pytest.skip(backend.backend_status(), allow_module_level=True)
 
 mujoco = pytest.importorskip("mujoco")
 
-# A three-link planar arm in the world x-z plane (hinges about y), named like sim.model's.
+# A three-link planar arm in the world x-z plane (hinges about y), named like build_scene's.
 ARM_XML = """
 <mujoco>
   <compiler angle="radian"/>
@@ -90,7 +91,7 @@ def _trial(samples=10, hz=30.0, contacts=(), attempts=()):
 
 
 def _frames(trial, **options):
-    return list(render.trial_frames(trial, _model(), **options))
+    return list(rf.trial_frames(trial, _model(), **options))
 
 
 def test_frames_have_the_requested_shape_and_dtype():
@@ -123,7 +124,7 @@ def test_overlay_pixels_appear_where_the_curve_projects():
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     depth = overlay.OverlayStyle().depth
-    col, row = render.project(
+    col, row = rf.project(
         model, data, overlay.plane_to_world(mid[None], (0, -depth, 0)), width=width, height=height
     )[0]
     c, r = round(col), round(row)
@@ -142,7 +143,7 @@ def test_obstacle_in_contact_changes_colour():
     model = _model()
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
-    col, row = render.project(model, data, [(1.2, -0.1, 1.2)], width=320, height=240)[0]
+    col, row = rf.project(model, data, [(1.2, -0.1, 1.2)], width=320, height=240)[0]
     region = (slice(round(row) - 1, round(row) + 2), slice(round(col) - 1, round(col) + 2))
     contact = SimpleNamespace(time=0.0, kind="obstacle", geoms=("link3", "obstacle0"), depth=0.01)
     free = _frames(_trial(samples=1), width=320, height=240)[0].astype(int)
@@ -162,10 +163,10 @@ def test_rejected_attempts_are_drawn():
 
 
 def test_frame_times_cover_the_recording_at_the_requested_rate():
-    assert len(render.frame_times(np.arange(10) / 30, 30)) == 10
-    assert len(render.frame_times(np.arange(31) / 30, 10)) == 11
+    assert len(rf.frame_times(np.arange(10) / 30, 30)) == 10
+    assert len(rf.frame_times(np.arange(31) / 30, 10)) == 11
     with pytest.raises(ValueError, match="fps"):
-        render.frame_times([0.0], 0)
+        rf.frame_times([0.0], 0)
 
 
 @pytest.mark.parametrize("suffix", [".mp4", ".gif"])
@@ -173,8 +174,8 @@ def test_written_clip_reads_back_with_the_expected_frame_count(tmp_path, suffix)
     import imageio.v3 as iio
 
     trial = _trial(samples=7)
-    path = render.write_clip(
-        render.trial_frames(trial, _model(), width=160, height=120), tmp_path / f"c{suffix}", 30
+    path = clips.write_clip(
+        rf.trial_frames(trial, _model(), width=160, height=120), tmp_path / f"c{suffix}", 30
     )
     frames = iio.imread(path, index=None)
     assert frames.shape[0] == 7
@@ -183,7 +184,7 @@ def test_written_clip_reads_back_with_the_expected_frame_count(tmp_path, suffix)
 
 def test_write_clip_rejects_unknown_extension(tmp_path):
     with pytest.raises(ValueError, match=r"\.mp4 or \.gif"):
-        render.write_clip([np.zeros((16, 16, 3), np.uint8)], tmp_path / "clip.avi")
+        clips.write_clip([np.zeros((16, 16, 3), np.uint8)], tmp_path / "clip.avi")
 
 
 def test_bad_size_is_rejected():
@@ -192,7 +193,7 @@ def test_bad_size_is_rejected():
 
 
 def test_backend_message_when_mujoco_gl_is_bogus():
-    code = "import sim.render as r; print(r.backend_status())"
+    code = "import sim.render.backend as r; print(r.backend_status())"
     env = dict(os.environ, MUJOCO_GL="bogus")
     done = subprocess.run(
         [sys.executable, "-c", code],
@@ -209,16 +210,16 @@ def test_backend_message_when_mujoco_gl_is_bogus():
 
 
 def test_render_unavailable_raises_a_clear_error(monkeypatch):
-    monkeypatch.setitem(render._STATUS, os.environ.get("MUJOCO_GL", ""), "No GL here.")
-    with pytest.raises(render.RenderUnavailableError, match="No GL here"):
-        render.check_backend()
+    monkeypatch.setitem(backend._STATUS, os.environ.get("MUJOCO_GL", ""), "No GL here.")
+    with pytest.raises(backend.RenderUnavailableError, match="No GL here"):
+        backend.check_backend()
 
 
 def test_render_trial_writes_one_frame_per_recorded_sample(tmp_path):
     import imageio.v3 as iio
 
     from bezier_ik.scenes import PAPER_OBSTACLE_SCENES
-    from sim.trial import run_trial
+    from sim.pipeline.trial import run_trial
 
     scene = PAPER_OBSTACLE_SCENES[0]
     trial = run_trial(
@@ -227,10 +228,10 @@ def test_render_trial_writes_one_frame_per_recorded_sample(tmp_path):
         link_radius=scene.link_radius,
         solver="bezier",
     )
-    path = render.render_trial(trial, tmp_path / "trial.mp4", fps=15, width=160, height=120)
+    path = clips.render_trial(trial, tmp_path / "trial.mp4", fps=15, width=160, height=120)
     frames = iio.imread(path, index=None)
     assert path == tmp_path / "trial.mp4"
-    assert frames.shape == (len(render.frame_times(trial.times, 15)), 120, 160, 3)
+    assert frames.shape == (len(rf.frame_times(trial.times, 15)), 120, 160, 3)
 
 
 # The arm over an infinite, checker-textured floor (size 0 0: MuJoCo's 200 x 200 quad grid).

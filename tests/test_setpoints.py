@@ -8,7 +8,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from bezier_ik.scenes import PAPER_JOINTS
-from sim.setpoints import HINGE_AXIS, joint_angles, joint_positions
+from sim.pipeline.setpoints import HINGE_AXIS, joint_angles, joint_positions
 
 angles = st.lists(
     st.floats(-math.pi + 1e-6, math.pi - 1e-6, allow_nan=False), min_size=1, max_size=8

@@ -9,8 +9,11 @@ import pytest
 from bezier_ik import SOLVERS, Capsule
 from bezier_ik.problem import finish, make_problem
 from bezier_ik.scenes import PAPER_JOINTS, PAPER_TARGETS
-from sim.setpoints import joint_positions
-from sim.trial import TrialResult, run_trial, run_trials, write_report
+from sim.pipeline.result import TrialResult
+from sim.pipeline.runner import run_trials
+from sim.pipeline.setpoints import joint_positions
+from sim.pipeline.trial import run_trial
+from sim.reports.trials import write as write_report
 
 # The Bezier solver when it is registered, else FABRIK at a tight tolerance.
 SOLVER_OPTIONS = {"bezier": {}, "fabrik": {"tol": 1e-9}}
@@ -140,8 +143,8 @@ def test_cli_writes_a_report(tmp_path, capsys):
 
 
 def test_cli_without_a_renderer_prints_why_and_goes_on(tmp_path, capsys, monkeypatch):
-    from sim import render
     from sim.cli import main
+    from sim.render import backend as render
 
     monkeypatch.setattr(render, "backend_status", lambda: "no OpenGL here (test)")
     code = main(
@@ -192,7 +195,7 @@ def test_default_start_is_the_paper_arm():
 
 def test_a_failing_trial_in_a_worker_process_raises_instead_of_hanging():
     from bezier_ik.errors import InvalidOptionError
-    from sim.trial import run_trials
+    from sim.pipeline.runner import run_trials
 
     with pytest.raises(InvalidOptionError, match="tol"):
         run_trials([{"target": (3.0, 2.0), "tol": -1.0}], processes=2, progress=False)

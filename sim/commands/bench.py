@@ -1,7 +1,7 @@
 """``bezier-ik bench``: kinematic benchmark of every solver on the same seeded sets (no physics).
 
-Imports no MuJoCo: the engine, :mod:`sim.bench`, needs only numpy (matplotlib for the plots,
-tqdm for the progress bar, both optional at run time).
+Imports no MuJoCo: the study, :mod:`sim.studies.bench`, needs only numpy (matplotlib for the
+plots, tqdm for the progress bar).
 """
 
 from __future__ import annotations
@@ -36,7 +36,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the benchmark, print the markdown table, write bench.md/.csv/.json and plots."""
-    from sim.bench import format_markdown, run_bench  # noqa: PLC0415 (loaded on demand)
+    from sim.reports.bench import write  # noqa: PLC0415 (loaded on demand)
+    from sim.studies.bench import run_bench  # noqa: PLC0415
 
     names = None
     if args.solvers is not None:
@@ -50,12 +51,12 @@ def run(args: argparse.Namespace) -> int:
             n=args.n,
             seed=args.seed,
             quick=args.quick,
-            out_dir=args.out,
             progress=not args.no_progress,
         )
+        path = write(report, args.out)
     except ValueError as exc:
         print(f"bench: {exc}", file=sys.stderr)
         return 2
-    print(format_markdown(report), end="")
-    print("\nwrote: " + ", ".join(report["files"]))
+    print(path.read_text(encoding="utf-8"), end="")
+    print(f"\nwrote: {path} (and bench.csv, bench.json, PNG plots beside it)")
     return 0

@@ -43,7 +43,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the comparison and write compare.md, .csv, .json and PNG plots to ``--out``."""
-    from sim.compare import run_comparison, write_report  # noqa: PLC0415 (MuJoCo on demand)
+    from sim.reports.compare import write  # noqa: PLC0415 (MuJoCo on demand)
+    from sim.studies.compare import run_comparison  # noqa: PLC0415
 
     names = solver_names(args.solvers)
     if not names:
@@ -58,9 +59,9 @@ def run(args: argparse.Namespace) -> int:
         max_steps=args.max_steps,
         progress=not args.no_progress,
     )
-    paths = write_report(comparison, args.out)
+    path = write(comparison, args.out)
     for name, why in comparison.skipped.items():
         print(f"compare: skipped {name}: {why}", file=sys.stderr)
-    print(paths["markdown"].read_text(encoding="utf-8"))
-    print("wrote " + ", ".join(str(p) for p in paths.values()))
+    print(path.read_text(encoding="utf-8"))
+    print(f"wrote {path} (and compare.csv, compare.json, PNG plots beside it)")
     return 0 if comparison.summaries else 1

@@ -31,7 +31,8 @@ def run(args: argparse.Namespace) -> int:
     """Write fig8.png, fig10.png and report.md to ``--out``; print the report's path."""
     from dataclasses import replace  # noqa: PLC0415
 
-    from sim.paper import Settings, write_report  # noqa: PLC0415 (matplotlib on demand)
+    from sim.reports.paper import write  # noqa: PLC0415 (matplotlib on demand)
+    from sim.studies.paper import Settings, run_paper  # noqa: PLC0415
 
     settings = Settings.quick() if args.quick else Settings()
     if args.tests is not None:
@@ -42,7 +43,7 @@ def run(args: argparse.Namespace) -> int:
     if args.seed is not None:
         settings = replace(settings, seed=args.seed)
     try:
-        report = write_report(args.out, settings)
+        report = write(run_paper(settings), args.out)
     except ValueError as exc:
         print(f"paper: {exc}", file=sys.stderr)
         return 2

@@ -74,7 +74,7 @@ def _name(index: int, target: tuple[float, float], scene: str, solver: str) -> s
 
 def run(args: argparse.Namespace) -> int:
     """Run one trial per target and write one clip each to ``--out``; print each path."""
-    from sim.render import backend_status  # noqa: PLC0415
+    from sim.render.backend import backend_status  # noqa: PLC0415
 
     status = backend_status()
     if status is not None:
@@ -82,8 +82,8 @@ def run(args: argparse.Namespace) -> int:
         return 1
 
     from bezier_ik.scenes import PAPER_JOINTS, PAPER_OBSTACLE_SCENES, PAPER_TARGETS  # noqa: PLC0415
-    from sim.render import render_trial  # noqa: PLC0415
-    from sim.trial import run_trial  # noqa: PLC0415
+    from sim.pipeline.trial import run_trial  # noqa: PLC0415
+    from sim.render.clips import render_trial  # noqa: PLC0415
 
     scene = next((s for s in PAPER_OBSTACLE_SCENES if s.name == args.scene), None)
     if args.target:

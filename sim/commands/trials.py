@@ -3,23 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import math
 import re
 import sys
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from bezier_ik import Capsule, clearance
-from bezier_ik.chain import link_lengths
-from bezier_ik.scenes import (
-    PAPER_JOINTS,
-    PAPER_LINK_RADIUS,
-    PAPER_OBSTACLE_RADIUS,
-    PAPER_OBSTACLE_SCENES,
-    PAPER_TARGETS,
-)
+from bezier_ik.scenes import PAPER_JOINTS, PAPER_LINK_RADIUS, PAPER_OBSTACLE_SCENES, PAPER_TARGETS
 
 from . import add_common_options, positive_int, solver_name
 
@@ -102,100 +91,76 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _specs(args: argparse.Namespace) -> list[dict[str, Any]]:
+    from sim.problems import trial_scenes, trial_targets  # noqa: PLC0415 (numpy only)
+
     common = {"solver": args.solver, "motion": args.motion, **dict(args.option)}
-    rng = np.random.default_rng(args.seed)
-    total = float(link_lengths(PAPER_JOINTS).sum())
-
-    def random_target() -> tuple[float, float]:
-        # Uniform over the reachable upper half disc, away from the base and the rim.
-        r = math.sqrt(rng.uniform(0.3**2, (0.95 * total) ** 2))
-        a = rng.uniform(0.05, math.pi - 0.05)
-        return (r * math.cos(a), r * math.sin(a))
-
     specs: list[dict[str, Any]] = []
     kind, count = args.targets
     if kind == "paper":
         points = [tuple(float(v) for v in t) for t in PAPER_TARGETS]
     else:
-        points = [random_target() for _ in range(count)]
-    for point in points:
+        points = [tuple(float(v) for v in t) for t in trial_targets(args.seed, count)]
+    for k, point in enumerate(points):
         name = "target-" + "-".join(f"{v:g}" for v in point).replace("--", "-m")
         specs.append(
             {
                 "target": point,
                 "joints": PAPER_JOINTS,
                 "link_radius": PAPER_LINK_RADIUS,
-                "name": name if kind == "paper" else f"random-target-{len(specs):03d}",
+                "name": name if kind == "paper" else f"random-target-{k:03d}",
                 **common,
             }
         )
     scene, count = args.scene
     if scene == "paper-obstacles":
-        for s in PAPER_OBSTACLE_SCENES:
-            specs.append(
-                {
-                    "target": tuple(s.target),
-                    "joints": s.joints,
-                    "obstacles": s.obstacles,
-                    "link_radius": s.link_radius,
-                    "name": s.name,
-                    "scene": True,
-                    **common,
-                }
-            )
+        scenes = [(s.name, s) for s in PAPER_OBSTACLE_SCENES]
     elif scene == "random":
-        for k in range(count):
-            target = np.array(random_target())
-            discs = []
-            for _ in range(int(rng.integers(1, 4))):
-                # Near the straight path from the home tip to the target, off the target.
-                along = rng.uniform(0.2, 0.8)
-                centre = (1 - along) * PAPER_JOINTS[-1] + along * target + rng.normal(0, 0.4, 2)
-                disc = Capsule.disc(centre, PAPER_OBSTACLE_RADIUS)
-                # Off the target, above the floor, and clear of the arm's start pose (a scene
-                # that starts in collision says nothing about the solver).
-                start_gap = clearance(PAPER_JOINTS, [disc], PAPER_LINK_RADIUS)
-                if np.hypot(*(centre - target)) > 0.4 and centre[1] > 0.3 and start_gap > 0.05:
-                    discs.append(disc)
-            specs.append(
-                {
-                    "target": tuple(target),
-                    "joints": PAPER_JOINTS,
-                    "obstacles": tuple(discs),
-                    "link_radius": PAPER_LINK_RADIUS,
-                    "name": f"random-scene-{k:03d}",
-                    "scene": True,
-                    **common,
-                }
-            )
+        drawn = trial_scenes(args.seed, count)
+        scenes = [(f"random-scene-{k:03d}", s) for k, s in enumerate(drawn)]
+    else:
+        scenes = []
+    for name, s in scenes:
+        specs.append(
+            {
+                "target": tuple(float(v) for v in s.target),
+                "joints": s.joints,
+                "obstacles": tuple(s.obstacles),
+                "link_radius": s.link_radius,
+                "name": name,
+                "scene": True,
+                **common,
+            }
+        )
     return specs
 
 
 def _clips(results: list[Any], scene_names: set[str], out: Path) -> None:
     try:
-        from sim import render  # noqa: PLC0415  (optional; imports MuJoCo's renderer)
+        from sim.render.backend import backend_status  # noqa: PLC0415
+        from sim.render.clips import render_trial  # noqa: PLC0415
     except ImportError as exc:
         print(f"trials: no clips: the renderer is not available ({exc})", file=sys.stderr)
         return
-    status = render.backend_status()
+    status = backend_status()
     if status:
         print(f"trials: no clips: {status}", file=sys.stderr)
         return
     chosen = [r for r in results if r.name in scene_names] or results[:1]
     for result in chosen:
-        path = render.render_trial(result, out / "clips" / f"{result.name or 'trial'}.mp4")
+        path = render_trial(result, out / "clips" / f"{result.name or 'trial'}.mp4")
         print(f"trials: clip {path}")
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the trials and write the report; returns the exit code."""
-    from sim.trial import run_trials, write_report  # noqa: PLC0415  (imports MuJoCo)
+    from sim.pipeline.runner import run_trials  # noqa: PLC0415  (imports MuJoCo)
+    from sim.reports.trials import write  # noqa: PLC0415
 
     specs = _specs(args)
     scene_names = {s["name"] for s in specs if s.pop("scene", False)}
     results = run_trials(specs, processes=args.processes, progress=not args.no_progress)
     out = Path(args.out)
-    report = write_report(results, out)
+    report = write(results, out)
     print(f"trials: {len(results)} trials; report {report}")
     if args.clip:
         _clips(results, scene_names, out)

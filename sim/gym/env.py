@@ -7,30 +7,24 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
-from . import _checks, _gl
+import mujoco
+import numpy as np
+import numpy.typing as npt
+from gymnasium import utils
+from gymnasium.envs.mujoco import MujocoEnv
+from gymnasium.spaces import Box
 
-_gl.configure()
+from bezier_ik.chain import as_joints, as_point, link_lengths, reach_limits
+from bezier_ik.obstacles import Capsule
+from bezier_ik.scenes import PAPER_JOINTS
 
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-import numpy.typing as npt  # noqa: E402
-from gymnasium import utils  # noqa: E402
-from gymnasium.envs.mujoco import MujocoEnv  # noqa: E402
-from gymnasium.spaces import Box  # noqa: E402
-
-from bezier_ik.chain import as_joints, as_point, link_lengths, reach_limits  # noqa: E402
-from bezier_ik.obstacles import (  # noqa: E402
-    Capsule,
-)
-from bezier_ik.scenes import PAPER_JOINTS  # noqa: E402
-
-from .arm import COLLISION_DEPTH  # noqa: E402
-from .episodes import EpisodeSampler  # noqa: E402
-from .model import ARM5_SCENE, as_capsules, build_scene, set_obstacles, set_target  # noqa: E402
+from .. import _checks
+from ..pipeline.arm import COLLISION_DEPTH
+from ..pipeline.index import SceneIndex, as_capsules, set_obstacles, set_target
+from ..pipeline.scene import ARM5_SCENE, build_scene
+from ..problems import EpisodeSampler
 
 __all__ = ["OBSTACLE_FEATURES", "PlanarArmReachEnv", "human_render_available"]
 
@@ -56,7 +50,7 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
     r"""A planar serial arm in a vertical plane reaches a target among capsule obstacles.
 
     ## Description
-    The arm of ``sim.model.build_scene`` (by default the paper's: five unit links standing
+    The arm of ``sim.pipeline.scene.build_scene`` (by default the paper's: five unit links standing
     straight up from the origin on a floor) moves in the world x-z plane; the solver's plane is
     (x, y) = world (x, z). Each hinge is driven by a position actuator, so an action is the set
     of joint-angle *setpoints* an IK solver produces (``sim.joint_angles(joints)``), not torques.
@@ -98,8 +92,8 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
     - ``reward_dist = -w_dist * |tip - target|`` after the step.
     - ``reward_collision = -w_collision`` if the arm collided during the step (a contact between
       a link and an obstacle, the floor, or a non-adjacent link, deeper than
-      ``collision_depth``, default ``sim.arm.COLLISION_DEPTH``, at any of the ``frame_skip``
-      physics steps), else 0.
+      ``collision_depth``, default ``sim.pipeline.arm.COLLISION_DEPTH``, at any of the
+      ``frame_skip`` physics steps), else 0.
     - ``reward_ctrl = -w_ctrl * |action - previous action|^2``: setpoints are absolute, so the
       cost is on how much they jump per step (the first step compares with the reset pose).
 
@@ -127,11 +121,11 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
     default 50 Hz control rate).
 
     ## Simulation
-    The scene is compiled in memory by ``sim.model.build_scene(joints, obstacle_slots=K)``:
+    The scene is compiled in memory by ``sim.pipeline.scene.build_scene(joints, obstacle_slots=K)``:
     ``_initialize_simulation`` (MujocoEnv's documented hook for creating ``MjModel``/``MjData``)
     is overridden, so no temporary XML file is written; the path handed to ``MujocoEnv`` only
     passes its existence check and names this kind of scene. Obstacles and target are moved in
-    place at reset (``sim.model.set_obstacles``, ``set_target``), so one model serves every
+    place at reset (``sim.pipeline.index.set_obstacles``, ``set_target``), so one model serves every
     episode. The physics timestep is the model's (2 ms); one ``step`` is ``frame_skip``
     (default 10) physics steps, so ``dt = 0.02 s`` and ``metadata["render_fps"] = 50``.
 
@@ -221,36 +215,8 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
         default_camera_config: dict[str, float] | None = None,
         visual_options: dict[int, bool] | None = None,
     ) -> None:
-        utils.EzPickle.__init__(
-            self,
-            joints,
-            obstacle_slots=obstacle_slots,
-            obstacle_count=obstacle_count,
-            link_radius=link_radius,
-            obstacle_radius=obstacle_radius,
-            capsule_probability=capsule_probability,
-            capsule_length=capsule_length,
-            obstacle_margin=obstacle_margin,
-            target_distance=target_distance,
-            target_clearance=target_clearance,
-            reach_tolerance=reach_tolerance,
-            settle_speed=settle_speed,
-            collision_depth=collision_depth,
-            terminate_on_reach=terminate_on_reach,
-            terminate_on_collision=terminate_on_collision,
-            reward_dist_weight=reward_dist_weight,
-            reward_collision_weight=reward_collision_weight,
-            reward_control_weight=reward_control_weight,
-            reset_noise_scale=reset_noise_scale,
-            frame_skip=frame_skip,
-            render_mode=render_mode,
-            width=width,
-            height=height,
-            camera_name=camera_name,
-            camera_id=camera_id,
-            default_camera_config=default_camera_config,
-            visual_options=visual_options,
-        )
+        arguments = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
+        utils.EzPickle.__init__(self, **arguments)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             hint = " ('human' needs a display and MUJOCO_GL=glfw)" if render_mode == "human" else ""
             raise ValueError(
@@ -262,28 +228,18 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
         self._lengths = link_lengths(self._home)
         r_min, self._reach = reach_limits(self._lengths)
         self._slots = _checks.count("obstacle_slots", obstacle_slots, low=0)
-        low, high = (0, self._slots) if obstacle_count is None else obstacle_count
-        count = (_checks.count("obstacle_count[0]", low), _checks.count("obstacle_count[1]", high))
-        if not count[0] <= count[1] <= self._slots:
-            raise ValueError(
-                f"obstacle_count: expected 0 <= low <= high <= obstacle_slots={self._slots}, "
-                f"got {obstacle_count!r}"
-            )
         self._link_radius = _checks.number("link_radius", link_radius, low=0.0, open_low=True)
-        # The rest of the episode distribution; the floor is read from the compiled model.
-        distribution = {
-            "obstacle_count": count,
-            "obstacle_radius": _checks.interval("obstacle_radius", obstacle_radius, low=0.0),
-            "capsule_probability": _checks.number(
-                "capsule_probability", capsule_probability, low=0.0, high=1.0
-            ),
-            "capsule_length": _checks.interval("capsule_length", capsule_length, low=0.0),
-            "margin": _checks.number("obstacle_margin", obstacle_margin, low=0.0),
-            "target_distance": _checks.interval(
-                "target_distance", target_distance, low=0.0, high=1.0
-            ),
-            "target_clearance": _checks.number("target_clearance", target_clearance, low=0.0),
-        }
+        # The episode distribution; the floor is read from the compiled model.
+        distribution = _distribution(
+            self._slots,
+            obstacle_count,
+            obstacle_radius,
+            capsule_probability,
+            capsule_length,
+            obstacle_margin,
+            target_distance,
+            target_clearance,
+        )
         self._reach_tolerance = _checks.number(
             "reach_tolerance", reach_tolerance, low=0.0, open_low=True
         )
@@ -322,9 +278,8 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
             "render_modes": list(_RENDER_MODES),
             "render_fps": round(1.0 / self.dt),
         }
-        self._scene = _SceneIndex(self.model, n, self._slots)
-        floor = self._scene.floor
-        self._floor_height = float(self.model.geom_pos[floor, 2]) if floor >= 0 else -math.inf
+        self._scene = SceneIndex(self.model)
+        self._floor_height = self._scene.floor_height(self.model)
         self._sampler = EpisodeSampler(
             base=self._home[0].copy(),
             reach=self._reach,
@@ -355,7 +310,7 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
         for _ in range(n_frames):
             mujoco.mj_step(self.model, self.data)
             if self.data.ncon and not self._collision_kind:
-                self._collision_kind = self._scene.collision(self.data, self._collision_depth)
+                self._collision_kind = self._scene.collision_kind(self.data, self._collision_depth)
 
     def reset_model(self) -> np.ndarray:
         """Start pose, then the episode's target and obstacles (drawn or from ``options``)."""
@@ -373,7 +328,9 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
         else:
             obstacles = self._sampler.obstacles(self.np_random, start, target)
         self._target, self._obstacles = target, obstacles
-        _place(self.model, self.data, target, obstacles)
+        set_obstacles(self.model, obstacles, self._scene)
+        set_target(self.model, self.data, target, self._scene)
+        mujoco.mj_forward(self.model, self.data)
         self._previous_action = self.data.qpos.copy()
         return self._get_obs()
 
@@ -497,7 +454,7 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
 # ---- helpers ---------------------------------------------------------------------------------
 
 # MujocoEnv only checks that this path exists; the model itself comes from build_scene.
-_MODEL_PATH = str(ARM5_SCENE if ARM5_SCENE.exists() else Path(__file__).resolve())
+_MODEL_PATH = str(ARM5_SCENE)
 
 
 def _given_obstacles(value: Any, slots: int) -> tuple[Capsule, ...]:
@@ -510,69 +467,32 @@ def _given_obstacles(value: Any, slots: int) -> tuple[Capsule, ...]:
     return items
 
 
-# ---- the scene: model building and lookups ---------------------------------------------------
-
-
-class _SceneIndex:
-    """Ids of the scene's named parts, and the readings the env takes from them."""
-
-    def __init__(self, model: mujoco.MjModel, n_links: int, slots: int) -> None:
-        def ids(kind: mujoco.mjtObj, names: Sequence[str]) -> np.ndarray:
-            found = [mujoco.mj_name2id(model, kind, name) for name in names]
-            missing = [name for name, i in zip(names, found, strict=True) if i < 0]
-            if missing:
-                raise ValueError(f"scene model: missing {kind.name} named {missing}")
-            return np.array(found, dtype=int)
-
-        links = [f"link{i + 1}" for i in range(n_links)]
-        self.bodies = ids(mujoco.mjtObj.mjOBJ_BODY, links)
-        self.tip_site = int(ids(mujoco.mjtObj.mjOBJ_SITE, ["tip"])[0])
-        self.floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
-        # Per geom: 0 other, 1 link, 2 obstacle, 3 floor; and which link a link geom belongs to.
-        self.role = np.zeros(model.ngeom, dtype=int)
-        self.link_of = np.full(model.ngeom, -1)
-        for i, body in enumerate(self.bodies):
-            for g in np.flatnonzero(model.geom_bodyid == body):
-                if model.geom_contype[g] or model.geom_conaffinity[g]:
-                    self.role[g], self.link_of[g] = 1, i
-        self.obstacles = ids(mujoco.mjtObj.mjOBJ_GEOM, [f"obstacle{k}" for k in range(slots)])
-        self.role[self.obstacles] = 2
-        if self.floor >= 0:
-            self.role[self.floor] = 3
-
-    def chain(self, data: mujoco.MjData) -> np.ndarray:
-        """Joint positions in the solver's plane, base first, tip last (n+1, 2)."""
-        points = np.vstack([data.xpos[self.bodies], data.site_xpos[self.tip_site]])
-        return points[:, [0, 2]].copy()
-
-    def tip(self, data: mujoco.MjData) -> np.ndarray:
-        """Tip position in the solver's plane (2,)."""
-        return data.site_xpos[self.tip_site, [0, 2]].copy()
-
-    def collision(self, data: mujoco.MjData, depth: float) -> str:
-        """The kind of the first contact deeper than ``depth``, or "" when there is none."""
-        n = data.ncon
-        deep = np.flatnonzero(data.contact.dist[:n] < -depth)
-        for i in deep:
-            g1, g2 = data.contact.geom[i]
-            r1, r2 = sorted((self.role[g1], self.role[g2]))
-            if r1 != 1:
-                continue
-            if r2 == 1:
-                return "self"
-            if r2 == 2:
-                return "obstacle"
-            if r2 == 3:
-                return "floor"
-        return ""
-
-
-def _place(
-    model: mujoco.MjModel,
-    data: mujoco.MjData,
-    target: np.ndarray,
-    obstacles: Sequence[Capsule],
-) -> None:
-    set_obstacles(model, obstacles)
-    set_target(model, data, target)
-    mujoco.mj_forward(model, data)
+def _distribution(
+    slots: int,
+    obstacle_count: tuple[int, int] | None,
+    obstacle_radius: tuple[float, float],
+    capsule_probability: float,
+    capsule_length: tuple[float, float],
+    obstacle_margin: float,
+    target_distance: tuple[float, float],
+    target_clearance: float,
+) -> dict[str, Any]:
+    """The validated episode distribution: keyword arguments of ``EpisodeSampler``."""
+    low, high = (0, slots) if obstacle_count is None else obstacle_count
+    count = (_checks.count("obstacle_count[0]", low), _checks.count("obstacle_count[1]", high))
+    if not count[0] <= count[1] <= slots:
+        raise ValueError(
+            f"obstacle_count: expected 0 <= low <= high <= obstacle_slots={slots}, "
+            f"got {obstacle_count!r}"
+        )
+    return {
+        "obstacle_count": count,
+        "obstacle_radius": _checks.interval("obstacle_radius", obstacle_radius, low=0.0),
+        "capsule_probability": _checks.number(
+            "capsule_probability", capsule_probability, low=0.0, high=1.0
+        ),
+        "capsule_length": _checks.interval("capsule_length", capsule_length, low=0.0),
+        "margin": _checks.number("obstacle_margin", obstacle_margin, low=0.0),
+        "target_distance": _checks.interval("target_distance", target_distance, low=0.0, high=1.0),
+        "target_clearance": _checks.number("target_clearance", target_clearance, low=0.0),
+    }

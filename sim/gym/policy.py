@@ -15,10 +15,10 @@ from bezier_ik.obstacles import Floor
 from bezier_ik.result import IKResult
 from bezier_ik.solvers import get_solver
 
-from .model import joint_ranges
-from .plan import JointPath, PathChecker, end_margin, plan_path
-from .setpoints import joint_angles
-from .trial import PLAN_MARGIN
+from ..pipeline.motion import RestToRest
+from ..pipeline.params import joint_ranges
+from ..pipeline.plan import PLAN_MARGIN, JointPath, PathChecker, end_margin, plan_path
+from ..pipeline.setpoints import joint_angles
 
 __all__ = ["MODES", "SolverPolicy"]
 
@@ -27,34 +27,19 @@ MODES = ("once", "track", "plan")
 once and follow a collision-free joint-space path there."""
 
 
-def _rest_to_rest(path: JointPath, max_step: float) -> list[np.ndarray]:
-    """Setpoints along ``path``, one per call, coming to rest at every waypoint.
-
-    Each segment follows a quintic (minimum-jerk) profile whose largest step is ``max_step``:
-    the servos lag a moving setpoint, and a lagging arm would cut a waypoint's corner.
-    """
-    out: list[np.ndarray] = []
-    for a, b in zip(path.waypoints, path.waypoints[1:], strict=False):
-        length = float(np.abs(b - a).max())
-        calls = max(1, math.ceil(1.875 * length / max_step))  # quintic peak speed 1.875
-        s = np.arange(1, calls + 1) / calls
-        s = s**3 * (10.0 - 15.0 * s + 6.0 * s**2)
-        out.extend((a + si * (b - a)).astype(np.float32) for si in s)
-    return out or [path.waypoints[-1].astype(np.float32)]
-
-
 class SolverPolicy:
-    """Drive :class:`sim.env.PlanarArmReachEnv` with a solver from ``bezier_ik.SOLVERS``.
+    """Drive :class:`sim.gym.env.PlanarArmReachEnv` with a solver from ``bezier_ik.SOLVERS``.
 
     ``mode="once"`` solves from the pose the episode starts in (the first call, or whenever the
     target or the obstacles change) and then returns the same setpoints: the servos carry the
     arm there. ``mode="track"`` solves again at every step from the arm's *current* joint
     positions toward the target, the way games and animation use IK, so the setpoints follow
     the arm as it moves. ``mode="plan"`` solves once like ``"once"``, then plans a joint-space
-    path to the solution that keeps :data:`sim.trial.PLAN_MARGIN` from the obstacles, the floor
-    and the arm itself (:func:`sim.plan.plan_path`; the straight path when that is free) and
-    returns setpoints moving along it, at most ``max_step`` per call and coming to rest at each
-    waypoint: how a trial's ``interpolate`` motion reaches poses behind obstacles.
+    path to the solution that keeps :data:`sim.pipeline.plan.PLAN_MARGIN` from the obstacles,
+    the floor and the arm itself (:func:`sim.pipeline.plan.plan_path`; the straight path when
+    that is free) and returns setpoints moving along it, at most ``max_step`` per call and
+    coming to rest at each waypoint: how a trial's ``interpolate`` motion reaches poses behind
+    obstacles.
 
     The solver sees what the environment's ``info`` carries: ``chain``, ``target``,
     ``obstacles`` and ``link_radius``, plus the floor (``info["floor_height"]``) as a
@@ -72,7 +57,7 @@ class SolverPolicy:
     Attributes:
         name: Solver name.
         mode: ``"once"``, ``"track"`` or ``"plan"``.
-        path: The planned :class:`sim.plan.JointPath` (``"plan"`` mode), else ``None``.
+        path: The planned :class:`sim.pipeline.plan.JointPath` (``"plan"`` mode), else ``None``.
         result: The latest :class:`bezier_ik.IKResult`, ``None`` before the first solve.
         solves: Solves since the last :meth:`reset`.
         ik_time: Wall time spent in the solver since the last :meth:`reset` [s].
@@ -107,7 +92,8 @@ class SolverPolicy:
             raise ValueError(f"max_step: expected a number > 0 [rad], got {max_step!r}")
         self.max_step = float(max_step)
         self.path: JointPath | None = None
-        self._schedule: list[np.ndarray] = []
+        self._schedule: RestToRest | None = None
+        self._calls = 0
         self._solver = get_solver(name)
         self.name = name
         self.mode = mode
@@ -125,7 +111,8 @@ class SolverPolicy:
         self._action = None
         self._key = None
         self.path = None
-        self._schedule = []
+        self._schedule = None
+        self._calls = 0
         self.solves = 0
         self.ik_time = 0.0
 
@@ -148,11 +135,7 @@ class SolverPolicy:
         target = np.asarray(info["target"], dtype=float)
         key = (tuple(target), obstacles)
         if self.mode != "track" and self._action is not None and key == self._key:
-            if self._schedule:
-                return (
-                    self._schedule.pop(0) if len(self._schedule) > 1 else self._schedule[0]
-                ).copy()
-            return self._action.copy()
+            return self._next()
         floor = float(info.get("floor_height", -math.inf))
         scene = obstacles + ((Floor(floor),) if self.avoid_floor and math.isfinite(floor) else ())
         start = time.perf_counter()
@@ -180,9 +163,18 @@ class SolverPolicy:
             start, goal = joint_angles(chain), self._action.astype(float)
             margin = end_margin(checker, start, goal, PLAN_MARGIN)
             self.path = plan_path(start, goal, checker, margin=margin)
-            self._schedule = _rest_to_rest(self.path, self.max_step)
-            return self._schedule.pop(0).copy() if len(self._schedule) > 1 else self._schedule[0]
-        return self._action.copy()
+            # Time in calls: every segment lasts a whole number of calls, peaking at max_step.
+            self._schedule = RestToRest.along(self.path.waypoints, self.max_step, quantum=1.0)
+            self._calls = 0
+        return self._next()
+
+    def _next(self) -> np.ndarray:
+        """The next setpoints: along the plan, else the solution's."""
+        assert self._action is not None
+        if self._schedule is None:
+            return self._action.copy()
+        self._calls += 1
+        return self._schedule.at(float(self._calls)).astype(np.float32)
 
     def __repr__(self) -> str:
         options = "".join(f", {k}={v!r}" for k, v in self.solver_options.items())

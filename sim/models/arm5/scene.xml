@@ -2,15 +2,15 @@
   The paper's arm in its world: floor, light, cameras, target marker and the two round
   obstacles of the paper's Fig. 10 b) (centres (1.5, 3.9) and (1.7, 3.5); radius 0.1,
   bezier_ik.scenes.PAPER_OBSTACLE_RADIUS, since the paper gives none), target (2, 4).
-  sim.model.build_scene(PAPER_JOINTS, PAPER_OBSTACLE_SCENES[1].obstacles, target=(2, 4))
-  builds the same scene (tests/test_model.py checks it).
+  sim.pipeline.scene.build_scene(PAPER_JOINTS, PAPER_OBSTACLE_SCENES[1].obstacles, target=(2, 4))
+  builds the same scene (tests/test_scene.py checks it).
 
   The paper's point (x, y) is the world point (x, 0, y). A round obstacle is a capsule lying
   across the plane (axis along world y, half length 0.25), so that its section in the arm's
   plane is exactly the solver's disc. The floor is 0.05 below a link lying on the paper's
   x axis (z = -(link radius + 0.05) = -0.1), so targets at paper y = 0 are reachable without
   touching it. Geoms have no contact margin: only touching geoms exert forces (near misses are
-  measured by sim.arm.Arm). The gradient skybox is small (64 px wide): it is a smooth gradient.
+  measured by sim.pipeline.contacts.ContactLog). The gradient skybox is small (64 px wide): it is a smooth gradient.
 -->
 <mujoco model="arm5_scene">
   <include file="arm5.xml"/>
@@ -38,14 +38,14 @@
 
   <worldbody>
     <light name="top" pos="0 -1 10" dir="0 0.5 -1" directional="true"/>
-    <!-- side: along +y at the arm's plane; overview: front left, above (sim.model.camera_poses). -->
+    <!-- side: along +y at the arm's plane; overview: front left, above (sim.pipeline.params.camera_poses). -->
     <camera name="side" pos="1.5 -8.5 2.5" xyaxes="1 0 0 0 0 1"/>
     <camera name="overview" pos="-3 -7.5 6.5" xyaxes="0.8575 -0.5145 0 0.214 0.3566 0.9094"/>
     <!-- The floor is a wide box whose top face is the surface (z = -0.1): it looks and collides
          like a plane, but an infinite plane is 40 000 quads to draw in software GL. -->
     <geom name="floor" type="box" size="20 20 0.05" pos="0 0 -0.15" material="groundplane"/>
     <!-- Each obstacle is a static body with one capsule at its origin, so that
-         sim.model.set_obstacles can move it in place. quat turns the capsule's axis to world y. -->
+         sim.pipeline.index.set_obstacles can move it in place. quat turns the capsule's axis to world y. -->
     <body name="obstacle0" pos="1.5 0 3.9" quat="0.70710678 -0.70710678 0 0">
       <geom name="obstacle0" class="obstacle" size="0.1 0.25"/>
     </body>

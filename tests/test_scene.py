@@ -8,7 +8,7 @@ import pytest
 import sim  # noqa: F401  (sets MUJOCO_GL before mujoco is used)
 from bezier_ik import Capsule
 from bezier_ik.scenes import PAPER_JOINTS, PAPER_OBSTACLE_SCENES
-from sim import model as sm
+from sim.pipeline import index, params, scene
 
 FIG10B = PAPER_OBSTACLE_SCENES[1]
 
@@ -18,20 +18,20 @@ def chain(n: int, length: float = 1.0) -> np.ndarray:
 
 
 def shipped() -> mujoco.MjModel:
-    return sm.load_arm5()
+    return scene.load_arm5()
 
 
 def built_paper() -> mujoco.MjModel:
-    return sm.build_scene(PAPER_JOINTS, FIG10B.obstacles, target=FIG10B.target)
+    return scene.build_scene(PAPER_JOINTS, FIG10B.obstacles, target=FIG10B.target)
 
 
 MODELS = {
     "shipped-scene": shipped,
     "built-paper": built_paper,
-    "built-3-link": lambda: sm.build_scene(
+    "built-3-link": lambda: scene.build_scene(
         chain(3, 1.5), (Capsule.disc((1.0, 2.5), 0.2), Capsule((2, 1), (3, 1.5), 0.1))
     ),
-    "built-8-link": lambda: sm.build_scene(
+    "built-8-link": lambda: scene.build_scene(
         chain(8, 0.6), (Capsule.disc((1.5, 3.0), 0.15),), obstacle_slots=3, link_radius=0.03
     ),
 }
@@ -88,7 +88,7 @@ def test_every_component_is_named(model):
 
 def test_models_use_radians_implicitfast_and_position_servos(model):
     assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    assert model.opt.timestep == sm.TIMESTEP
+    assert model.opt.timestep == params.TIMESTEP
     assert np.all(model.actuator_biastype == mujoco.mjtBias.mjBIAS_AFFINE)
     assert np.all(model.jnt_range[1:, 1] == pytest.approx(np.radians(170.0)))
     assert model.jnt_range[0, 1] == pytest.approx(np.radians(100.0))  # would be 0.03 in degrees
@@ -147,16 +147,16 @@ def test_shipped_scene_is_what_build_scene_builds():
     np.testing.assert_allclose(a.body_gravcomp, b.body_gravcomp)
     np.testing.assert_allclose(a.dof_damping, b.dof_damping)
     np.testing.assert_allclose(a.dof_armature, b.dof_armature)
-    # the shipped numbers are the constants of sim.model
-    kp, damping, force = sm.servo_parameters(np.ones(5))
+    # the shipped numbers are the constants of sim.pipeline.params
+    kp, damping, force = params.servo_parameters(np.ones(5))
     np.testing.assert_allclose(a.actuator_gainprm[:, 0], kp)
     np.testing.assert_allclose(a.dof_damping, damping)
     np.testing.assert_allclose(a.actuator_forcerange[:, 1], force)
-    assert a.geom("link1").size[0] == sm.LINK_RADIUS
+    assert a.geom("link1").size[0] == params.LINK_RADIUS
     floor = a.geom("floor")
     # the floor box's top face is the floor surface
-    assert floor.pos[2] + floor.size[2] == pytest.approx(sm.floor_height())
-    assert floor.size[2] == pytest.approx(sm.FLOOR_THICKNESS / 2)
+    assert floor.pos[2] + floor.size[2] == pytest.approx(params.floor_height())
+    assert floor.size[2] == pytest.approx(params.FLOOR_THICKNESS / 2)
 
 
 def test_shipped_and_built_arm_put_the_tip_at_the_same_place():
@@ -201,23 +201,23 @@ def test_a_disc_obstacle_is_a_capsule_across_the_plane():
 
 
 def test_set_obstacles_moves_slots_and_disables_unused_ones():
-    m = sm.build_scene(chain(5), obstacle_slots=2)
+    m = scene.build_scene(chain(5), obstacle_slots=2)
     d = mujoco.MjData(m)
     assert m.geom("obstacle0").contype[0] == 0
-    sm.set_obstacles(m, [Capsule.disc((0.0, 2.5), 0.2)])  # on the straight arm
+    index.set_obstacles(m, [Capsule.disc((0.0, 2.5), 0.2)])  # on the straight arm
     mujoco.mj_forward(m, d)
     pairs = {(m.geom(c.geom1).name, m.geom(c.geom2).name) for c in d.contact[: d.ncon]}
     assert any("obstacle0" in p for p in pairs)
     assert m.geom("obstacle1").contype[0] == 0 and m.geom("obstacle1").rgba[3] == 0
-    sm.set_obstacles(m, [])
+    index.set_obstacles(m, [])
     mujoco.mj_forward(m, d)
     assert d.ncon == 0
 
 
 def test_set_target_moves_the_marker():
-    m = sm.build_scene(chain(5))
+    m = scene.build_scene(chain(5))
     d = mujoco.MjData(m)
-    sm.set_target(m, d, (2.0, 1.0))
+    index.set_target(m, d, (2.0, 1.0))
     mujoco.mj_forward(m, d)
     np.testing.assert_allclose(d.site("target").xpos, [2.0, 0.0, 1.0])
 
@@ -242,13 +242,13 @@ def test_set_target_moves_the_marker():
 def test_bad_input_raises_a_clear_value_error(kwargs, match):
     joints = kwargs.pop("joints")
     with pytest.raises(ValueError, match=match):
-        sm.build_scene(joints, **kwargs)
+        scene.build_scene(joints, **kwargs)
 
 
 def test_set_obstacles_rejects_more_obstacles_than_slots():
-    m = sm.build_scene(chain(2), obstacle_slots=1)
+    m = scene.build_scene(chain(2), obstacle_slots=1)
     with pytest.raises(ValueError, match="1 obstacle slots"):
-        sm.set_obstacles(m, [Capsule.disc((1, 1), 0.1)] * 2)
+        index.set_obstacles(m, [Capsule.disc((1, 1), 0.1)] * 2)
 
 
 @pytest.mark.parametrize(
@@ -260,9 +260,9 @@ def test_set_obstacles_rejects_more_obstacles_than_slots():
     ],
 )
 def test_a_filled_obstacle_slot_collides_with_the_mid_phase_on(obstacle):
-    m = sm.build_scene(PAPER_JOINTS, (), obstacle_slots=1)
+    m = scene.build_scene(PAPER_JOINTS, (), obstacle_slots=1)
     assert not m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_MIDPHASE
-    sm.set_obstacles(m, [obstacle])
+    index.set_obstacles(m, [obstacle])
     d = mujoco.MjData(m)
     mujoco.mj_forward(m, d)
     pairs = {(m.geom(c.geom1).name, m.geom(c.geom2).name) for c in d.contact[: d.ncon]}
@@ -280,5 +280,5 @@ def test_shipped_and_built_scenes_have_the_same_gradient_skybox():
     for m in (shipped(), built_paper()):
         sky = m.texture("skybox")
         assert sky.type[0] == mujoco.mjtTexture.mjTEXTURE_SKYBOX
-        assert (sky.width[0], sky.height[0]) == (sm.SKYBOX_SIZE, 6 * sm.SKYBOX_SIZE)
+        assert (sky.width[0], sky.height[0]) == (params.SKYBOX_SIZE, 6 * params.SKYBOX_SIZE)
     np.testing.assert_array_equal(shipped().tex_data, built_paper().tex_data)

@@ -17,9 +17,7 @@ import numpy.typing as npt
 
 from bezier_ik.curves import sample_curve
 
-from . import _gl
-
-_gl.configure()
+from .backend import mujoco_module
 
 if TYPE_CHECKING:
     import mujoco
@@ -38,12 +36,6 @@ __all__ = [
 ]
 
 RGBA = tuple[float, float, float, float]
-
-
-def _mujoco() -> Any:
-    import mujoco  # noqa: PLC0415 (on demand, after sim._gl chose the GL backend)
-
-    return mujoco
 
 
 @dataclass(frozen=True)
@@ -136,9 +128,9 @@ def attempt_poses(ik: Any, samples: int = 12) -> list[tuple[np.ndarray, np.ndarr
 def active_contact_geoms(contacts: Iterable[Any], time: float, hold: float) -> set[str]:
     """Names of the geoms touching at ``time`` [s].
 
-    A contact (``sim.arm.Contact``) lasts from ``time`` for ``duration`` [s]; it stays lit for
-    ``hold`` [s] more so that a brief touch shows in at least one frame. Near misses (negative
-    ``depth``: the pair came close but never touched) are not contacts.
+    A contact (``sim.pipeline.contacts.Contact``) lasts from ``time`` for ``duration`` [s]; it
+    stays lit for ``hold`` [s] more so that a brief touch shows in at least one frame. Near
+    misses (negative ``depth``: the pair came close but never touched) are not contacts.
     """
     names: set[str] = set()
     for contact in contacts:
@@ -166,7 +158,7 @@ _EYE9 = np.eye(3).ravel()
 
 
 def _add_geom(scene: mujoco.MjvScene, kind: int, rgba: RGBA) -> Any | None:
-    mujoco = _mujoco()
+    mujoco = mujoco_module()
     if scene.ngeom >= scene.maxgeom:
         return None
     geom = scene.geoms[scene.ngeom]
@@ -178,7 +170,7 @@ def _add_geom(scene: mujoco.MjvScene, kind: int, rgba: RGBA) -> Any | None:
 
 
 def _sphere(scene: mujoco.MjvScene, centre: np.ndarray, radius: float, rgba: RGBA) -> None:
-    mujoco = _mujoco()
+    mujoco = mujoco_module()
     geom = _add_geom(scene, mujoco.mjtGeom.mjGEOM_SPHERE, rgba)
     if geom is not None:
         geom.size[:] = radius
@@ -186,7 +178,7 @@ def _sphere(scene: mujoco.MjvScene, centre: np.ndarray, radius: float, rgba: RGB
 
 
 def _polyline(scene: mujoco.MjvScene, points: np.ndarray, radius: float, rgba: RGBA) -> None:
-    mujoco = _mujoco()
+    mujoco = mujoco_module()
     points = np.asarray(points, dtype=float)
     if len(points) < 2:
         return
@@ -252,7 +244,7 @@ def draw_trail(
 
 def highlight_geoms(scene: mujoco.MjvScene, geom_ids: Iterable[int], rgba: RGBA) -> None:
     """Recolour the scene's copies of the model geoms ``geom_ids`` (the model is untouched)."""
-    mujoco = _mujoco()
+    mujoco = mujoco_module()
     ids = set(geom_ids)
     if not ids:
         return

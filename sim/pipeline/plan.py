@@ -23,7 +23,11 @@ import numpy.typing as npt
 
 from bezier_ik.obstacles import ClearanceFunction, Obstacle, _segment_distance
 
-__all__ = ["JointPath", "PathChecker", "end_margin", "plan_path"]
+__all__ = ["PLAN_MARGIN", "JointPath", "PathChecker", "end_margin", "plan_path"]
+
+PLAN_MARGIN = 0.01
+"""Clearance a commanded path keeps from obstacles, floor and the arm itself [link units]
+(the near-miss gap: servo lag while moving stays well below it)."""
 
 
 @dataclass(frozen=True)
@@ -108,8 +112,8 @@ class PathChecker:
     def positions(self, angles: np.ndarray) -> list[tuple[float, float]]:
         """Joint positions of ``angles`` in Python floats (the checker's hot path).
 
-        The same convention as :func:`sim.setpoints.joint_positions`: all zero is straight up,
-        counter-clockwise positive, each angle relative to the previous link.
+        The same convention as :func:`sim.pipeline.setpoints.joint_positions`: all zero is
+        straight up, counter-clockwise positive, each angle relative to the previous link.
         """
         x, y = self._base
         heading = math.pi / 2

@@ -1,35 +1,32 @@
 """Every solver on the same seeded gymnasium episodes, in physics: success, error, collisions.
 
-Episodes are drawn once from :class:`sim.env.PlanarArmReachEnv`'s own distribution (episode
+Episodes are drawn once from :class:`sim.gym.env.PlanarArmReachEnv`'s own distribution (episode
 ``i`` from ``reset(seed=seed + i)``) and replayed for every solver through ``reset(options=...)``,
 so all solvers face exactly the same targets and obstacles. Each episode runs in two scenarios:
 ``free`` (the episode's target, no obstacles) and ``obstacles`` (the same target with 1..K drawn
-obstacles). A solver drives the arm through :class:`sim.policy.SolverPolicy`; MuJoCo, not the
+obstacles). A solver drives the arm through :class:`sim.gym.policy.SolverPolicy`; MuJoCo, not the
 solver, says where the tip ended up and what it touched.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import json
 import math
-import os
 import statistics
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import gymnasium
 import mujoco
-import numpy as np
 from tqdm import tqdm
 
 from bezier_ik.obstacles import Capsule
 from bezier_ik.solvers import SOLVERS
 
-from . import ENV_ID, reporting  # importing sim chose the GL backend before mujoco
-from .policy import MODES, SolverPolicy
+from ..gym import ENV_ID
+from ..gym.policy import MODES, SolverPolicy
+from ..records import jsonable
+from ..records import machine_info as _machine_info
 
 __all__ = [
     "SCENARIOS",
@@ -39,7 +36,6 @@ __all__ = [
     "Summary",
     "draw_episodes",
     "run_comparison",
-    "write_report",
 ]
 
 SCENARIOS = ("free", "obstacles")
@@ -248,7 +244,7 @@ def _summarise(results: Sequence[EpisodeResult]) -> Summary:
 
 def machine_info() -> dict[str, Any]:
     """Platform, CPU model and count, Python, numpy, MuJoCo and gymnasium versions."""
-    return reporting.machine_info(mujoco=mujoco.__version__, gymnasium=gymnasium.__version__)
+    return _machine_info(mujoco=mujoco.__version__, gymnasium=gymnasium.__version__)
 
 
 def run_comparison(
@@ -269,9 +265,9 @@ def run_comparison(
         episodes: Episodes per scenario.
         seed: Seed of episode 0 (episode ``i`` uses ``seed + i``).
         obstacles: Obstacle slots K; each ``obstacles`` episode has 1..K obstacles.
-        mode: :class:`sim.policy.SolverPolicy` mode, ``"once"`` or ``"track"``.
+        mode: :class:`sim.gym.policy.SolverPolicy` mode, one of ``MODES``.
         max_steps: Step limit per episode (``TimeLimit``).
-        env_kwargs: Extra :class:`sim.env.PlanarArmReachEnv` arguments.
+        env_kwargs: Extra :class:`sim.gym.env.PlanarArmReachEnv` arguments.
         progress: Show a tqdm progress bar on stderr.
 
     Returns:
@@ -327,7 +323,7 @@ def run_comparison(
             "dt": unwrapped.dt,
             "frame_skip": unwrapped.frame_skip,
             "reach_tolerance": unwrapped.reach_tolerance,
-            "env_kwargs": reporting.jsonable(env_kwargs),
+            "env_kwargs": jsonable(env_kwargs),
             "solvers": names,
         }
     finally:
@@ -337,162 +333,3 @@ def run_comparison(
         groups.setdefault((r.solver, r.scenario), []).append(r)
     summaries = tuple(_summarise(group) for group in groups.values())
     return Comparison(settings, machine_info(), tuple(results), summaries, skipped, tuple(drawn))
-
-
-# ---- writing -------------------------------------------------------------------------------
-
-
-def _markdown(comparison: Comparison) -> str:
-    s, m = comparison.settings, comparison.machine
-    lines = [
-        "# Solver comparison in physics (gymnasium `BezierIK/PlanarArmReach-v0`)",
-        "",
-        f"{s['episodes']} seeded episodes (seed {s['seed']}) per scenario; `free`: the episode's "
-        f"target only; `obstacles`: the same target with 1..{s['obstacle_slots']} obstacles. "
-        f"Policy mode `{s['mode']}`; at most {s['max_steps']} steps of {s['dt']} s "
-        f"({s['frame_skip']} physics steps each). Success: the tip settled within "
-        f"{s['reach_tolerance']} of the target with no collision.",
-        "",
-        f"Machine: {m['cpu']} ({m['cpu_count']} CPUs), {m['platform']}; Python {m['python']}, "
-        f"numpy {m['numpy']}, MuJoCo {m['mujoco']}, gymnasium {m['gymnasium']}.",
-        "",
-    ]
-    if s["env_kwargs"]:
-        lines += [f"Environment settings: `{json.dumps(s['env_kwargs'])}`", ""]
-    header = (
-        "solver", "success", "median error", "max error", "collisions", "steps to reach",
-        "IK time / solve [ms]", "tip path",
-    )  # fmt: skip
-    for scenario in SCENARIOS:
-        rows = [x for x in comparison.summaries if x.scenario == scenario]
-        if not rows:
-            continue
-        lines += [f"## {scenario}", ""]
-        lines += reporting.markdown_table(
-            header,
-            (
-                [
-                    x.solver,
-                    f"{x.success_rate:.0%}",
-                    f"{x.median_error:.2e}",
-                    f"{x.max_error:.2e}",
-                    f"{x.collision_rate:.0%}",
-                    reporting.fmt(x.mean_steps_to_reach, ".1f"),
-                    reporting.fmt(x.ik_time_per_solve * 1e3, ".3f"),
-                    f"{x.mean_tip_path:.2f}",
-                ]
-                for x in rows
-            ),
-        )
-        lines.append("")
-    if comparison.skipped:
-        lines += ["## Skipped", ""]
-        lines += [f"- `{name}`: {why}" for name, why in comparison.skipped.items()]
-        lines.append("")
-    lines += [
-        "Errors and path lengths in link units (the paper's links are 1 long); steps to reach "
-        "is the mean over successful episodes; IK time is wall time per solver call.",
-        "",
-    ]
-    return "\n".join(lines)
-
-
-def _figure(**kwargs: Any) -> Any:
-    # matplotlib is the optional `plots` extra: imported only when plots are written. A bare
-    # Figure on its own Agg canvas keeps pyplot's global state (and any GUI backend) out.
-    from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: PLC0415
-    from matplotlib.figure import Figure  # noqa: PLC0415
-
-    fig = Figure(**kwargs)
-    FigureCanvasAgg(fig)
-    return fig
-
-
-def _plot(comparison: Comparison, path: Path) -> Path:
-    solvers = list(dict.fromkeys(x.solver for x in comparison.summaries))
-    fig = _figure(figsize=(11, 8))
-    axes = fig.subplots(2, 2)
-    width = 0.8 / len(SCENARIOS)
-    x = np.arange(len(solvers))
-    panels = [
-        (axes[0, 0], "success_rate", "success rate", False),
-        (axes[0, 1], "collision_rate", "collision rate", False),
-        (axes[1, 0], "ik_time_per_solve", "IK time per solve [s]", True),
-        (axes[1, 1], "mean_tip_path", "mean tip path [link units]", False),
-    ]
-    for ax, attr, label, log in panels:
-        for k, scenario in enumerate(SCENARIOS):
-            by = {s.solver: s for s in comparison.summaries if s.scenario == scenario}
-            values = [getattr(by[n], attr) if n in by else np.nan for n in solvers]
-            ax.bar(x + (k - 0.5) * width, values, width, label=scenario)
-        ax.set_xticks(x, solvers, rotation=20)
-        ax.set_ylabel(label)
-        if log:
-            ax.set_yscale("log")
-        ax.grid(axis="y", alpha=0.3)
-    axes[0, 0].legend()
-    s = comparison.settings
-    fig.suptitle(
-        f"{s['episodes']} episodes per scenario, seed {s['seed']}, mode {s['mode']}", fontsize=11
-    )
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    return path
-
-
-def _plot_errors(comparison: Comparison, path: Path) -> Path:
-    solvers = list(dict.fromkeys(x.solver for x in comparison.summaries))
-    fig = _figure(figsize=(11, 4))
-    axes = fig.subplots(1, len(SCENARIOS), sharey=True)
-    for ax, scenario in zip(axes, SCENARIOS, strict=True):
-        data = [
-            [
-                max(r.final_error, 1e-9)
-                for r in comparison.results
-                if r.solver == n and r.scenario == scenario
-            ]
-            for n in solvers
-        ]
-        ax.boxplot(data, tick_labels=solvers)
-        ax.set_yscale("log")
-        ax.set_title(scenario)
-        ax.axhline(comparison.settings["reach_tolerance"], color="grey", ls="--", lw=1)
-        ax.tick_params(axis="x", rotation=20)
-    axes[0].set_ylabel("final reach error [link units]")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    return path
-
-
-def write_report(comparison: Comparison, out: str | os.PathLike[str]) -> dict[str, Path]:
-    """Write ``compare.md``, ``compare.csv``, ``compare.json`` and two PNG plots to ``out``.
-
-    Returns:
-        Mapping from kind (``markdown``, ``csv``, ``json``, ``plot``, ``errors_plot``) to path.
-    """
-    folder = Path(out)
-    folder.mkdir(parents=True, exist_ok=True)
-    paths = {
-        "markdown": folder / "compare.md",
-        "csv": folder / "compare.csv",
-        "json": folder / "compare.json",
-    }
-    paths["markdown"].write_text(_markdown(comparison), encoding="utf-8")
-    reporting.write_csv(
-        (dataclasses.asdict(r) for r in comparison.results),
-        paths["csv"],
-        [f.name for f in dataclasses.fields(EpisodeResult)],
-    )
-    payload = {
-        "settings": comparison.settings,
-        "machine": comparison.machine,
-        "skipped": comparison.skipped,
-        "episodes": [dataclasses.asdict(e) for e in comparison.episodes],
-        "summaries": [dataclasses.asdict(x) for x in comparison.summaries],
-        "results": [dataclasses.asdict(r) for r in comparison.results],
-    }
-    reporting.write_json(payload, paths["json"])
-    if comparison.summaries:
-        paths["plot"] = _plot(comparison, folder / "compare.png")
-        paths["errors_plot"] = _plot_errors(comparison, folder / "compare_errors.png")
-    return paths

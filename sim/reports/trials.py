@@ -1,4 +1,7 @@
-"""The reach-trials report: ``report.md`` (table and summary), ``trials.csv``, ``trials.json``."""
+"""The reach-trials report: ``report.md`` (table and summary), ``trials.csv``, ``trials.json``.
+
+The data is a sequence of :class:`sim.pipeline.result.TrialResult`.
+"""
 
 from __future__ import annotations
 
@@ -6,49 +9,39 @@ import math
 import platform
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
-from .arm import COLLISION_DEPTH
-from .reporting import (
-    PAPER_MEAN_ERROR,
-    PAPER_MEAN_TIME,
-    fmt,
-    jsonable,
-    markdown_table,
-    write_csv,
-    write_json,
-)
+from bezier_ik.obstacles import Capsule
 
-if TYPE_CHECKING:
-    from bezier_ik.obstacles import Capsule
+from ..pipeline.arm import COLLISION_DEPTH
+from ..pipeline.result import OUTCOMES, REACH_TOLERANCE, TrialResult
+from ..records import jsonable
+from ..studies.paper import PAPER_MEAN_ERROR, PAPER_MEAN_TIME
+from .common import fmt, markdown_table, write_csv, write_json
 
-    from .trial import TrialResult
-
-__all__ = ["PAPER_IK_ERROR", "PAPER_IK_TIME", "trial_row", "write_report"]
-
-PAPER_IK_TIME = PAPER_MEAN_TIME
-"""The paper's average convergence time over 100 tests [s] (abstract)."""
-PAPER_IK_ERROR = PAPER_MEAN_ERROR
-"""The paper's average end-effector position error (abstract; it writes "mm") [link units]."""
+__all__ = ["trial_row", "write"]
 
 _CSV_COLUMNS = (
-    "name", "target", "obstacles", "solver", "motion", "status", "ik_error", "reach_error",
+    "name", "outcome", "target", "obstacles", "solver", "motion", "status", "ik_error",
+    "reach_error",
     "settled", "settle_time", "collided", "contacts", "near_misses", "out_of_range", "ik_time",
     "ik_solves", "sim_time", "wall_time", "clearance", "planned", "path_clearance",
 )  # fmt: skip
 _TABLE_HEADER = (
-    "trial", "target", "obstacles", "solver", "motion", "status", "IK error", "reach error",
+    "trial", "outcome", "target", "obstacles", "solver", "motion", "IK status", "IK error",
+    "reach error",
     "settled", "settle time [s]", "collided", "contacts", "near misses", "path",
     "path clearance", "out of range", "IK time [ms]",
 )  # fmt: skip
 
 
 def trial_row(result: TrialResult) -> dict[str, Any]:
-    """One trial's row of ``trials.json``, before :func:`sim.reporting.jsonable`."""
+    """One trial's row of ``trials.json``, before :func:`sim.reports.common.jsonable`."""
     return {
         "name": result.name,
+        "outcome": result.outcome,
         "target": result.target.tolist(),
         "obstacles": list(result.obstacles),
         "solver": result.solver,
@@ -102,6 +95,7 @@ def _obstacle_text(obstacles: Sequence[Capsule]) -> str:
 def _table_row(r: TrialResult) -> list[str]:
     return [
         r.name or "-",
+        r.outcome,
         "(" + ", ".join(f"{v:g}" for v in r.target) + ")",
         _obstacle_text(r.obstacles),
         r.solver,
@@ -127,18 +121,20 @@ def _summary(results: Sequence[TrialResult]) -> list[str]:
     reach = np.array([r.reach_error for r in results])
     sim_t = sum(r.sim_time for r in results)
     wall_t = sum(r.wall_time for r in results)
+    counts = {o: sum(r.outcome == o for r in results) for o in OUTCOMES}
     return [
         "",
         "## Summary",
         "",
-        f"- trials: {len(results)}; reached (solver): "
-        f"{sum(r.ik.reached for r in results)}; settled: {sum(r.settled for r in results)}; "
-        f"collided: {sum(r.collided for r in results)}; with out-of-range setpoints: "
-        f"{sum(bool(r.out_of_range) for r in results)}",
+        f"- trials: {len(results)}; outcomes: "
+        + ", ".join(f"{o} {n}" for o, n in counts.items() if n or o == "success"),
+        f"- solver status REACHED: {sum(r.ik.reached for r in results)}; settled: "
+        f"{sum(r.settled for r in results)}; collided: {sum(r.collided for r in results)}; "
+        f"with out-of-range setpoints: {sum(bool(r.out_of_range) for r in results)}",
         f"- IK time per solve: median {np.median(ik_times):.2e} s, mean "
-        f"{ik_times.mean():.2e} s (paper: {PAPER_IK_TIME} s average, its own machine)",
+        f"{ik_times.mean():.2e} s (paper: {PAPER_MEAN_TIME} s average, its own machine)",
         f"- IK error: median {np.median(ik_errors):.2e}, mean {ik_errors.mean():.2e} "
-        f"(paper: {PAPER_IK_ERROR:.4e} average)",
+        f"(paper: {PAPER_MEAN_ERROR:.4e} average)",
         f"- MuJoCo reach error: median {np.median(reach):.2e}, max {reach.max():.2e} link units",
         f"- simulated {sim_t:.2f} s in {wall_t:.2f} s of wall time "
         f"(real-time factor {sim_t / wall_t if wall_t > 0 else math.inf:.0f}); "
@@ -146,7 +142,7 @@ def _summary(results: Sequence[TrialResult]) -> list[str]:
     ]
 
 
-def write_report(results: Sequence[TrialResult], out_dir: str | Path) -> Path:
+def write(results: Sequence[TrialResult], out_dir: str | Path) -> Path:
     """Write ``report.md`` (table and summary), ``trials.csv`` and ``trials.json``.
 
     Args:
@@ -165,7 +161,10 @@ def write_report(results: Sequence[TrialResult], out_dir: str | Path) -> Path:
         "# Reach trials in MuJoCo",
         "",
         "Each trial solves the IK problem, drives the arm's position servos to the solution and "
-        "lets MuJoCo say where the tip ended up and what it touched. Reach error is the final "
+        "lets MuJoCo say where the tip ended up and what it touched. Outcome is the trial's "
+        "verdict: success, or the first thing that failed (no valid pose from the solver, a "
+        "setpoint out of the actuator's range, no collision-free path, a collision, no "
+        f"settling, or a reach error above {REACH_TOLERANCE:g}). Reach error is the final "
         "tip-target distance measured in the simulation; a collision is a contact deeper than "
         f"{COLLISION_DEPTH:g} link units; settle time counts from the start of the trial. Path: "
         "the joint-space path to the solution, straight or planned around obstacles (when the "

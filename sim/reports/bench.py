@@ -1,23 +1,22 @@
-"""Writing the kinematic benchmark's report: markdown, CSV, JSON and PNG plots.
+"""The kinematic benchmark's report: ``bench.md``, ``bench.csv``, ``bench.json``, PNG plots.
 
-The report is the mapping :func:`sim.bench.run_bench` returns. matplotlib is optional: without
-it the plots are skipped with a note. No MuJoCo.
+The data is the mapping :func:`sim.studies.bench.run_bench` returns. No MuJoCo.
 """
 
 from __future__ import annotations
 
 import os
-import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from . import reporting
-from .bench_sets import BENCH_TOL, SETS
+from ..problems import BENCH_SETS as SETS
+from ..studies.bench import BENCH_TOL
+from . import common as reporting
 
-__all__ = ["format_markdown", "write_csv", "write_json", "write_markdown", "write_plots"]
+__all__ = ["format_markdown", "write"]
 
 _STATIC_HEADER = (
     "solver", "set", "n", "success", "err med", "err max", "drift max", "t med [ms]",
@@ -120,42 +119,38 @@ def format_markdown(report: Mapping[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_markdown(report: Mapping[str, Any], path: str | os.PathLike[str]) -> Path:
-    """Write :func:`format_markdown` to ``path``."""
-    path = Path(path)
-    path.write_text(format_markdown(report), encoding="utf-8")
-    return path
+def write(report: Mapping[str, Any], out_dir: str | os.PathLike[str]) -> Path:
+    """Write ``bench.md``, ``bench.csv``, ``bench.json`` and the PNG plots to ``out_dir``.
 
+    Args:
+        report: What :func:`sim.studies.bench.run_bench` returned.
+        out_dir: Output folder, created if missing.
 
-def write_csv(report: Mapping[str, Any], path: str | os.PathLike[str]) -> Path:
-    """One CSV row per solver and set; the moving-target rows have ``set`` = ``moving``."""
+    Returns:
+        The path of ``bench.md``.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    plots, note = _plots(report, out)
+    names = ["bench.md", "bench.csv", "bench.json", *(p.name for p in plots)]
+    report = {**report, "plots": note, "files": [str(out / name) for name in names]}
     rows = [dict(r) for r in report["rows"]]
     for r in rows:
         r["statuses"] = ";".join(f"{k}={v}" for k, v in sorted(r.get("statuses", {}).items()))
     rows += [{"set": "moving", **r} for r in report["coherence"]]
-    return reporting.write_csv(rows, path)
+    reporting.write_csv(rows, out / "bench.csv")
+    reporting.write_json(report, out / "bench.json", indent=1)
+    path = out / "bench.md"
+    path.write_text(format_markdown(report), encoding="utf-8")
+    return path
 
 
-def write_json(report: Mapping[str, Any], path: str | os.PathLike[str]) -> Path:
-    """The whole report (samples included) as JSON; non-finite numbers become null."""
-    return reporting.write_json(report, path, indent=1)
-
-
-def write_plots(
-    report: Mapping[str, Any], out_dir: str | os.PathLike[str]
-) -> tuple[list[Path], str]:
-    """PNG plots: time distribution, tip error, coherence; skipped without matplotlib.
+def _plots(report: Mapping[str, Any], out_dir: Path) -> tuple[list[Path], str]:
+    """PNG plots: time distribution, tip error, coherence.
 
     Returns:
         ``(paths written, one-line note)``.
     """
-    try:
-        from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: PLC0415
-        from matplotlib.figure import Figure  # noqa: PLC0415
-    except ImportError:
-        note = "skipped: matplotlib is not installed (optional extra: bezier-ik[plots])"
-        print(f"bench: plots {note}", file=sys.stderr)
-        return [], note
     out = Path(out_dir)
     samples = report["samples"]
     names = list(samples)
@@ -164,8 +159,7 @@ def write_plots(
     def boxes(
         key: str, sets: Sequence[str], *, floor: float, ylabel: str, title: str, file: str
     ) -> None:
-        fig = Figure(figsize=(max(6.0, 1.1 * len(names)), 4.0), layout="constrained")
-        FigureCanvasAgg(fig)
+        fig = reporting.figure(figsize=(max(6.0, 1.1 * len(names)), 4.0), layout="constrained")
         ax = fig.add_subplot()
         data = [
             np.maximum([v for s in sets for v in samples[nm].get(s, {}).get(key, [])], floor)
@@ -199,8 +193,7 @@ def write_plots(
         title=f"Tip error, reachable sets (tol {BENCH_TOL:g})",
         file="error.png",
     )
-    fig = Figure(figsize=(7.0, 4.0), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = reporting.figure(figsize=(7.0, 4.0), layout="constrained")
     ax = fig.add_subplot()
     styles = ("-", "--", ":", "-.")
     for k, nm in enumerate(names):

@@ -1,14 +1,14 @@
 """Kinematic benchmark of every solver on the same seeded problem sets (no physics).
 
 Every solver in :data:`bezier_ik.SOLVERS` (and ikpy, when it is installed) solves the same
-seeded problems on the paper's arm (:mod:`sim.bench_sets`), starting from its straight-up
+seeded problems on the paper's arm (:func:`sim.problems.bench_sets`), starting from its straight-up
 pose; in the ``moving`` test each solve starts from the previous pose and the largest joint
 jump per step measures temporal coherence.
 
 Success is measured here, not taken from the solver: tip within :data:`BENCH_TOL`, every link
 within it of its length, and, with obstacles, no overlap; for unreachable targets, the honest
 ``UNREACHABLE`` status with the tip as close as full stretch allows. Solvers run with their
-default options. The report is written by :mod:`sim.bench_report`. This module imports no
+default options. The report is written by :mod:`sim.reports.bench`. This module imports no
 MuJoCo (``bezier-ik bench`` stays light).
 """
 
@@ -16,10 +16,8 @@ from __future__ import annotations
 
 import datetime
 import math
-import os
 import time
 from collections.abc import Callable, Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -31,38 +29,21 @@ from bezier_ik.obstacles import clearance
 from bezier_ik.result import IKResult, Status
 from bezier_ik.scenes import PAPER_JOINTS
 
-from .bench_report import format_markdown, write_csv, write_json, write_markdown, write_plots
-from .bench_sets import (
-    BENCH_TOL,
+from ..problems import (
+    BENCH_SET_NOTES,
+    BENCH_SETS,
     MOVING_CENTER,
     MOVING_RADIUS,
-    SET_NOTES,
-    SETS,
     Case,
-    make_cases,
-    moving_path,
+    bench_sets,
+    moving_circle,
 )
-from .reporting import machine_info
+from ..records import machine_info
 
-__all__ = [
-    "BENCH_TOL",
-    "FULL_N",
-    "MOVING_CENTER",
-    "MOVING_RADIUS",
-    "FULL_STEPS",
-    "QUICK_N",
-    "QUICK_STEPS",
-    "SETS",
-    "Case",
-    "format_markdown",
-    "make_cases",
-    "moving_path",
-    "run_bench",
-    "write_csv",
-    "write_json",
-    "write_markdown",
-    "write_plots",
-]
+__all__ = ["BENCH_TOL", "FULL_N", "FULL_STEPS", "QUICK_N", "QUICK_STEPS", "run_bench"]
+
+BENCH_TOL = 1e-6
+"""Tolerance of the success criterion [link units] (tip error and link drift)."""
 
 FULL_N, QUICK_N = 200, 20
 """Problems per static set: full run, ``quick`` run."""
@@ -223,7 +204,6 @@ def run_bench(
     n: int | None = None,
     seed: int = 0,
     quick: bool = False,
-    out_dir: str | os.PathLike[str] | None = None,
     progress: bool = True,
 ) -> dict[str, Any]:
     """Run every chosen solver on the same seeded sets and summarise.
@@ -234,15 +214,13 @@ def run_bench(
         n: Problems per static set; default 200 (20 with ``quick``).
         seed: Seed of the problem sets.
         quick: Short run: 20 problems per set and 60 moving-target steps (200 otherwise).
-        out_dir: Where to write ``bench.md``, ``bench.csv``, ``bench.json`` and the PNG plots;
-            ``None`` writes nothing.
         progress: Show a progress bar on stderr.
 
     Returns:
         The report: ``machine``, ``settings``, ``skipped`` (solver -> why), ``errors``
         ((solver, set) -> first exception), ``rows`` (one summary per solver and static set),
         ``coherence`` (one per solver), ``samples`` (per-problem times, errors and jumps for
-        the plots) and ``files`` (paths written).
+        the plots).
 
     Raises:
         ValueError: Unknown solver name, or ``n`` < 1.
@@ -252,8 +230,8 @@ def run_bench(
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise ValueError(f"n: expected an integer >= 1 problems per set, got {n!r}")
     steps = QUICK_STEPS if quick else FULL_STEPS
-    cases = make_cases(seed, n)
-    path = moving_path(steps)
+    cases = bench_sets(seed, n)
+    path = moving_circle(steps)
     total = len(chosen) * (sum(len(c) for c in cases.values()) + len(path))
     bar = tqdm(total=total, desc="bench", unit="solve", disable=not progress, leave=False)
     rows: list[dict[str, Any]] = []
@@ -293,7 +271,7 @@ def run_bench(
             "tol": BENCH_TOL,
             "arm": "paper arm: 5 unit links, start straight up from (0, 0)",
             "solver_options": "defaults",
-            "sets": {k: SET_NOTES[k] for k in SETS},
+            "sets": {k: BENCH_SET_NOTES[k] for k in BENCH_SETS},
             "moving": {
                 "center": list(MOVING_CENTER),
                 "radius": MOVING_RADIUS,
@@ -307,17 +285,7 @@ def run_bench(
         "rows": rows,
         "coherence": coherence,
         "samples": samples,
-        "files": [],
     }
-    if out_dir is not None:
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        files = [write_markdown(report, out / "bench.md"), write_csv(report, out / "bench.csv")]
-        plots, note = write_plots(report, out)
-        report["plots"] = note
-        files += plots
-        report["files"] = [str(f) for f in [*files, out / "bench.json"]]
-        write_json(report, out / "bench.json")
     return report
 
 

@@ -3,24 +3,24 @@
   (Section IV of the paper). The robot only; scene.xml adds the floor, light, cameras, target
   marker and obstacles.
 
-  Every number here is a constant of sim/model.py (one source of truth); tests/test_model.py
-  checks that this file and sim.model.build_scene(PAPER_JOINTS) compile to the same model.
+  Every number here is a constant of sim/pipeline/params.py (one source of truth); tests/test_scene.py
+  checks that this file and sim.pipeline.scene.build_scene(PAPER_JOINTS) compile to the same model.
   Where the values come from:
   - Plane: the paper's (x, y) is the world x-z plane; hinges turn about world y with axis
-    0 -1 0, so a positive angle is counter-clockwise in the paper's plane (sim/setpoints.py).
+    0 -1 0, so a positive angle is counter-clockwise in the paper's plane (sim/pipeline/setpoints.py).
   - Links: capsules of radius 0.05 (bezier_ik.scenes.PAPER_LINK_RADIUS; the paper gives none),
     mass 1 kg per link unit, inertia of a solid rod of that radius: (3 r^2 + L^2) / 12 = 0.08396
     across, r^2 / 2 = 0.00125 along.
   - Ranges: base +-100 deg (1.7453293 rad), other joints +-170 deg (2.9670597 rad), wide enough
     for the folded poses of targets near the base.
-  - Servos (sim.model.servo_parameters): joint k is tuned on its own inertia I_k (links k..5
+  - Servos (sim.pipeline.params.servo_parameters): joint k is tuned on its own inertia I_k (links k..5
     straight, about joint k, plus armature 0.05): kp = I w^2 and joint damping 2 zeta I w with
     w = 100 rad/s, zeta = 1.5 (overdamped: the coupled chain rings at zeta = 1); force limit
     kp * 0.25 rad. I = 41.72, 21.39, 9.052, 2.718, 0.384 kg m^2.
   - Gravity is compensated on every link (gravcomp="1"), so the servos hold any pose without
     steady-state error.
   - Contacts: no margin or gap (MuJoCo's default 0), so only touching geoms exert forces; near
-    misses (closer than sim.model.NEAR_MISS_GAP = 0.01) are measured by sim.arm.Arm with
+    misses (closer than sim.pipeline.params.NEAR_MISS_GAP = 0.01) are measured by sim.pipeline.contacts.ContactLog with
     mj_geomDistance. A margin would push the arm away: MuJoCo adds both geoms' margins and gap
     does not lower the pair's includemargin.
 -->

@@ -1,0 +1,16 @@
+"""The MuJoCo pipeline: from a target to a :class:`~sim.pipeline.result.TrialResult`.
+
+Layers inside, each importing only those below it::
+
+    runner      many trials over worker processes
+    trial       solve -> schedule -> simulate -> record
+    plan        collision-free joint-space paths (numpy: the solver library's clearance)
+    motion      quintic ramps, rest-to-rest schedules, the moving target (numpy)
+    arm         setpoints, stepping, MuJoCo warnings    contacts   contact events
+    scene       MjSpec scenes, the shipped MJCF          index      names and geom roles
+    params      every number of the models (numpy)      setpoints  joint positions <-> angles
+    result      TrialResult (plain data)
+
+It may import :mod:`bezier_ik`, numpy, MuJoCo and ``sim._checks``; nothing in it imports
+``sim.render``, ``sim.gym``, ``sim.studies``, ``sim.reports`` or ``sim.commands``.
+"""

@@ -1,0 +1,277 @@
+"""The physics wrapper: setpoints in, steps, tip position and classified contacts out.
+
+:class:`Arm` wraps a scene of :mod:`sim.pipeline.scene` (or any MJCF that follows the names of
+:mod:`sim.pipeline.index`: hinge joints with one position actuator each, link geoms, ``floor``,
+``obstacle*``, site ``tip``). Contacts are logged by :class:`sim.pipeline.contacts.ContactLog`;
+an event deeper than ``collision_depth`` (default :data:`COLLISION_DEPTH`) is a collision, every
+other event a near miss.
+
+MuJoCo warnings (unstable step, bad acceleration, full contact buffer) raise ``RuntimeError``
+naming the warning: MuJoCo would otherwise reset the state silently and go on. They are read
+from MuJoCo's own counters (``data.warning.number``), not counted in Python.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import mujoco
+import numpy as np
+import numpy.typing as npt
+
+from .. import _checks
+from .contacts import Contact, ContactLog
+from .index import SceneIndex
+from .params import NEAR_MISS_GAP
+
+__all__ = ["COLLISION_DEPTH", "Arm"]
+
+COLLISION_DEPTH = 1e-5
+"""Penetration beyond which a contact is a collision [link units]: the reach tolerance, since a
+touch shallower than the arm's own positioning error cannot be told from grazing."""
+
+
+class Arm:
+    """A planar arm in MuJoCo: position setpoints, stepping, tip, joints and contacts.
+
+    Args:
+        model: Compiled model (for example from :func:`sim.pipeline.scene.build_scene`).
+        data: Its data; a fresh one (at the ``home`` keyframe if any) by default.
+        collision_depth: Penetration beyond which a contact is a collision [link units].
+        near_gap: Distance within which a link pair counts as a near miss [link units], >= 0.
+
+    Raises:
+        ValueError: The model has no hinge joints with one position actuator each, no ``tip``
+            site, or ``collision_depth`` or ``near_gap`` is negative.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData | None = None,
+        *,
+        collision_depth: float = COLLISION_DEPTH,
+        near_gap: float = NEAR_MISS_GAP,
+    ) -> None:
+        if not isinstance(model, mujoco.MjModel):
+            raise TypeError(f"model: expected a mujoco.MjModel, got {type(model).__name__}")
+        self.collision_depth = _checks.number("collision_depth", collision_depth, low=0.0)
+        near_gap = _checks.number("near_gap", near_gap, low=0.0)
+        if model.nu != model.njnt or model.nu == 0:
+            raise ValueError(
+                f"model: expected one actuator per joint, got {model.njnt} joints and "
+                f"{model.nu} actuators"
+            )
+        if np.any(model.jnt_type != mujoco.mjtJoint.mjJNT_HINGE):
+            raise ValueError("model: expected hinge joints only")
+        self.model = model
+        self.data = mujoco.MjData(model) if data is None else data
+        self.index = SceneIndex(model)
+        self.log = ContactLog(model, self.index, near_gap)
+        self.ctrl_range = model.actuator_ctrlrange.copy()
+        self._limited = model.actuator_ctrllimited.astype(bool).copy()
+        self._warnings = self.data.warning.number.copy()
+        self.reset()
+
+    # --- state -------------------------------------------------------------------------------
+    @property
+    def n_joints(self) -> int:
+        """Number of actuated hinges (links)."""
+        return int(self.model.nu)
+
+    @property
+    def near_gap(self) -> float:
+        """Distance within which a link pair counts as a near miss [link units]."""
+        return self.log.near_gap
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s]."""
+        return float(self.data.time)
+
+    @property
+    def qpos(self) -> np.ndarray:
+        """Joint angles (n,) [rad], a copy; counter-clockwise positive in the paper plane."""
+        return self.data.qpos[: self.n_joints].copy()
+
+    @property
+    def qvel(self) -> np.ndarray:
+        """Joint speeds (n,) [rad/s], a copy."""
+        return self.data.qvel[: self.n_joints].copy()
+
+    def reset(self, angles: npt.ArrayLike | None = None) -> None:
+        """Reset to the ``home`` keyframe (or zero), optionally at ``angles`` held by the servos.
+
+        Clears the contact log.
+
+        Raises:
+            ValueError: ``angles`` of the wrong shape or not finite.
+        """
+        if self.model.nkey:
+            mujoco.mj_resetDataKeyframe(self.model, self.data, 0)
+        else:
+            mujoco.mj_resetData(self.model, self.data)
+        if angles is not None:
+            q = self._angles(angles)
+            self.data.qpos[: self.n_joints] = q
+            self.data.ctrl[:] = q
+        mujoco.mj_forward(self.model, self.data)
+        self._warnings = self.data.warning.number.copy()
+        self.log.clear()
+        now = float(self.data.time)
+        self.log.touching(self.data, now)
+        self.log.sample(self.data, now)
+
+    def _angles(self, angles: npt.ArrayLike) -> np.ndarray:
+        q = np.asarray(angles, dtype=float)
+        if q.shape != (self.n_joints,):
+            raise ValueError(
+                f"angles: expected shape ({self.n_joints},) for {self.n_joints} joints, "
+                f"got {q.shape}"
+            )
+        if not np.all(np.isfinite(q)):
+            raise ValueError(f"angles: expected finite values [rad], got {q.tolist()}")
+        return q
+
+    # --- control -----------------------------------------------------------------------------
+    def out_of_range(self, angles: npt.ArrayLike) -> tuple[int, ...]:
+        """Indices of setpoints outside their actuator's ``ctrlrange`` (MuJoCo would clamp)."""
+        q = self._angles(angles)
+        low, high = self.ctrl_range.T
+        bad = self._limited & ((q < low) | (q > high))
+        return tuple(int(i) for i in np.flatnonzero(bad))
+
+    def set_setpoints(self, angles: npt.ArrayLike) -> tuple[int, ...]:
+        """Send joint-angle setpoints to the position actuators.
+
+        Args:
+            angles: Setpoints (n,) [rad], as from :func:`sim.pipeline.setpoints.joint_angles`.
+
+        Returns:
+            Indices of setpoints outside the actuator range; MuJoCo clamps those, so the caller
+            must report them.
+
+        Raises:
+            ValueError: Wrong shape or not finite.
+        """
+        q = self._angles(angles)
+        self.data.ctrl[:] = q
+        return self.out_of_range(q)
+
+    def step(self, n: int = 1) -> None:
+        """Advance the simulation ``n`` physics steps, following contacts.
+
+        Touching pairs are read after every physics step; near misses (closer than
+        ``near_gap`` without touching) are measured once, at the end: call it once per
+        control period.
+
+        Raises:
+            RuntimeError: MuJoCo raised a warning (named in the message) during the steps.
+            ValueError: ``n`` is not a positive integer.
+        """
+        n = _checks.count("n", n, low=1)
+        model, data, log = self.model, self.data, self.log
+        dt = model.opt.timestep
+        for _ in range(n):
+            mujoco.mj_step(model, data)
+            if data.ncon:
+                # mj_step detects contacts before it integrates: they belong to t - dt.
+                log.touching(data, float(data.time) - dt)
+        self._check_warnings()
+        self._kinematics()
+        log.sample(data, float(data.time))
+
+    def _check_warnings(self) -> None:
+        counts = self.data.warning.number
+        if np.any(counts > self._warnings):
+            names = [mujoco.mjtWarning(i).name for i in np.flatnonzero(counts > self._warnings)]
+            self._warnings = counts.copy()
+            raise RuntimeError(
+                f"MuJoCo warning {', '.join(names)} at t = {self.data.time:.4f} s "
+                "(the simulation went unstable or ran out of buffers; MuJoCo reset the state)"
+            )
+
+    # --- kinematics --------------------------------------------------------------------------
+    def _kinematics(self) -> None:
+        # After mj_step, positions lag qpos by one integration step; refresh them.
+        mujoco.mj_kinematics(self.model, self.data)
+
+    def tip(self) -> np.ndarray:
+        """Tip position in the paper plane (2,) [link units], from MuJoCo."""
+        self._kinematics()
+        return self.index.tip(self.data)
+
+    def joint_positions(self) -> np.ndarray:
+        """Joint positions in the paper plane (n+1, 2) [link units], from MuJoCo.
+
+        The link bodies' origins (the hinge anchors), then the tip site.
+        """
+        self._kinematics()
+        return self.index.chain(self.data)
+
+    # --- contacts ----------------------------------------------------------------------------
+    def events(self) -> tuple[Contact, ...]:
+        """Every contact event so far (closed and ongoing), in order of start time."""
+        return self.log.events()
+
+    def contacts(self) -> tuple[Contact, ...]:
+        """The collisions so far: events deeper than ``collision_depth``."""
+        return tuple(c for c in self.events() if c.depth > self.collision_depth)
+
+    def near_misses(self) -> tuple[Contact, ...]:
+        """Events that came within the near-miss gap but never deeper than ``collision_depth``."""
+        return tuple(c for c in self.events() if c.depth <= self.collision_depth)
+
+    def current_contacts(self) -> tuple[Contact, ...]:
+        """Pairs touching or within ``near_gap`` at the current pose (duration 0).
+
+        Measured now with ``mj_geomDistance`` (also right after :meth:`set_pose`); ``depth`` is
+        the penetration, negative for a gap.
+        """
+        self._kinematics()
+        return self.log.current(self.data, self.time)
+
+    # --- distances ---------------------------------------------------------------------------
+    def geom_distance(self, geom1: str, geom2: str, distmax: float = 100.0) -> float:
+        """Signed distance between two named geoms at the current pose (``mj_geomDistance``).
+
+        Returns:
+            Distance [link units], negative when they overlap; ``distmax`` if farther.
+
+        Raises:
+            ValueError: Unknown geom name.
+        """
+        ids = []
+        for name in (geom1, geom2):
+            gid = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, name)
+            if gid < 0:
+                raise ValueError(
+                    f"geom: no geom named {name!r}; geoms: {', '.join(self.index.names)}"
+                )
+            ids.append(gid)
+        self._kinematics()
+        return float(mujoco.mj_geomDistance(self.model, self.data, ids[0], ids[1], distmax, None))
+
+    def obstacle_distances(self, distmax: float = 100.0) -> np.ndarray:
+        """Distance of every link capsule to every enabled obstacle [link units].
+
+        The physics counterpart of :func:`bezier_ik.obstacles.link_clearances`, shape
+        (links, obstacles), from ``mj_geomDistance``.
+        """
+        self._kinematics()
+        obstacles = [g for g in self.index.obstacle_geoms if self.model.geom_contype[g]]
+        links = self.index.link_geoms
+        out = np.empty((len(links), len(obstacles)))
+        for i, link in enumerate(links):
+            for k, obstacle in enumerate(obstacles):
+                out[i, k] = mujoco.mj_geomDistance(
+                    self.model, self.data, int(link), int(obstacle), distmax, None
+                )
+        return out
+
+    def set_pose(self, angles: Sequence[float] | np.ndarray) -> None:
+        """Put the arm at ``angles`` [rad] at rest (no dynamics), for static checks."""
+        q = self._angles(angles)
+        self.data.qpos[: self.n_joints] = q
+        self.data.qvel[:] = 0.0
+        mujoco.mj_forward(self.model, self.data)

@@ -1,0 +1,394 @@
+"""Reach trials in MuJoCo: solve, schedule a motion, simulate, record what happened.
+
+A trial starts the arm at rest at its start pose, solves the IK problem with a solver from
+:data:`bezier_ik.SOLVERS`, and drives the actuators along a motion (:mod:`sim.pipeline.motion`):
+
+- ``"interpolate"`` (default): a rest-to-rest quintic ramp along a joint-space path from the
+  start angles to the solved setpoints, no joint faster than :data:`MAX_JOINT_SPEED`, the whole
+  motion at least :data:`MIN_MOVE_TIME`. The path is the straight joint-space line when that
+  keeps :data:`sim.pipeline.plan.PLAN_MARGIN` from every obstacle, the floor and the arm itself;
+  otherwise a collision-free path searched by :func:`sim.pipeline.plan.plan_path` (an IK solver
+  says where to end, not how to get there).
+- ``"track"``: the target moves from the start tip to the goal along a straight line (quintic
+  timing, peak speed :data:`TRACK_SPEED`); the solver re-solves every control step,
+  warm-started from the arm's current pose as MuJoCo measures it (how games and animation use IK).
+- ``"step"``: the setpoints jump to the solution at once (the servos saturate at their force
+  limits).
+
+Then it simulates until settled or a timeout. **Settled** means, after the motion has ended,
+every joint slower than :data:`SETTLE_JOINT_SPEED` and the tip slower than
+:data:`SETTLE_TIP_SPEED`, continuously for :data:`SETTLE_HOLD`; the trial gives up
+:data:`SETTLE_TIMEOUT` after the motion ended. Control runs every :data:`CONTROL_DT`; contacts are
+followed at every physics step (:mod:`sim.pipeline.contacts`).
+
+The solver sees the floor as an obstacle (``avoid_floor=True``), as the arm in MuJoCo does. A
+solver result that is not REACHED (UNREACHABLE, BLOCKED, NOT_CONVERGED) is not an error: the
+trial still drives the arm to that pose, and the result records the status.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+import numpy.typing as npt
+
+from bezier_ik.chain import as_joints, as_point, link_lengths
+from bezier_ik.obstacles import Capsule, Floor, Obstacle
+from bezier_ik.result import IKResult
+from bezier_ik.scenes import PAPER_JOINTS
+from bezier_ik.solvers import get_solver
+
+from .. import _checks
+from .arm import Arm
+from .index import as_capsules, set_obstacles, set_target
+from .motion import RestToRest, TipLine
+from .params import LINK_RADIUS, floor_height, joint_ranges
+from .plan import PLAN_MARGIN, JointPath, PathChecker, end_margin, plan_path
+from .result import TrialResult
+from .scene import build_scene
+from .setpoints import joint_angles
+
+__all__ = [
+    "CONTROL_DT",
+    "MAX_JOINT_SPEED",
+    "MIN_MOVE_TIME",
+    "MOTIONS",
+    "RECORD_HZ",
+    "SETTLE_HOLD",
+    "SETTLE_JOINT_SPEED",
+    "SETTLE_TIMEOUT",
+    "SETTLE_TIP_SPEED",
+    "TRACK_SPEED",
+    "arm_for",
+    "run_trial",
+]
+
+MOTIONS = ("interpolate", "track", "step")
+"""How a trial moves the arm from its start pose to the solution."""
+CONTROL_DT = 0.01
+"""Control period [s] (100 Hz): setpoints, track re-solves and settle checks run this often."""
+RECORD_HZ = 30.0
+"""Default rate of the recorded trajectory [Hz]."""
+MAX_JOINT_SPEED = 4.0
+"""Peak joint speed of the interpolating ramp [rad/s]."""
+TRACK_SPEED = 4.0
+"""Peak speed of the moving target in ``track`` motion [link units/s]."""
+MIN_MOVE_TIME = 0.2
+"""Shortest motion [s]."""
+SETTLE_JOINT_SPEED = 1e-4
+"""Settled: every joint slower than this [rad/s] ..."""
+SETTLE_TIP_SPEED = 1e-4
+"""... and the tip slower than this [link units/s] ..."""
+SETTLE_HOLD = 0.05
+"""... for this long without a break [s]."""
+SETTLE_TIMEOUT = 5.0
+"""Simulated time allowed after the motion ends before a trial counts as not settled [s]."""
+
+SolverArg = str | Callable[..., IKResult]
+
+# Compiled scenes, per chain and link radius, reused across trials in one process: building a
+# scene costs about as much as simulating a short trial.
+_ARMS: dict[tuple[Any, ...], Arm] = {}
+_MAX_CACHED = 16
+
+
+def arm_for(chain: np.ndarray, link_radius: float, n_obstacles: int) -> Arm:
+    """A cached :class:`Arm` for this chain's base and link lengths, with enough obstacle slots."""
+    slots = max(4, 4 * math.ceil(n_obstacles / 4))
+    key = (
+        tuple(np.round(chain[0], 12)),
+        tuple(np.round(link_lengths(chain), 12)),
+        float(link_radius),
+        slots,
+    )
+    arm = _ARMS.get(key)
+    if arm is None:
+        if len(_ARMS) >= _MAX_CACHED:
+            _ARMS.pop(next(iter(_ARMS)))
+        arm = Arm(build_scene(chain, link_radius=link_radius, obstacle_slots=slots))
+        _ARMS[key] = arm
+    return arm
+
+
+@dataclass
+class _Solver:
+    """A solver bound to one trial's scene, counting its calls and wall time."""
+
+    name: str
+    solve: Callable[..., IKResult]
+    obstacles: tuple[Obstacle, ...]
+    link_radius: float
+    options: dict[str, Any]
+    seconds: float = 0.0
+    calls: int = 0
+
+    def __call__(self, pose: np.ndarray, point: np.ndarray) -> IKResult:
+        tic = time.perf_counter()
+        result = self.solve(
+            pose, point, obstacles=self.obstacles, link_radius=self.link_radius, **self.options
+        )
+        self.seconds += time.perf_counter() - tic
+        self.calls += 1
+        return result
+
+
+def _resolve_solver(solver: SolverArg) -> tuple[str, Callable[..., IKResult]]:
+    if callable(solver):
+        return getattr(solver, "__name__", type(solver).__name__), solver
+    if not isinstance(solver, str):
+        raise TypeError(f"solver: expected a solver name or callable, got {solver!r}")
+    return solver, get_solver(solver)
+
+
+class _Motion(Protocol):
+    """What the simulation loop asks of a motion."""
+
+    duration: float
+    ik: IKResult
+    out_of_range: set[int]
+    moving: bool
+
+    def setpoint(self, t: float, arm: Arm) -> np.ndarray:
+        """The setpoints to send at time ``t`` [s] from the trial's start."""
+
+
+@dataclass
+class _Hold:
+    """``step``: the solution's setpoints at once (and the end of every other motion)."""
+
+    goal: np.ndarray
+    ik: IKResult
+    duration: float = 0.0
+    out_of_range: set[int] = field(default_factory=set)
+    moving: bool = False
+
+    def setpoint(self, t: float, arm: Arm) -> np.ndarray:
+        return self.goal
+
+
+@dataclass
+class _Interpolate:
+    """``interpolate``: a rest-to-rest ramp along a (possibly planned) joint-space path."""
+
+    schedule: RestToRest
+    path: JointPath
+    ik: IKResult
+    out_of_range: set[int] = field(default_factory=set)
+    moving: bool = False
+
+    @property
+    def duration(self) -> float:
+        return self.schedule.duration
+
+    def setpoint(self, t: float, arm: Arm) -> np.ndarray:
+        return self.schedule.at(t)
+
+
+@dataclass
+class _Track:
+    """``track``: re-solve toward a moving target from the arm's measured pose every period."""
+
+    line: TipLine
+    solver: _Solver
+    ik: IKResult
+    goal: np.ndarray
+    out_of_range: set[int] = field(default_factory=set)
+    moving: bool = True
+
+    @property
+    def duration(self) -> float:
+        return self.line.duration
+
+    def setpoint(self, t: float, arm: Arm) -> np.ndarray:
+        if not self.moving:
+            return self.goal
+        self.moving = t < self.duration  # the last solve is at the goal itself
+        self.ik = self.solver(arm.joint_positions(), self.line.at(t))
+        self.goal = joint_angles(self.ik.joints)
+        self.out_of_range.update(arm.out_of_range(self.goal))
+        return self.goal
+
+
+def _schedule(
+    motion: str,
+    solver: _Solver,
+    chain: np.ndarray,
+    goal_point: np.ndarray,
+    scene: tuple[Obstacle, ...],
+    plan: bool,
+) -> _Motion:
+    """Solve, then turn the solution into the motion that drives the arm there."""
+    start_angles = joint_angles(chain)
+    if motion == "track":
+        ik = solver(chain, chain[-1].copy())  # the moving target starts at the tip
+        line = TipLine.at_speed(chain[-1], goal_point, TRACK_SPEED, MIN_MOVE_TIME)
+        return _Track(line, solver, ik, joint_angles(ik.joints))
+    ik = solver(chain, goal_point)
+    goal = joint_angles(ik.joints)
+    if motion == "step":
+        return _Hold(goal, ik)
+    checker = PathChecker(
+        link_lengths(chain), chain[0], scene, solver.link_radius, limits=joint_ranges(len(goal))
+    )
+    if plan:
+        margin = end_margin(checker, start_angles, goal, PLAN_MARGIN)
+        path = plan_path(start_angles, goal, checker, margin=margin)
+    else:
+        clear = checker.segment(start_angles, goal, -math.inf)
+        path = JointPath(np.array([start_angles, goal]), clear, False, clear)
+    schedule = RestToRest.along(path.waypoints, MAX_JOINT_SPEED, min_time=MIN_MOVE_TIME)
+    return _Interpolate(schedule, path, ik)
+
+
+@dataclass
+class _Recording:
+    """The trajectory sampled at the record rate, and the settle verdict."""
+
+    times: list[float]
+    frames: list[np.ndarray]
+    iks: list[IKResult]
+    settled: bool = False
+    settle_time: float = math.nan
+
+
+def _simulate(arm: Arm, motion: _Motion, record_hz: float, timeout: float) -> _Recording:
+    """Run the control loop until the arm settles after the motion, or the timeout."""
+    t0 = arm.time
+    steps = max(1, round(CONTROL_DT / arm.model.opt.timestep))
+    control_dt = steps * arm.model.opt.timestep
+    record_dt = 1.0 / record_hz
+    rec = _Recording([0.0], [arm.qpos], [motion.ik])
+    next_record = record_dt
+    hold_start: float | None = None
+    tip_before = arm.tip()
+    while True:
+        arm.set_setpoints(motion.setpoint(arm.time - t0, arm))
+        arm.step(steps)
+        t = arm.time - t0
+        if t + 1e-9 >= next_record:
+            rec.times.append(t)
+            rec.frames.append(arm.qpos)
+            rec.iks.append(motion.ik)
+            next_record += record_dt
+        tip_now = arm.tip()
+        if t >= motion.duration and not motion.moving:
+            slow = (
+                float(np.abs(arm.data.qvel).max()) < SETTLE_JOINT_SPEED
+                and float(np.hypot(*(tip_now - tip_before))) / control_dt < SETTLE_TIP_SPEED
+            )
+            if not slow:
+                hold_start = None
+            elif hold_start is None:
+                hold_start = t
+            elif t - hold_start >= SETTLE_HOLD - 1e-9:
+                rec.settled, rec.settle_time = True, hold_start
+                break
+            if t - motion.duration >= timeout:
+                break
+        tip_before = tip_now
+    if rec.times[-1] < arm.time - t0 - 1e-9:
+        rec.times.append(arm.time - t0)
+        rec.frames.append(arm.qpos)
+        rec.iks.append(motion.ik)
+    return rec
+
+
+def run_trial(
+    target: npt.ArrayLike,
+    *,
+    joints: npt.ArrayLike | None = None,
+    obstacles: Sequence[Capsule] = (),
+    solver: SolverArg = "bezier",
+    motion: str = "interpolate",
+    link_radius: float = LINK_RADIUS,
+    record_hz: float = RECORD_HZ,
+    timeout: float = SETTLE_TIMEOUT,
+    name: str = "",
+    avoid_floor: bool = True,
+    plan: bool = True,
+    **options: Any,
+) -> TrialResult:
+    """Solve one reach problem and check the solution in MuJoCo.
+
+    Args:
+        target: Target (2,) in the paper plane [link units].
+        joints: Start pose (m, 2) [link units]; default the paper's arm straight up. The arm
+            starts at rest at this pose.
+        obstacles: Capsule obstacles (given to the solver and placed in the scene).
+        solver: Name in :data:`bezier_ik.SOLVERS`, or a callable with the solver signature.
+        motion: One of :data:`MOTIONS`.
+        link_radius: Link capsule radius, for the solver's clearance and MuJoCo [link units].
+        record_hz: Rate of the recorded trajectory [Hz], > 0.
+        timeout: Simulated time allowed after the motion to settle [s], > 0.
+        name: Label for reports and clips.
+        avoid_floor: Give the solver the floor as an obstacle.
+        plan: For ``interpolate``, search a collision-free path when the straight ramp
+            collides (else always ramp straight).
+        **options: Passed to the solver unchanged (for example ``tol``).
+
+    Returns:
+        The :class:`TrialResult`.
+
+    Raises:
+        TypeError: A rate, timeout or radius that is not a number.
+        ValueError: Bad target, chain, obstacles, motion, rates, or solver options (solver
+            errors are ``bezier_ik.BezierIKError``, a ``ValueError``).
+        RuntimeError: MuJoCo raised a warning (the simulation went unstable).
+    """
+    wall0 = time.perf_counter()
+    goal_point = as_point(target)
+    chain = as_joints(PAPER_JOINTS if joints is None else joints)
+    items = as_capsules(obstacles)
+    if motion not in MOTIONS:
+        raise ValueError(f"motion: expected one of {', '.join(MOTIONS)}, got {motion!r}")
+    record_hz = _checks.number("record_hz", record_hz, low=0.0, open_low=True)
+    timeout = _checks.number("timeout", timeout, low=0.0, open_low=True)
+    radius = _checks.number("link_radius", link_radius, low=0.0, open_low=True)
+    solver_name, solve = _resolve_solver(solver)
+
+    arm = arm_for(chain, radius, len(items))
+    set_obstacles(arm.model, items, arm.index)
+    arm.reset(joint_angles(chain))
+    set_target(arm.model, arm.data, goal_point, arm.index)
+    scene = (*items, Floor(floor_height(radius)))  # the arm in MuJoCo always has the floor
+    bound = _Solver(solver_name, solve, scene if avoid_floor else items, radius, options)
+    moving = _schedule(motion, bound, chain, goal_point, scene, plan)
+    out_of_range = set(arm.out_of_range(joint_angles(moving.ik.joints)))
+    rec = _simulate(arm, moving, record_hz, timeout)
+    out_of_range |= moving.out_of_range
+    path = moving.path if isinstance(moving, _Interpolate) else None
+    contacts = arm.contacts()
+    return TrialResult(
+        name=name,
+        target=goal_point,
+        obstacles=items,
+        start=chain,
+        link_radius=radius,
+        solver=solver_name,
+        motion=motion,
+        ik=moving.ik,
+        setpoints=joint_angles(moving.ik.joints),
+        reach_error=float(np.hypot(*(arm.tip() - goal_point))),
+        collided=bool(contacts),
+        contacts=contacts,
+        near_misses=arm.near_misses(),
+        settled=rec.settled,
+        settle_time=rec.settle_time,
+        motion_time=moving.duration,
+        out_of_range=tuple(sorted(out_of_range)),
+        sim_time=rec.times[-1],
+        wall_time=time.perf_counter() - wall0,
+        ik_time=bound.seconds,
+        ik_solves=bound.calls,
+        times=np.array(rec.times),
+        qpos=np.array(rec.frames),
+        ik_frames=tuple(rec.iks) if motion == "track" else (moving.ik,),
+        path=path.waypoints if path is not None else np.empty((0, len(chain) - 1)),
+        planned=path.planned if path is not None else False,
+        path_clearance=path.clearance if path is not None else math.nan,
+    )
