@@ -21,16 +21,29 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["QUINTIC_PEAK", "RestToRest", "TipLine", "quintic", "ramp_time"]
+__all__ = [
+    "QUINTIC_PEAK",
+    "QUINTIC_PEAK_CURVATURE",
+    "RestToRest", "TipLine", "quintic", "quintic_rates", "ramp_time"]
 
 QUINTIC_PEAK = 1.875
 """Peak slope of :func:`quintic` (at s = 1/2)."""
+QUINTIC_PEAK_CURVATURE = 10.0 / math.sqrt(3.0)
+"""Peak second derivative of :func:`quintic` (at s = 1/2 -+ sqrt(3)/6): a ramp over a distance
+``d`` in time ``T`` accelerates at most ``5.774 d / T^2``."""
 
 
 def quintic(s: float) -> float:
     """Quintic minimum-jerk profile on [0, 1] (clamped outside): 0 -> 0, 1 -> 1, zero slopes."""
     s = min(max(s, 0.0), 1.0)
     return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
+
+
+def quintic_rates(s: float) -> tuple[float, float]:
+    """First and second derivatives of :func:`quintic` with respect to ``s`` (0 outside [0, 1])."""
+    if not 0.0 <= s <= 1.0:
+        return 0.0, 0.0
+    return 30.0 * s * s * (1.0 - s) ** 2, 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s)
 
 
 def ramp_time(distance: float, peak_speed: float) -> float:
@@ -56,6 +69,7 @@ class RestToRest:
         waypoints: npt.ArrayLike,
         max_speed: float,
         *,
+        max_accel: float | None = None,
         min_time: float = 0.0,
         quantum: float | None = None,
     ) -> RestToRest:
@@ -64,6 +78,8 @@ class RestToRest:
         Args:
             waypoints: Joint angles (k, n) [rad].
             max_speed: Peak joint speed of every segment [rad/s], > 0.
+            max_accel: Peak joint acceleration of every segment [rad/s^2]: short segments at
+                full speed would accelerate more than the servos can follow.
             min_time: Shortest whole motion [s]; shared evenly among the segments.
             quantum: When given, every segment lasts a whole number (>= 1) of ``quantum`` [s]
                 (a control period), rounded up.
@@ -75,6 +91,8 @@ class RestToRest:
             durations = np.array(steps, dtype=float) * quantum
         else:
             durations = np.maximum(ramp_time(lengths, max_speed), min_time / len(lengths))
+        if max_accel is not None:
+            durations = np.maximum(durations, np.sqrt(QUINTIC_PEAK_CURVATURE * lengths / max_accel))
         return cls(points, durations)
 
     @property
@@ -87,14 +105,27 @@ class RestToRest:
         """Duration of the whole motion [s]."""
         return float(self.durations.sum())
 
-    def at(self, t: float) -> np.ndarray:
-        """The setpoints at time ``t`` [s] from the start (the ends before and after)."""
+    def _segment(self, t: float) -> tuple[int, float]:
+        """The segment in effect at time ``t`` [s] and the fraction of it elapsed (unclamped)."""
         starts = self.starts
         k = min(int(np.searchsorted(starts, t, side="right")) - 1, len(self.durations) - 1)
         k = max(k, 0)
-        s = quintic((t - starts[k]) / self.durations[k])
+        return k, (t - starts[k]) / self.durations[k]
+
+    def at(self, t: float) -> np.ndarray:
+        """The setpoints at time ``t`` [s] from the start (the ends before and after)."""
+        k, u = self._segment(t)
         a, b = self.waypoints[k], self.waypoints[k + 1]
-        return a + s * (b - a)
+        return a + quintic(u) * (b - a)
+
+    def state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Joint angles [rad], speeds [rad/s] and accelerations [rad/s^2] at time ``t`` [s]."""
+        k, u = self._segment(t)
+        a, b = self.waypoints[k], self.waypoints[k + 1]
+        rate, curvature = quintic_rates(u)
+        duration = self.durations[k]
+        delta = b - a
+        return a + quintic(u) * delta, (rate / duration) * delta, (curvature / duration**2) * delta
 
 
 @dataclass(frozen=True)

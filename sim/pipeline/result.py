@@ -25,7 +25,7 @@ OUTCOMES = (
 )
 """A trial's verdict: success, or the first thing that failed, in this order: the solver found
 no valid pose (its status is not REACHED), a setpoint lay outside its actuator's range, the
-commanded path was not collision-free by the solver library's geometry, MuJoCo saw a
+commanded path could not be certified collision-free (:mod:`sim.pipeline.plan`), MuJoCo saw a
 collision, the arm did not settle, or it settled farther than :data:`REACH_TOLERANCE` from the
 target."""
 
@@ -74,8 +74,20 @@ class TrialResult:
             ``(ik,)``.
         path: Joint-space waypoints (k, m-1) of the commanded path [rad] (``interpolate``).
         planned: Whether the straight joint-space ramp collided and a path was searched.
-        path_clearance: Smallest clearance along the commanded path, from the solver
+        path_clearance: Smallest clearance sampled along the commanded path, from the solver
             library's geometry [link units] (``nan`` for ``track`` and ``step``).
+        path_certified: Clearance every configuration of the commanded path is proven to keep
+            (:mod:`sim.pipeline.plan`) [link units]; ``-inf`` when the path is not certified,
+            ``nan`` for ``track`` and ``step``.
+        plan_checks: Clearance evaluations the path's certificate and search spent.
+        plan_time: Wall-clock time of the path's certificate and search [s].
+        plan_reason: Why no certified path was found (``""`` when one was).
+        tracking_error: Largest distance any point of the arm strayed from where the nearest
+            configuration of the commanded path puts it, sampled every control period of the
+            motion (:meth:`sim.pipeline.plan.JointPath.nearest`; links are rigid, so it is the
+            farthest joint's distance) [link units]. At those samples the executed clearance is
+            at least ``path_certified - 2 * tracking_error``. ``nan`` for ``track`` and
+            ``step``.
     """
 
     name: str
@@ -105,6 +117,11 @@ class TrialResult:
     path: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
     planned: bool = False
     path_clearance: float = float("nan")
+    path_certified: float = float("nan")
+    plan_checks: int = 0
+    plan_time: float = 0.0
+    plan_reason: str = ""
+    tracking_error: float = float("nan")
 
     def __post_init__(self) -> None:
         for name in ("target", "start", "setpoints", "times", "qpos", "path"):
@@ -122,7 +139,7 @@ class TrialResult:
             return "no_valid_pose"
         if self.out_of_range:
             return "out_of_range"
-        if self.path_clearance < 0.0:  # NaN (no path: track, step) passes
+        if self.path_certified < 0.0:  # NaN (no path: track, step) passes
             return "no_free_path"
         if self.collided:
             return "collided"

@@ -51,10 +51,12 @@ from .params import LINK_RADIUS, floor_height, joint_ranges
 from .plan import PLAN_MARGIN, JointPath, PathChecker, end_margin, plan_path
 from .result import TrialResult
 from .scene import build_scene
+from .servo import Feedforward
 from .setpoints import joint_angles
 
 __all__ = [
     "CONTROL_DT",
+    "MAX_JOINT_ACCEL",
     "MAX_JOINT_SPEED",
     "MIN_MOVE_TIME",
     "MOTIONS",
@@ -76,6 +78,11 @@ RECORD_HZ = 30.0
 """Default rate of the recorded trajectory [Hz]."""
 MAX_JOINT_SPEED = 4.0
 """Peak joint speed of the interpolating ramp [rad/s]."""
+MAX_JOINT_ACCEL = 25.0
+"""Peak joint acceleration of the interpolating ramp [rad/s^2]: a ramp of 1 rad at full speed
+accelerates at 26 rad/s^2, and a short segment of a planned path at full speed at 105 rad/s^2,
+where the servos, even with the feedforward of :mod:`sim.pipeline.servo`, strayed 0.018 from the
+path in the random obstacle scenes (0.004 at this limit)."""
 TRACK_SPEED = 4.0
 """Peak speed of the moving target in ``track`` motion [link units/s]."""
 MIN_MOVE_TIME = 0.2
@@ -173,20 +180,35 @@ class _Hold:
 
 @dataclass
 class _Interpolate:
-    """``interpolate``: a rest-to-rest ramp along a (possibly planned) joint-space path."""
+    """``interpolate``: a rest-to-rest ramp along a certified joint-space path.
+
+    The setpoints carry the motion's dynamics forward (:mod:`sim.pipeline.servo`), and every
+    control period measures how far the arm strays from the certified path.
+    """
 
     schedule: RestToRest
     path: JointPath
     ik: IKResult
+    feedforward: Feedforward
+    checker: PathChecker
     out_of_range: set[int] = field(default_factory=set)
     moving: bool = False
+    tracking_error: float = 0.0
 
     @property
     def duration(self) -> float:
         return self.schedule.duration
 
     def setpoint(self, t: float, arm: Arm) -> np.ndarray:
-        return self.schedule.at(t)
+        # How far the arm is from the certified path: links are rigid segments, so no point
+        # of the arm is farther from its place at the nearest path configuration than the
+        # farthest joint is.
+        here = arm.qpos
+        there = self.path.nearest(here, self.checker.reach)
+        stray = np.hypot(*(self.checker.positions(here) - self.checker.positions(there)).T).max()
+        self.tracking_error = max(self.tracking_error, float(stray))
+        # The servo holds the setpoint for one control period: aim at the period's middle.
+        return self.feedforward.setpoint(*self.schedule.state(t + 0.5 * CONTROL_DT))
 
 
 @dataclass
@@ -215,6 +237,7 @@ class _Track:
 
 
 def _schedule(
+    arm: Arm,
     motion: str,
     solver: _Solver,
     chain: np.ndarray,
@@ -235,14 +258,18 @@ def _schedule(
     checker = PathChecker(
         link_lengths(chain), chain[0], scene, solver.link_radius, limits=joint_ranges(len(goal))
     )
+    margin = end_margin(checker, start_angles, goal, PLAN_MARGIN)
     if plan:
-        margin = end_margin(checker, start_angles, goal, PLAN_MARGIN)
         path = plan_path(start_angles, goal, checker, margin=margin)
     else:
-        clear = checker.segment(start_angles, goal, -math.inf)
-        path = JointPath(np.array([start_angles, goal]), clear, False, clear)
-    schedule = RestToRest.along(path.waypoints, MAX_JOINT_SPEED, min_time=MIN_MOVE_TIME)
-    return _Interpolate(schedule, path, ik)
+        clear = checker.sampled(start_angles, goal)
+        certified = margin if checker.certify(start_angles, goal, margin) else -math.inf
+        waypoints = np.array([start_angles, goal])
+        path = JointPath(waypoints, clear, False, clear, certified=certified, checks=checker.checks)
+    schedule = RestToRest.along(
+        path.waypoints, MAX_JOINT_SPEED, max_accel=MAX_JOINT_ACCEL, min_time=MIN_MOVE_TIME
+    )
+    return _Interpolate(schedule, path, ik, Feedforward(arm.model), checker)
 
 
 @dataclass
@@ -357,7 +384,9 @@ def run_trial(
     set_target(arm.model, arm.data, goal_point, arm.index)
     scene = (*items, Floor(floor_height(radius)))  # the arm in MuJoCo always has the floor
     bound = _Solver(solver_name, solve, scene if avoid_floor else items, radius, options)
-    moving = _schedule(motion, bound, chain, goal_point, scene, plan)
+    tic = time.perf_counter()
+    moving = _schedule(arm, motion, bound, chain, goal_point, scene, plan)
+    plan_time = time.perf_counter() - tic - bound.seconds
     out_of_range = set(arm.out_of_range(joint_angles(moving.ik.joints)))
     rec = _simulate(arm, moving, record_hz, timeout)
     out_of_range |= moving.out_of_range
@@ -391,4 +420,9 @@ def run_trial(
         path=path.waypoints if path is not None else np.empty((0, len(chain) - 1)),
         planned=path.planned if path is not None else False,
         path_clearance=path.clearance if path is not None else math.nan,
+        path_certified=path.certified if path is not None else math.nan,
+        plan_checks=path.checks if path is not None else 0,
+        plan_time=plan_time,
+        plan_reason=path.reason if path is not None else "",
+        tracking_error=moving.tracking_error if isinstance(moving, _Interpolate) else math.nan,
     )
