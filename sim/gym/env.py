@@ -21,6 +21,7 @@ from bezier_ik.obstacles import Capsule
 from bezier_ik.scenes import PAPER_JOINTS
 
 from .. import _checks
+from .._gl import close_at_exit
 from ..pipeline.arm import COLLISION_DEPTH
 from ..pipeline.index import SceneIndex, as_capsules, set_obstacles, set_target
 from ..pipeline.scene import ARM5_SCENE, build_scene
@@ -274,6 +275,8 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
             default_camera_config=default_camera_config,
             visual_options=visual_options,
         )
+        # Its GL context (made on the first render) is freed before interpreter teardown.
+        close_at_exit(self.mujoco_renderer)
         self.metadata = {
             "render_modes": list(_RENDER_MODES),
             "render_fps": round(1.0 / self.dt),

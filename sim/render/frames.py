@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
+from .._gl import close_at_exit
 from . import overlay
 from .backend import check_backend, mujoco_module
 
@@ -91,7 +92,8 @@ class FrameRenderer:
             # Coarser built-in meshes: overlay tubes are many capsules, vertex-bound in software GL.
             model.vis.quality.numslices = min(model.vis.quality.numslices, FAST_SLICES)
             model.vis.quality.numstacks = min(model.vis.quality.numstacks, FAST_STACKS)
-        self.renderer = mujoco.Renderer(model, height, width)
+        # Freed at exit if never closed: a context freed during interpreter teardown fails noisily.
+        self.renderer = close_at_exit(mujoco.Renderer(model, height, width))
         flags = self.renderer.scene.flags
         flags[mujoco.mjtRndFlag.mjRND_SHADOW] = quality
         flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = quality
