@@ -1,7 +1,9 @@
-"""Shared test settings: a deterministic Hypothesis profile.
+"""Shared test settings: a deterministic Hypothesis profile, and ``sim`` imported first.
 
 The ``ci`` profile is loaded by default, so that every run draws the same examples;
-``HYPOTHESIS_PROFILE=dev`` draws many more. Strategies live in ``strategies.py``.
+``HYPOTHESIS_PROFILE=dev`` draws many more. Strategies live in ``strategies.py``. Importing
+``sim`` here, before any test module imports ``mujoco``, lets it choose the headless OpenGL
+backend (``MUJOCO_GL``), which MuJoCo reads once, at its own import.
 """
 
 from __future__ import annotations
@@ -9,6 +11,8 @@ from __future__ import annotations
 import os
 
 from hypothesis import HealthCheck, settings
+
+import sim  # noqa: F401
 
 settings.register_profile(
     "ci",

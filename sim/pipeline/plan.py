@@ -338,8 +338,8 @@ def plan_path(
     a = np.asarray(start, dtype=float)
     b = np.asarray(goal, dtype=float)
     first = checker.checks
-    budget = first + max_checks
-    direct = checker.sampled(a, b)
+    direct = checker.sampled(a, b)  # an estimate for the report, outside the search's budget
+    budget = checker.checks + max_checks
 
     def straight(certified: float, reason: str = "") -> JointPath:
         checks = checker.checks - first

@@ -1,0 +1,193 @@
+"""Paths you can trust: the planner's certificate, its budget, and servos that follow the path."""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from bezier_ik import Capsule, Floor
+from bezier_ik.scenes import PAPER_JOINTS
+from sim.pipeline import trial as trial_module
+from sim.pipeline.arm import Arm
+from sim.pipeline.motion import RestToRest
+from sim.pipeline.params import floor_height, joint_ranges
+from sim.pipeline.plan import JointPath, PathChecker, plan_path
+from sim.pipeline.scene import build_scene
+from sim.pipeline.servo import Feedforward
+from sim.pipeline.trial import run_trial
+
+LENGTHS = np.ones(5)
+RADIUS = 0.05
+SCENE = (
+    Capsule.disc((1.2, 3.5), 0.15),
+    Capsule((-1.5, 2.0), (-0.8, 2.6), 0.1),
+    Floor(floor_height(RADIUS)),
+)
+
+
+def _checker(obstacles=SCENE, limits=None):
+    return PathChecker(LENGTHS, (0.0, 0.0), obstacles, RADIUS, limits=limits)
+
+
+def _dense_min(checker, a, b, count=4001):
+    s = np.linspace(0.0, 1.0, count)
+    return float(checker.clearances(a + s[:, None] * (b - a)).min())
+
+
+def test_a_certified_segment_keeps_its_floor_at_every_dense_sample():
+    rng = np.random.default_rng(3)
+    checker = _checker()
+    certified = refused = 0
+    for _ in range(150):
+        a = rng.uniform(-1.2, 1.2, 5)
+        b = a + rng.uniform(-0.6, 0.6, 5)
+        floor = 0.01
+        if checker.certify(a, b, floor):
+            certified += 1
+            assert _dense_min(checker, a, b) >= floor - 1e-12
+        else:
+            refused += 1
+    assert certified > 20 and refused > 20  # both answers occur: the test exercises both
+
+
+def test_a_segment_through_an_obstacle_is_not_certified():
+    checker = _checker()
+    # Straight up, then swung right through the disc at (1.2, 3.5).
+    a, b = np.zeros(5), np.array([-0.6, 0.0, 0.0, 0.0, 0.0])
+    assert _dense_min(checker, a, b) < 0
+    assert not checker.certify(a, b, 0.0)
+
+
+def test_clearances_match_the_solver_librarys_geometry_and_report_limits():
+    from bezier_ik import clearance, forward_kinematics
+
+    checker = _checker(limits=joint_ranges(5))
+    rng = np.random.default_rng(0)
+    q = rng.uniform(-1.5, 1.5, (50, 5))
+    gaps = checker.clearances(q)
+    for angles, gap in zip(q, gaps, strict=True):
+        pose = forward_kinematics((0.0, 0.0), LENGTHS, angles)
+        obstacle_gap = clearance(pose, SCENE, RADIUS)
+        assert gap <= obstacle_gap + 1e-12
+    outside = np.array([[2.0, 0, 0, 0, 0]])  # base beyond +-100 deg
+    assert checker.clearances(outside)[0] == -math.inf
+
+
+def test_the_nearest_path_configuration_is_exact_on_every_segment():
+    rng = np.random.default_rng(1)
+    waypoints = rng.uniform(-1, 1, (4, 5))
+    path = JointPath(waypoints, 0.0, True, 0.0)
+    weights = np.array([5.0, 4.0, 3.0, 2.0, 1.0])
+    s = np.linspace(0, 1, 20001)
+    pairs = zip(waypoints, waypoints[1:], strict=False)
+    dense = np.concatenate([a + s[:, None] * (b - a) for a, b in pairs])
+    for _ in range(20):
+        q = rng.uniform(-1, 1, 5)
+        best = np.abs(dense - q) @ weights
+        found = path.nearest(q, weights)
+        assert np.abs(found - q) @ weights <= best.min() + 1e-9
+
+
+def test_a_plan_out_of_budget_is_honest_not_certified():
+    checker = _checker()
+    start, goal = np.zeros(5), np.array([-1.2, 0.3, 0.2, -0.2, 0.1])
+    path = plan_path(start, goal, checker, margin=0.01, max_checks=50)
+    assert not path.planned
+    assert path.certified == -math.inf
+    assert "budget" in path.reason
+    assert path.checks < 150  # the estimate's samples, the budget, one batch across its edge
+
+
+def test_a_found_plan_is_certified_at_its_margin_on_every_segment():
+    checker = _checker()
+    start, goal = np.zeros(5), np.array([-1.2, 0.3, 0.2, -0.2, 0.1])
+    path = plan_path(start, goal, checker, margin=0.01)
+    assert path.planned and path.certified == 0.01 and path.reason == ""
+    for a, b in zip(path.waypoints, path.waypoints[1:], strict=False):
+        assert _dense_min(checker, a, b) >= 0.01 - 1e-12
+
+
+def test_feedforward_is_the_pose_itself_at_rest():
+    model = build_scene(PAPER_JOINTS)
+    q = np.array([0.3, -0.2, 0.5, 0.1, -0.4])
+    np.testing.assert_array_equal(Feedforward(model).setpoint(q, np.zeros(5), np.zeros(5)), q)
+
+
+def _deviation(feedforward: bool) -> float:
+    model = build_scene(PAPER_JOINTS)
+    arm = Arm(model)
+    waypoints = np.array([np.zeros(5), [-1.0, 0.8, -0.6, 0.9, -0.5]])
+    schedule = RestToRest.along(waypoints, 4.0)
+    path = JointPath(waypoints, 0.0, False, 0.0)
+    checker = PathChecker(LENGTHS, (0.0, 0.0), (), RADIUS)
+    ff = Feedforward(model)
+    worst, t = 0.0, 0.0
+    while t < schedule.duration:
+        there = path.nearest(arm.qpos, checker.reach)
+        stray = np.hypot(*(checker.positions(arm.qpos) - checker.positions(there)).T).max()
+        worst = max(worst, float(stray))
+        state = schedule.state(t + 0.005)
+        arm.set_setpoints(ff.setpoint(*state) if feedforward else state[0])
+        arm.step(5)
+        t = arm.time
+    return worst
+
+
+def test_feedforward_keeps_the_arm_on_a_fast_path_where_plain_servos_stray():
+    plain, shaped = _deviation(False), _deviation(True)
+    assert plain > 0.02
+    assert shaped < 0.25 * plain
+
+
+def test_a_trial_on_a_certified_path_strays_less_than_its_margin_and_touches_nothing():
+    # The straight ramp from the home pose sweeps link 5 through this disc: a path is planned.
+    disc = Capsule.disc((0.9, 4.4), 0.12)
+    result = run_trial((2.0, 4.0), obstacles=[disc])
+    assert result.planned and result.path_certified > 0
+    assert result.tracking_error < 0.5 * result.path_certified
+    assert not result.collided and result.outcome == "success"
+    assert result.plan_checks > 0 and result.plan_time >= 0
+
+
+def test_a_trial_whose_planner_runs_out_is_no_free_path(monkeypatch):
+    starved = functools.partial(plan_path, max_checks=20)
+    monkeypatch.setattr(trial_module, "plan_path", starved)
+    disc = Capsule.disc((0.9, 4.4), 0.12)
+    result = run_trial((2.0, 4.0), obstacles=[disc])
+    assert result.path_certified == -math.inf and "budget" in result.plan_reason
+    assert result.outcome == "no_free_path"
+
+
+def test_the_scene_checker_agrees_with_mujoco_on_contact():
+    # The certificate's geometry is the same as MuJoCo's: at a pose the checker calls 0.02 away
+    # from the disc, MuJoCo measures the same gap.
+    disc = Capsule.disc((1.5, 3.9), 0.1)
+    model = build_scene(PAPER_JOINTS, [disc])
+    arm = Arm(model)
+    checker = _checker(obstacles=(disc,))
+    angles = np.array([-0.35, 0.0, 0.0, 0.0, 0.0])
+    arm.set_pose(angles)
+    mujoco_gap = arm.obstacle_distances().min()
+    assert checker.clearance(angles) == pytest.approx(mujoco_gap, abs=1e-9)
+    assert mujoco.__version__
+
+
+def test_a_thin_obstacle_between_samples_is_not_missed():
+    # A speck just beyond the tip's arc, midway between two of the estimate's samples: every
+    # sample clears it by more than the margin, the swept tip does not.
+    step = 0.02  # the estimate's resolution [rad]
+    mid = -0.5 * step  # base angle halfway between the first two samples of a 0 -> -0.3 swing
+    centre = 5.055 * np.array([math.cos(math.pi / 2 + mid), math.sin(math.pi / 2 + mid)])
+    speck = Capsule.disc(centre, 0.01)
+    checker = _checker(obstacles=(speck,))
+    a, b = np.zeros(5), np.array([-0.3, 0.0, 0.0, 0.0, 0.0])
+    assert checker.sampled(a, b) > 0.01  # the estimate misses it ...
+    assert _dense_min(checker, a, b) < 0  # ... but the tip sweeps through it
+    assert not checker.certify(a, b, 0.01)
+    path = plan_path(a, b, checker, margin=0.01)
+    assert path.direct_clearance > 0.01
+    assert path.planned or path.certified == -math.inf  # never the straight ramp, certified
