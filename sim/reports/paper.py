@@ -1,7 +1,7 @@
 """The paper report: Fig. 8, Fig. 10, the random tests and Table 1 beside the paper's numbers.
 
 The data is the :class:`sim.studies.paper.PaperStudy` that ``run_paper`` returns. Figures are
-drawn with matplotlib in the paper's plane [link units].
+drawn with matplotlib in the paper's plane [link units] (:mod:`sim.reports.paper_draw`).
 """
 
 from __future__ import annotations
@@ -13,40 +13,26 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from matplotlib.patches import Circle, Polygon
 
 from bezier_ik.chain import link_lengths
 from bezier_ik.result import IKResult
 from bezier_ik.scenes import PAPER_JOINTS, Scene
 
-from ..render.overlay import ik_curve
 from ..studies.paper import PAPER_MEAN_ERROR, PAPER_MEAN_TIME, PaperStudy, formula_iterations
 from .common import figure
+from .paper_draw import (
+    attempt_colour,
+    draw_curve,
+    draw_obstacles,
+    draw_pose,
+    draw_start,
+    draw_target,
+    frame,
+    legend,
+    save,
+)
 
 __all__ = ["figure8", "figure10", "write"]
-
-
-def _draw_pose(ax: Any, joints: np.ndarray, **style: Any) -> None:
-    ax.plot(joints[:, 0], joints[:, 1], "-o", markersize=3, **style)
-
-
-def _draw_result(ax: Any, result: Any, *, color: str = "black", alpha: float = 1.0) -> None:
-    curve = ik_curve(result, 100)
-    if curve is not None:
-        ax.plot(curve[:, 0], curve[:, 1], "--", color="tab:blue", lw=1, alpha=alpha)
-    if getattr(result, "control_points", None) is not None:
-        cp = np.asarray(result.control_points)
-        ax.plot(cp[:, 0], cp[:, 1], ":", color="tab:gray", lw=1, alpha=alpha)
-        ax.plot(cp[1, 0], cp[1, 1], "s", color="tab:gray", markersize=4, alpha=alpha)
-    _draw_pose(ax, np.asarray(result.joints), color=color, lw=2.2, alpha=alpha)
-
-
-def _frame(ax: Any, joints: np.ndarray) -> None:
-    total = float(link_lengths(joints).sum())
-    ax.set_xlim(joints[0, 0] - 0.5 * total, joints[0, 0] + 1.05 * total)
-    ax.set_ylim(joints[0, 1] - 0.1 * total, joints[0, 1] + 1.15 * total)
-    ax.set_aspect("equal")
-    ax.grid(True, lw=0.3)
 
 
 def figure8(
@@ -64,67 +50,56 @@ def figure8(
     chain = np.asarray(joints, dtype=float)
     cols = 3
     rows = math.ceil(len(results) / cols)
-    fig = figure(figsize=(3.2 * cols, 3.2 * rows), layout="constrained")
+    fig = figure(figsize=(3.4 * cols, 3.4 * rows + 0.6), layout="constrained")
+    axes = []
     for i, (target, result) in enumerate(results):
         ax = fig.add_subplot(rows, cols, i + 1)
-        _draw_pose(ax, chain, color="0.6", lw=1.2)
-        _draw_result(ax, result)
-        ax.plot(*target, "o", color="tab:orange", markersize=8, mfc="none", mew=2)
-        ax.set_title(
-            f"({chr(97 + i)}) T=({target[0]:g}, {target[1]:g})  err {result.error:.1e}", fontsize=8
+        draw_start(ax, chain)
+        draw_curve(ax, result)
+        draw_pose(ax, result.joints, color="black", label="final pose")
+        draw_target(ax, target)
+        frame(
+            ax,
+            chain,
+            title=f"({chr(97 + i)}) T=({target[0]:g}, {target[1]:g}): {result.status.value}, "
+            f"err {result.error:.1e}",
         )
-        _frame(ax, chain)
+        axes.append(ax)
+    legend(fig, *axes, loc="outside lower center", ncols=6)
     fig.suptitle(f"Fig. 8 reproduced: solver {solver!r}", fontsize=10)
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    return out
-
-
-_ATTEMPT_COLOURS = ("tab:purple", "tab:blue", "tab:cyan", "tab:green", "tab:olive")
+    return save(fig, path)
 
 
 def figure10(
     path: str | os.PathLike[str], results: Sequence[tuple[Scene, IKResult]], solver: str
 ) -> Path:
-    """Fig. 10: the obstacle scenes, rejected attempts faint, the final pose bold.
+    """Fig. 10: the obstacle scenes, the search's rejected attempts faint, the final pose bold.
 
     Returns:
         The PNG written.
     """
-    fig = figure(figsize=(4.2 * len(results), 4.4), layout="constrained")
+    fig = figure(figsize=(5.0 * len(results), 5.2), layout="constrained")
     for i, (scene, result) in enumerate(results):
         ax = fig.add_subplot(1, len(results), i + 1)
-        for obstacle in scene.obstacles:
-            if obstacle.is_disc:
-                ax.add_patch(Circle(tuple(obstacle.a), obstacle.radius, color="tab:red"))
-            else:
-                ax.plot(
-                    *np.column_stack([obstacle.a, obstacle.b]),
-                    color="tab:red",
-                    lw=2 * obstacle.radius * 72,
-                )
-        _draw_pose(ax, np.asarray(scene.joints), color="0.6", lw=1.2)
+        draw_obstacles(ax, scene.obstacles)
+        draw_start(ax, scene.joints)
         attempts = tuple(result.info.get("attempts", ()) or ())
         for j, attempt in enumerate(attempts):
-            colour = _ATTEMPT_COLOURS[j % len(_ATTEMPT_COLOURS)]
-            _draw_pose(ax, np.asarray(attempt["joints"]), color=colour, lw=1.5, alpha=0.45)
-            if attempt.get("control_points") is not None:
-                cp = np.asarray(attempt["control_points"])
-                ax.add_patch(Polygon(cp, closed=False, fill=False, ls=":", ec=colour, alpha=0.45))
-        _draw_result(ax, result)
-        ax.plot(*scene.target, "o", color="tab:orange", markersize=8, mfc="none", mew=2)
-        ax.set_title(
-            f"({chr(97 + i)}) {scene.name}: {len(attempts)} rejected, {result.status.value}, "
-            f"clearance {result.clearance:.3f}",
-            fontsize=8,
+            colour = attempt_colour(j)
+            label = f"rejected {j + 1}: {attempt.get('label', '')}"
+            draw_pose(ax, attempt["joints"], color=colour, lw=1.2, alpha=0.5, label=label)
+        draw_curve(ax, result)
+        draw_pose(ax, result.joints, color="black", lw=2.4, label="final pose")
+        draw_target(ax, scene.target)
+        frame(
+            ax,
+            scene.joints,
+            title=f"({chr(97 + i)}) {scene.name}: {len(attempts)} rejected, "
+            f"{result.status.value}, clearance {result.clearance:.3f}",
         )
-        _frame(ax, np.asarray(scene.joints))
-    fig.suptitle(f"Fig. 10 reproduced: solver {solver!r}", fontsize=10)
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    return out
+        legend(ax, loc="lower right")
+    fig.suptitle(f"Fig. 10 reproduced: solver {solver!r}, automatic search", fontsize=10)
+    return save(fig, path)
 
 
 def _fmt(value: float) -> str:
@@ -206,11 +181,26 @@ _M = len(PAPER_JOINTS)
 _TOTAL = float(link_lengths(PAPER_JOINTS).sum())
 
 
+def _fig8_sentence(solver: str, results: Any) -> str:
+    reached = [(t, r) for t, r in results if r.status.value == "reached"]
+    missed = [
+        f"({t[0]:g}, {t[1]:g}): {r.status.value}, error {_fmt(r.error)}"
+        for t, r in results
+        if r.status.value != "reached"
+    ]
+    worst = max((r.error for _, r in reached), default=math.nan)
+    return (
+        f"`{solver}` reaches {len(reached)} of {len(results)} targets (largest error there "
+        f"{_fmt(worst)})" + (f"; not reached: {'; '.join(missed)}" if missed else "") + "."
+    )
+
+
 def _figures_section(study: PaperStudy, folder: Path) -> list[str]:
-    """Fig. 8 (both modes) and Fig. 10, drawn to PNG files beside the report."""
+    """Fig. 8 (both modes) and Fig. 10 (the figure solver's search), beside the report."""
     solver = study.settings.figure_solver
     fig8 = figure8(folder / "fig8.png", study.fig8, solver)
     lines = [f"## Fig. 8 - the nine targets (`{solver}`)", "", f"![Fig. 8]({fig8.name})", ""]
+    sentences = [_fig8_sentence(solver, study.fig8)]
     if study.fig8_paper:
         path = figure8(folder / "fig8-paper-binary.png", study.fig8_paper, "bezier-paper-binary")
         opts = study.settings.options.get("bezier-paper-binary", {})
@@ -221,6 +211,12 @@ def _figures_section(study: PaperStudy, folder: Path) -> list[str]:
             f"![Fig. 8, paper binary search]({path.name})",
             "",
         ]
+        sentences.append(_fig8_sentence("bezier-paper-binary", study.fig8_paper))
+    lines += [
+        "The paper draws all nine poses reached and calls (2, 2), in its critical zone, 'not as "
+        "satisfactory' (see the remedy at the end). " + " ".join(sentences),
+        "",
+    ]
     fig10 = figure10(folder / "fig10.png", study.fig10, solver)
     lines += [f"## Fig. 10 - the obstacle scenes (`{solver}`)", "", f"![Fig. 10]({fig10.name})", ""]
     for scene, result in study.fig10:
@@ -229,6 +225,13 @@ def _figures_section(study: PaperStudy, folder: Path) -> list[str]:
             f"- {scene.name}: status {result.status.value}, {attempts} rejected attempt(s), "
             f"clearance {result.clearance:.4f}, error {_fmt(result.error)}."
         )
+    lines += [
+        "",
+        "The paper rejects one attempt in scene (a) and two in scene (b), with shifts chosen by "
+        "hand. This search is automatic, with its own order (shifts along the base-target "
+        "line, both ways, growing), so its rejected attempts are its own, not the paper's.",
+        "",
+    ]
     return lines
 
 
@@ -316,7 +319,9 @@ def _remedy_section(study: PaperStudy) -> list[str]:
 
 
 def write(study: PaperStudy, out_dir: str | os.PathLike[str]) -> Path:
-    """Write ``fig8.png`` (and ``fig8-paper-binary.png``), ``fig10.png`` and ``report.md``.
+    """Write the figures and ``report.md``, which embeds them all; files are replaced atomically.
+
+    Figures: ``fig8.png``, ``fig8-paper-binary.png`` (when measured), ``fig10.png``.
 
     Args:
         study: What :func:`sim.studies.paper.run_paper` measured.
@@ -340,5 +345,7 @@ def write(study: PaperStudy, out_dir: str | os.PathLike[str]) -> Path:
     lines += _figures_section(study, folder)
     lines += _random_section(study) + _table_section(study) + _remedy_section(study)
     report = folder / "report.md"
-    report.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    partial = folder / ".report.md.partial"
+    partial.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    os.replace(partial, report)
     return report
