@@ -58,7 +58,9 @@ def test_solve_timed_keeps_the_result_and_the_fastest_of_the_repeats(monkeypatch
 
 def test_report_engine_writes_figures_and_tables_with_any_solver(tmp_path):
     _need("fabrik")
-    settings = paper.Settings.quick(modes=("fabrik", "no-such-solver"), figure_solver="fabrik")
+    settings = paper.Settings.quick(
+        modes=("fabrik", "no-such-solver"), figure_solver="fabrik", method_figures=False
+    )
     report = write_paper(paper.run_paper(settings), tmp_path)
     text = report.read_text()
     for name in ("fig8.png", "fig10.png"):
@@ -90,4 +92,15 @@ def test_paper_command_quick_runs_end_to_end(tmp_path, capsys):
     for mode in PAPER_MODES:
         assert f"| {mode} |" in text
     assert "Not measured" not in text
-    assert (tmp_path / "fig8.png").exists() and (tmp_path / "fig10.png").exists()
+    # Every figure is written, is a PNG, and is embedded; no partial file is left behind.
+    pngs = {p.name for p in tmp_path.glob("*.png")}
+    assert pngs >= {"fig5.png", "fig7.png", "fig8.png", "fig10.png", "fig10-paper-linear.png"}
+    assert "fig10-radius.png" in pngs and "fig8-paper-binary.png" in pngs
+    for name in pngs:
+        assert f"]({name})" in text
+        assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not list(tmp_path.glob(".*partial"))
+    for heading in ("## Fig. 5", "## Fig. 7", "## Fig. 8", "## Fig. 9/10 in the paper's own mode"):
+        assert heading in text
+    assert "**What the paper meant.**" in text and "**Our choice:" in text
+    assert "| `+x` | paper-fig10a | 2 | +1.3 |" in text

@@ -17,7 +17,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--quick",
         action="store_true",
         help="reduced setting for smoke tests: 8 random targets, 3 table targets, one repeat, "
-        "coarse n and k for the paper's searches",
+        "coarse n and k for the paper's searches (n=1001, k=200 in Figs. 5, 7 and 9/10)",
     )
     parser.add_argument(
         "--tests", type=int, default=None, help="number of random targets (default: 100)"
@@ -28,7 +28,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Write fig8.png, fig10.png and report.md to ``--out``; print the report's path."""
+    """Write the figures (Figs. 5, 7, 8, 9/10) and report.md to ``--out``; print its path."""
     from dataclasses import replace  # noqa: PLC0415
 
     from sim.reports.paper import write  # noqa: PLC0415 (matplotlib on demand)

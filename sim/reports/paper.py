@@ -1,7 +1,9 @@
-"""The paper report: Fig. 8, Fig. 10, the random tests and Table 1 beside the paper's numbers.
+"""The paper report: Figs. 5, 7, 8, 9/10, the random tests and Table 1 beside the paper's numbers.
 
 The data is the :class:`sim.studies.paper.PaperStudy` that ``run_paper`` returns. Figures are
-drawn with matplotlib in the paper's plane [link units] (:mod:`sim.reports.paper_draw`).
+drawn with matplotlib in the paper's plane [link units] (:mod:`sim.reports.paper_draw`); the
+method figures' sections are :mod:`sim.reports.paper_obstacles` (Fig. 9/10 in the paper's mode,
+the radii) and :mod:`sim.reports.paper_method` (Figs. 5 and 7).
 """
 
 from __future__ import annotations
@@ -31,6 +33,8 @@ from .paper_draw import (
     legend,
     save,
 )
+from .paper_method import reflection_section, smoothing_section
+from .paper_obstacles import obstacle_sections
 
 __all__ = ["figure8", "figure10", "write"]
 
@@ -229,9 +233,22 @@ def _figures_section(study: PaperStudy, folder: Path) -> list[str]:
         "",
         "The paper rejects one attempt in scene (a) and two in scene (b), with shifts chosen by "
         "hand. This search is automatic, with its own order (shifts along the base-target "
-        "line, both ways, growing), so its rejected attempts are its own, not the paper's.",
+        "line, both ways, growing), so its rejected attempts are its own, not the paper's; the "
+        "paper's attempt sequence in its own mode follows below.",
         "",
     ]
+    return lines
+
+
+def _method_sections(study: PaperStudy, folder: Path) -> list[str]:
+    """Figs. 5, 7 and 9/10 in the paper's mode, when they were measured."""
+    lines: list[str] = []
+    if study.smoothing is not None:
+        lines += smoothing_section(study.smoothing, folder)
+    if study.reflection is not None:
+        lines += reflection_section(study.reflection, folder)
+    if study.obstacles is not None:
+        lines += obstacle_sections(study.obstacles, study.remedy, folder)
     return lines
 
 
@@ -321,7 +338,8 @@ def _remedy_section(study: PaperStudy) -> list[str]:
 def write(study: PaperStudy, out_dir: str | os.PathLike[str]) -> Path:
     """Write the figures and ``report.md``, which embeds them all; files are replaced atomically.
 
-    Figures: ``fig8.png``, ``fig8-paper-binary.png`` (when measured), ``fig10.png``.
+    Figures, each when measured: ``fig5.png``, ``fig7.png``, ``fig8.png``,
+    ``fig8-paper-binary.png``, ``fig10.png``, ``fig10-paper-linear.png``, ``fig10-radius.png``.
 
     Args:
         study: What :func:`sim.studies.paper.run_paper` measured.
@@ -342,7 +360,7 @@ def write(study: PaperStudy, out_dir: str | os.PathLike[str]) -> Path:
     ]
     if study.missing:
         lines += [f"Not measured (solver not registered): {', '.join(study.missing)}.", ""]
-    lines += _figures_section(study, folder)
+    lines += _figures_section(study, folder) + _method_sections(study, folder)
     lines += _random_section(study) + _table_section(study) + _remedy_section(study)
     report = folder / "report.md"
     partial = folder / ".report.md.partial"

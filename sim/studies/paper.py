@@ -1,7 +1,9 @@
-"""The paper's experiments, measured: Fig. 8, Fig. 10, the 100 random tests, Table 1.
+"""The paper's experiments, measured: Figs. 5, 7, 8, 9/10, the 100 random tests, Table 1.
 
 Everything here is kinematic (no physics, no OpenGL): :func:`run_paper` solves what the paper
-solved and returns the results; :mod:`sim.reports.paper` draws the figures and writes the
+solved and returns the results (Fig. 9/10 in the paper's own mode and its radii:
+:mod:`sim.studies.paper_obstacles`; Fig. 7: :mod:`sim.studies.paper_reflection`; Fig. 5:
+:mod:`sim.studies.paper_smoothing`); :mod:`sim.reports.paper` draws the figures and writes the
 report beside the paper's numbers. Timings are wall-clock seconds of the solver call on this
 machine; the paper's own numbers (Matlab, machine not stated) are quoted as constants in
 :mod:`sim.reports.common` with their source.
@@ -25,6 +27,9 @@ from bezier_ik.scenes import PAPER_JOINTS, PAPER_OBSTACLE_SCENES, PAPER_TARGETS,
 from bezier_ik.solvers import SOLVERS
 
 from ..problems import paper_targets
+from .paper_obstacles import ObstacleStudy, run_obstacles
+from .paper_reflection import Reflection, run_reflection
+from .paper_smoothing import SmoothingStudy, run_smoothing
 
 __all__ = [
     "MODES",
@@ -72,6 +77,9 @@ class Settings:
         table_targets: How many of the paper's nine targets Table 1 uses.
         modes: Solvers measured (those missing from ``SOLVERS`` are reported as missing).
         figure_solver: Solver drawn in Fig. 8 and Fig. 10.
+        figure_options: n and k of the paper's linear mode in Figs. 5, 7 and 9/10 (the paper's
+            obstacle test used 4101 and 800).
+        method_figures: Whether to measure Figs. 5, 7 and 9/10 in the paper's mode at all.
     """
 
     tests: int = 100
@@ -83,10 +91,16 @@ class Settings:
     table_targets: int = 9
     modes: Sequence[str] = MODES
     figure_solver: str = "bezier"
+    figure_options: Mapping[str, Any] = field(default_factory=lambda: dict(PAPER_LINEAR))
+    method_figures: bool = True
 
     @classmethod
     def quick(cls, **changes: Any) -> Settings:
-        """A reduced setting for smoke tests: 8 targets, one repeat, coarse paper searches."""
+        """A reduced setting for smoke tests: 8 targets, one repeat, coarse paper searches.
+
+        Figs. 5, 7 and 9/10 use n = 1001, k = 200: on the paper's obstacle scenes that gives
+        the statuses and clearance signs of n = 4101, k = 800 at 1/16 of the cost.
+        """
         settings = dict(
             tests=8,
             repeats=dict.fromkeys(MODES, 1),
@@ -95,6 +109,7 @@ class Settings:
                 "bezier-paper-binary": {"n": 501, "k": 90},
             },
             table_targets=3,
+            figure_options={"n": 1001, "k": 200},
         )
         settings.update(changes)
         return cls(**settings)
@@ -214,8 +229,13 @@ class PaperStudy:
         targets: The random targets (tests, 2) [link units].
         stats: Mode -> :func:`summarize` of its solves of the random targets.
         table: ``(target, mode, solve)`` per Table 1 row.
-        remedy: ``(mode, P1 shift, solve)`` at the critical-zone target (2, 2).
+        remedy: ``(mode, P1 shift, solve)`` at the critical-zone target (2, 2), with the
+            paper's shift and its opposite.
         elapsed: Wall time of the whole study [s].
+        obstacles: Fig. 9/10 in the paper's own mode and the radius sweep (None when not
+            measured: ``settings.method_figures`` off, or the paper's linear mode missing).
+        reflection: Fig. 7 (None when not measured).
+        smoothing: Fig. 5 (None when not measured).
     """
 
     settings: Settings
@@ -229,6 +249,9 @@ class PaperStudy:
     table: tuple[tuple[np.ndarray, str, Solve], ...]
     remedy: tuple[tuple[str, float, Solve], ...]
     elapsed: float
+    obstacles: ObstacleStudy | None = None
+    reflection: Reflection | None = None
+    smoothing: SmoothingStudy | None = None
 
 
 CRITICAL_TARGET = (2.0, 2.0)
@@ -250,7 +273,7 @@ def _solve_targets(
 
 
 def run_paper(settings: Settings | None = None) -> PaperStudy:
-    """Solve the paper's experiments: Fig. 8, Fig. 10, the random tests, Table 1, the remedy.
+    """Solve the paper's experiments: Figs. 5, 7, 8, 9/10, the random tests, Table 1, the remedy.
 
     Modes missing from ``SOLVERS`` are listed as missing rather than measured.
 
@@ -297,9 +320,17 @@ def run_paper(settings: Settings | None = None) -> PaperStudy:
         (mode, shift, timed(mode, CRITICAL_TARGET, p1_shift=shift))
         for mode in modes
         if mode.startswith("bezier-paper")
-        for shift in (0.0, CRITICAL_SHIFT)
+        for shift in (0.0, CRITICAL_SHIFT, -CRITICAL_SHIFT)
     )
+    method: dict[str, Any] = {}
+    if settings.method_figures and {"bezier-paper-linear", "bezier"} <= set(SOLVERS):
+        options = settings.figure_options
+        method = {
+            "obstacles": run_obstacles(options),
+            "reflection": run_reflection(options),
+            "smoothing": run_smoothing(options),
+        }
     return PaperStudy(
         settings, modes, missing, fig8, fig8_paper, fig10, targets, stats, table, remedy,
-        time.perf_counter() - started,
+        time.perf_counter() - started, **method,
     )  # fmt: skip
