@@ -165,7 +165,7 @@ def _reflection_paper(ax: Any, reflection: Reflection) -> None:
     frame(
         ax,
         scene.joints,
-        below=0.75,
+        below=0.85,
         title=f"(a) paper's mode: {tried} shifts without reflection, then reflected shifts",
     )
     legend(ax, loc="upper right")
@@ -184,7 +184,7 @@ def _reflection_exact(ax: Any, reflection: Reflection) -> None:
     draw_pose(ax, result.joints, color="black", lw=2.4, label=f"final: {result.status.value}")
     draw_target(ax, scene.target)
     chosen = result.info.get("chosen", "default")
-    frame(ax, scene.joints, below=0.75, title=f"(b) exact mode's automatic search: {chosen}")
+    frame(ax, scene.joints, below=0.85, title=f"(b) exact mode's automatic search: {chosen}")
     legend(ax, loc="upper right")
 
 
