@@ -77,7 +77,7 @@ def test_report_engine_writes_figures_and_tables_with_any_solver(tmp_path):
 
 def test_figure10_draws_both_scenes_with_collision_free_final_poses(tmp_path):
     _need("bezier")
-    study = paper.run_paper(paper.Settings.quick(modes=("bezier",)))
+    study = paper.run_paper(paper.Settings.quick(modes=("bezier",), method_figures=False))
     path = figure10(tmp_path / "fig10.png", study.fig10, "bezier")
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert len(study.fig10) == 2
