@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from bezier_ik.obstacles import Capsule, Floor, Obstacle, segment_distances
+from bezier_ik.obstacles import Capsule, ClearanceFunction, Floor, Obstacle, _segment_distance
 
 __all__ = [
     "MAX_CHECKS",
@@ -50,6 +50,9 @@ PLAN_MARGIN = 0.01
 """Clearance a commanded path is certified to keep from obstacles, floor and the arm itself
 [link units] (the near-miss gap); the servos' tracking error stays well below it
 (:mod:`sim.pipeline.servo`)."""
+
+_SCALAR_BATCH = 6
+"""Batches up to this size are evaluated in Python floats, larger ones in numpy."""
 
 MAX_CHECKS = 60_000
 """Default effort budget of one plan: clearance evaluations (each one configuration)."""
@@ -122,6 +125,38 @@ class JointPath:
         return self.waypoints[k] + s * (self.waypoints[k + 1] - self.waypoints[k])
 
 
+def _point_segment(px, py, ax, ay, dx, dy, dd):  # noqa: ANN001, ANN202 (hot path: arrays)
+    """Distances from points p to segments a + t d (|d|^2 = dd), all arrays broadcast."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.clip(np.where(dd > 0.0, ((px - ax) * dx + (py - ay) * dy) / dd, 0.0), 0.0, 1.0)
+    return np.hypot(px - ax - t * dx, py - ay - t * dy)
+
+
+def _segment_gaps(p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distances between segments p-q and a-b (arrays of points, last axis x-y, broadcast).
+
+    The same rule as :func:`bezier_ik.obstacles.segment_distances` (crossing segments are 0
+    apart, else the distance is attained at an endpoint), without its stacking: this runs in
+    the planner's innermost loop.
+    """
+    px, py, qx, qy = p[..., 0], p[..., 1], q[..., 0], q[..., 1]
+    ax, ay, bx, by = a[..., 0], a[..., 1], b[..., 0], b[..., 1]
+    ux, uy, vx, vy = qx - px, qy - py, bx - ax, by - ay
+    uu, vv = ux * ux + uy * uy, vx * vx + vy * vy
+    on_ab = np.minimum(
+        _point_segment(px, py, ax, ay, vx, vy, vv), _point_segment(qx, qy, ax, ay, vx, vy, vv)
+    )
+    on_pq = np.minimum(
+        _point_segment(ax, ay, px, py, ux, uy, uu), _point_segment(bx, by, px, py, ux, uy, uu)
+    )
+    d = np.minimum(on_ab, on_pq)
+    d1 = ux * (ay - py) - uy * (ax - px)
+    d2 = ux * (by - py) - uy * (bx - px)
+    d3 = vx * (py - ay) - vy * (px - ax)
+    d4 = vx * (qy - ay) - vy * (qx - ax)
+    return np.where((d1 * d2 < 0.0) & (d3 * d4 < 0.0), 0.0, d)
+
+
 class PathChecker:
     """Clearance of arm configurations and certificates of straight joint-space segments.
 
@@ -166,6 +201,30 @@ class PathChecker:
         # R_i: the chain's length beyond joint i bounds how far joint i moves any point.
         self.reach = np.cumsum(self.lengths[::-1])[::-1].copy()
         self.checks = 0
+        # A few configurations at a time (the search's usual batch) cost less in Python floats
+        # than numpy's per-call overhead; both compute the same gaps.
+        self._field = ClearanceFunction(obstacles, self.link_radius)
+        self._pairs = pairs
+        self._lengths = self.lengths.tolist()
+        self._base = tuple(self.base.tolist())
+
+    def _one(self, angles: list[float]) -> float:
+        """Smallest gap of one configuration, in Python floats (see :meth:`clearances`)."""
+        x, y = self._base
+        heading = math.pi / 2
+        rows = [(x, y)]
+        for angle, length in zip(angles, self._lengths, strict=True):
+            heading += angle
+            x += length * math.cos(heading)
+            y += length * math.sin(heading)
+            rows.append((x, y))
+        gap = self._field(np.array(rows))
+        reach = 2.0 * self.link_radius
+        for i, j in self._pairs:
+            (px, py), (qx, qy) = rows[i], rows[i + 1]
+            (ax, ay), (bx, by) = rows[j], rows[j + 1]
+            gap = min(gap, _segment_distance(px, py, qx, qy, ax, ay, bx, by) - reach)
+        return gap
 
     def positions(self, angles: npt.ArrayLike) -> np.ndarray:
         """Joint positions (..., n+1, 2) of angles (..., n) [rad] by forward kinematics.
@@ -187,6 +246,9 @@ class PathChecker:
         """
         q = np.atleast_2d(np.asarray(angles, dtype=float))
         self.checks += len(q)
+        if len(q) <= _SCALAR_BATCH:
+            gap = np.array([self._one(row) for row in q.tolist()])
+            return self._limit(q, gap)
         joints = self.positions(q)
         p, r = joints[:, :-1], joints[:, 1:]
         gap = np.full(len(q), math.inf)
@@ -194,12 +256,15 @@ class PathChecker:
             # The base stands on the floor; every other joint must stay above it.
             gap = joints[:, 1:, 1].min(axis=1) - self.link_radius - self._floor
         if len(self._a):
-            d = segment_distances(p[:, :, None], r[:, :, None], self._a, self._b)
+            d = _segment_gaps(p[:, :, None], r[:, :, None], self._a, self._b)
             gap = np.minimum(gap, (d - self._reach_obstacle).min(axis=(1, 2)))
         if len(self._first):
             i, j = self._first, self._second
-            d = segment_distances(p[:, i], r[:, i], p[:, j], r[:, j])
+            d = _segment_gaps(p[:, i], r[:, i], p[:, j], r[:, j])
             gap = np.minimum(gap, d.min(axis=1) - 2.0 * self.link_radius)
+        return self._limit(q, gap)
+
+    def _limit(self, q: np.ndarray, gap: np.ndarray) -> np.ndarray:
         if self.limits is not None:
             low, high = self.limits.T
             gap[np.any((q < low) | (q > high), axis=1)] = -math.inf
@@ -223,8 +288,15 @@ class PathChecker:
         ends = self.clearances(np.array([a, b]))
         if ends.min() < floor:
             return False
-        lo, hi = np.array([0.0]), np.array([1.0])
-        c_lo, c_hi = ends[:1], ends[1:]
+        # A first batch as fine as the ends' room asks for, then halve where it did not suffice.
+        room = float(ends.min()) - floor
+        count = min(16, max(1, math.ceil(lipschitz / (2.0 * room)))) if room > 0 else 1
+        s = np.linspace(0.0, 1.0, count + 1)
+        inner = self.clearances(a + s[1:-1, None] * delta) if count > 1 else np.empty(0)
+        if inner.size and inner.min() < floor:
+            return False
+        values = np.concatenate([ends[:1], inner, ends[1:]])
+        lo, hi, c_lo, c_hi = s[:-1], s[1:], values[:-1], values[1:]
         while True:
             width = hi - lo
             unproven = 0.5 * (c_lo + c_hi - lipschitz * width) < floor
