@@ -19,9 +19,9 @@ from . import common as reporting
 __all__ = ["format_markdown", "write"]
 
 _STATIC_HEADER = (
-    "solver", "set", "n", "success", "err med", "err max", "drift max", "t med [ms]",
-    "t p95 [ms]", "t max [ms]", "t/ref", "iter med", "iter max", "bend max [deg]",
-    "bend std [deg]", "displ. [deg]", "statuses",
+    "solver", "set", "n", "success", "err med [lu]", "err max [lu]", "drift max [lu]",
+    "t med [ms]", "t p95 [ms]", "t max [ms]", "t/ref", "iter med", "iter max",
+    "bend max [deg]", "bend std [deg]", "displ. [deg]", "statuses",
 )  # fmt: skip
 _STATIC_KEYS = (
     "err_median", "err_max", "drift_max", "t_median_ms", "t_p95_ms", "t_max_ms", "t_ratio",
@@ -32,6 +32,35 @@ _MOVING_HEADER = (
     "t med [ms]",
 )  # fmt: skip
 _MOVING_KEYS = ("jump_max_deg", "jump_p95_deg", "jump_median_deg", "t_median_ms")
+
+UNITS = {
+    "n": "problems",
+    "success": "fraction of n",
+    "err_median": "link units",
+    "err_max": "link units",
+    "drift_max": "link units",
+    "clearance_min": "link units",
+    "t_median_ms": "ms",
+    "t_p95_ms": "ms",
+    "t_max_ms": "ms",
+    "t_ratio": "ratio to the reference solver",
+    "iter_median": "iterations",
+    "iter_max": "iterations",
+    "bend_max_deg": "deg",
+    "bend_std_deg": "deg",
+    "displacement_deg": "deg",
+    "steps": "steps",
+    "jump_max_deg": "deg",
+    "jump_p95_deg": "deg",
+    "jump_median_deg": "deg",
+    "samples.time": "s",
+    "samples.error": "link units",
+    "samples.jump": "deg",
+}
+"""Unit of every numeric field of ``bench.csv`` and ``bench.json`` (``lu`` in the markdown)."""
+
+PLOTS = ("time.png", "error.png", "coherence.png")
+"""The figures beside ``bench.md``."""
 
 
 def _g(value: Any, digits: int = 2) -> str:
@@ -73,7 +102,9 @@ def format_markdown(report: Mapping[str, Any]) -> str:
         "call (validation included); t/ref is the median time over the reference solver's "
         f"(`{reference}`) on the same set, this run. Angles: bend = relative angles of joints "
         "2..n (joint 1 turns the whole arm); displacement = largest joint change from the "
-        "start pose; medians over the set.",
+        "start pose; medians over the set. Units: lu = link units (the paper's links are "
+        "1 lu long); bench.csv and bench.json give every number exactly, with the same units "
+        "(the CSV header and the JSON's `units` name them).",
         "",
         "Sets: " + "; ".join(f"`{k}`: {v}" for k, v in s["sets"].items()) + ".",
     ]
@@ -114,13 +145,16 @@ def format_markdown(report: Mapping[str, Any]) -> str:
     if report["errors"]:
         lines += ["", "## Solver errors (first per solver and set)", ""]
         lines += [f"- `{k}`: {v}" for k, v in report["errors"].items()]
-    if report.get("plots"):
-        lines += ["", f"Plots: {report['plots']}"]
+    lines += ["", "## Figures", ""]
+    lines += [reporting.link(name) for name in PLOTS]
     return "\n".join(lines) + "\n"
 
 
 def write(report: Mapping[str, Any], out_dir: str | os.PathLike[str]) -> Path:
     """Write ``bench.md``, ``bench.csv``, ``bench.json`` and the PNG plots to ``out_dir``.
+
+    The files land together (:class:`sim.reports.common.OutputSet`), replacing the previous
+    bench report in that folder.
 
     Args:
         report: What :func:`sim.studies.bench.run_bench` returned.
@@ -130,80 +164,85 @@ def write(report: Mapping[str, Any], out_dir: str | os.PathLike[str]) -> Path:
         The path of ``bench.md``.
     """
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    plots, note = _plots(report, out)
-    names = ["bench.md", "bench.csv", "bench.json", *(p.name for p in plots)]
-    report = {**report, "plots": note, "files": [str(out / name) for name in names]}
+    names = ["bench.md", "bench.csv", "bench.json", *PLOTS]
+    report = {**report, "units": UNITS, "files": [str(out / name) for name in names]}
     rows = [dict(r) for r in report["rows"]]
     for r in rows:
         r["statuses"] = ";".join(f"{k}={v}" for k, v in sorted(r.get("statuses", {}).items()))
     rows += [{"set": "moving", **r} for r in report["coherence"]]
-    reporting.write_csv(rows, out / "bench.csv")
-    reporting.write_json(report, out / "bench.json", indent=1)
-    path = out / "bench.md"
-    path.write_text(format_markdown(report), encoding="utf-8")
-    return path
+    with reporting.OutputSet(out, "bench") as files:
+        _plots(report, files)
+        reporting.write_csv(rows, files.stage("bench.csv"), units=UNITS)
+        reporting.write_json(report, files.stage("bench.json"), indent=1)
+        reporting.write_text(files.stage("bench.md"), format_markdown(report))
+    return out / "bench.md"
 
 
-def _plots(report: Mapping[str, Any], out_dir: Path) -> tuple[list[Path], str]:
-    """PNG plots: time distribution, tip error, coherence.
+_BOX_LEGEND = "median, box: quartiles, whiskers: 5-95 %"
 
-    Returns:
-        ``(paths written, one-line note)``.
-    """
-    out = Path(out_dir)
-    samples = report["samples"]
+
+def _boxes(
+    samples: Mapping[str, Any],
+    key: str,
+    sets: Sequence[str],
+    *,
+    floor: float,
+    ylabel: str,
+    title: str,
+) -> Any:
+    """A figure of one box per solver: ``key`` samples pooled over ``sets``, log scale."""
     names = list(samples)
-    written: list[Path] = []
+    fig = reporting.figure(figsize=(max(6.0, 1.1 * len(names)), 4.2), layout="constrained")
+    ax = fig.add_subplot()
+    data = [
+        np.maximum([v for s in sets for v in samples[nm].get(s, {}).get(key, [])], floor)
+        for nm in names
+    ]
+    boxes = ax.boxplot([d if len(d) else [np.nan] for d in data], whis=(5, 95))
+    handles, labels = [boxes["medians"][0]], [_BOX_LEGEND]
+    ax.set_xticks(range(1, len(names) + 1), names, rotation=30, ha="right")
+    ax.set_yscale("log")
+    if key == "error":
+        handles.append(ax.axhline(BENCH_TOL, color="tab:red", lw=0.8, ls="--"))
+        labels.append(f"success tolerance {BENCH_TOL:g} lu")
+    ax.legend(handles, labels, fontsize=7, loc="upper left")
+    ax.set_xlabel("solver")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(True, axis="y", alpha=0.3)
+    return fig
 
-    def boxes(
-        key: str, sets: Sequence[str], *, floor: float, ylabel: str, title: str, file: str
-    ) -> None:
-        fig = reporting.figure(figsize=(max(6.0, 1.1 * len(names)), 4.0), layout="constrained")
-        ax = fig.add_subplot()
-        data = [
-            np.maximum([v for s in sets for v in samples[nm].get(s, {}).get(key, [])], floor)
-            for nm in names
-        ]
-        ax.boxplot([d if len(d) else [np.nan] for d in data], whis=(5, 95))
-        ax.set_xticks(range(1, len(names) + 1), names, rotation=30, ha="right")
-        ax.set_yscale("log")
-        if key == "error":
-            ax.axhline(BENCH_TOL, color="tab:red", lw=0.8, ls="--", label=f"tol {BENCH_TOL:g}")
-            ax.legend(fontsize=7)
-        ax.set_ylabel(ylabel)
-        ax.set_title(title)
-        ax.grid(True, axis="y", alpha=0.3)
-        fig.savefig(out / file, dpi=110)
-        written.append(out / file)
 
-    boxes(
+def _plots(report: Mapping[str, Any], files: reporting.OutputSet) -> None:
+    """Stage the PNG plots (:data:`PLOTS`): time distribution, tip error, coherence."""
+    samples = report["samples"]
+    time_fig = _boxes(
+        samples,
         "time",
         SETS,
         floor=1e-7,
-        ylabel="time per solve [s]",
+        ylabel="time per solve [s] (log)",
         title="Solve time, all static sets",
-        file="time.png",
     )
-    boxes(
+    reporting.save_figure(time_fig, files.stage("time.png"))
+    error_fig = _boxes(
+        samples,
         "error",
         [s for s in SETS if s != "unreachable"],
         floor=1e-17,
-        ylabel="tip error [link units] (floored at 1e-17)",
+        ylabel="tip error [link units] (log, floored at 1e-17)",
         title=f"Tip error, reachable sets (tol {BENCH_TOL:g})",
-        file="error.png",
     )
+    reporting.save_figure(error_fig, files.stage("error.png"))
     fig = reporting.figure(figsize=(7.0, 4.0), layout="constrained")
     ax = fig.add_subplot()
     styles = ("-", "--", ":", "-.")
-    for k, nm in enumerate(names):
+    for k, nm in enumerate(samples):
         jumps = samples[nm].get("moving", {}).get("jump", [])
         ax.plot(jumps, label=nm, lw=1.2, ls=styles[k % len(styles)])
-    ax.set_xlabel("step along the circle")
+    ax.set_xlabel("step along the circle [steps]")
     ax.set_ylabel("largest joint jump [deg]")
     ax.set_title("Moving target: joint jump per step (warm start)")
-    ax.legend(fontsize=7, ncol=2)
+    ax.legend(fontsize=7, ncol=2, title="solver", title_fontsize=7)
     ax.grid(True, alpha=0.3)
-    fig.savefig(out / "coherence.png", dpi=110)
-    written.append(out / "coherence.png")
-    return written, ", ".join(p.name for p in written)
+    reporting.save_figure(fig, files.stage("coherence.png"))
