@@ -74,7 +74,7 @@ def test_the_compare_command_writes_its_outputs(tmp_path, capsys):
         [
             "compare",
             "--solvers",
-            f"{BASELINE},no-such-solver",
+            BASELINE,
             "--episodes",
             "2",
             "--seed",
@@ -90,13 +90,13 @@ def test_the_compare_command_writes_its_outputs(tmp_path, capsys):
     )
     assert code == 0
     assert (tmp_path / "compare.md").exists() and (tmp_path / "compare.png").exists()
-    captured = capsys.readouterr()
-    assert "skipped no-such-solver" in captured.err
 
 
-def test_the_compare_command_fails_cleanly_when_no_solver_is_known(tmp_path):
+def test_the_compare_command_rejects_an_unknown_solver_before_any_episode(tmp_path, capsys):
     code = main(
         ["compare", "--solvers", "nope", "--episodes", "1", "--out", str(tmp_path), "--no-progress"]
     )
-    assert code == 1
-    assert "nope" in (tmp_path / "compare.md").read_text()
+    assert code == 2
+    (line,) = capsys.readouterr().err.splitlines()
+    assert "--solvers" in line and "'nope'" in line
+    assert not (tmp_path / "compare.md").exists()

@@ -7,9 +7,9 @@ plots, tqdm for the progress bar).
 from __future__ import annotations
 
 import argparse
-import sys
+import importlib.util
 
-from . import add_common_options, positive_int, solver_names
+from . import UsageError, add_common_options, positive_int, solver_list
 
 HELP = "kinematic benchmark of every solver (no physics)"
 
@@ -18,6 +18,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the command's options."""
     parser.add_argument(
         "--solvers",
+        type=solver_list(extra=("ikpy",)),
         default=None,
         help="comma-separated names from bezier_ik.SOLVERS, or ikpy (default: every "
         "registered solver, and ikpy when it is installed)",
@@ -29,7 +30,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="problems per set (default: 200; 20 with --quick)",
     )
     parser.add_argument(
-        "--quick", action="store_true", help="short run: 20 problems per set, 60 moving steps"
+        "--quick",
+        action="store_true",
+        help="short run: 20 problems per set, 60 moving steps (default: off)",
     )
     add_common_options(parser, out="out/bench", seed="the problem sets")
 
@@ -39,24 +42,20 @@ def run(args: argparse.Namespace) -> int:
     from sim.reports.bench import write  # noqa: PLC0415 (loaded on demand)
     from sim.studies.bench import run_bench  # noqa: PLC0415
 
-    names = None
-    if args.solvers is not None:
-        names = solver_names(args.solvers)
-        if not names:
-            print("bench: --solvers names no solver", file=sys.stderr)
-            return 2
-    try:
-        report = run_bench(
-            names,
-            n=args.n,
-            seed=args.seed,
-            quick=args.quick,
-            progress=not args.no_progress,
+    if args.solvers == ["ikpy"] and importlib.util.find_spec("ikpy") is None:
+        # ikpy alone is skipped when missing, which would leave nothing to measure.
+        raise UsageError(
+            "--solvers", "a solver that is installed (ikpy needs the extra 'compare')", "'ikpy'"
         )
-        path = write(report, args.out)
-    except ValueError as exc:
-        print(f"bench: {exc}", file=sys.stderr)
-        return 2
+    report = run_bench(
+        args.solvers, n=args.n, seed=args.seed, quick=args.quick, progress=not args.no_progress
+    )
+    path = write(report, args.out)
     print(path.read_text(encoding="utf-8"), end="")
     print(f"\nwrote: {path} (and bench.csv, bench.json, PNG plots beside it)")
     return 0
+
+
+def interrupted(args: argparse.Namespace) -> str:
+    """The one line after Ctrl-C: the report is written at the end, so nothing changed."""
+    return f"no report written; {args.out} holds what it held before"

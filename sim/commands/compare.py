@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from . import add_common_options, positive_int, solver_names
+from . import add_common_options, positive_int, solver_list
 
 HELP = "every solver on the same seeded gymnasium episodes (physics)"
 
@@ -16,11 +16,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the command's options."""
     parser.add_argument(
         "--solvers",
+        type=solver_list(),
         default=DEFAULT_SOLVERS,
-        help=f"comma-separated names from bezier_ik.SOLVERS (default: {DEFAULT_SOLVERS}); "
-        "names that are not registered are reported as skipped",
+        help=f"comma-separated names from bezier_ik.SOLVERS (default: {DEFAULT_SOLVERS})",
     )
-    parser.add_argument("--episodes", type=positive_int, default=20, help="episodes per scenario")
+    parser.add_argument(
+        "--episodes",
+        type=positive_int,
+        default=20,
+        help="episodes per scenario (default: 20)",
+    )
     parser.add_argument(
         "--obstacles",
         type=positive_int,
@@ -42,16 +47,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the comparison and write compare.md, .csv, .json and PNG plots to ``--out``."""
+    """Run the comparison and write compare.md, .csv, .json and PNG plots to ``--out``.
+
+    Returns:
+        0, or 1 when no solver ran an episode (each failed; compare.md says why).
+    """
     from sim.reports.compare import write  # noqa: PLC0415 (MuJoCo on demand)
     from sim.studies.compare import run_comparison  # noqa: PLC0415
 
-    names = solver_names(args.solvers)
-    if not names:
-        print("compare: --solvers names no solver", file=sys.stderr)
-        return 2
     comparison = run_comparison(
-        names,
+        args.solvers,
         episodes=args.episodes,
         seed=args.seed,
         obstacles=args.obstacles,
@@ -65,3 +70,8 @@ def run(args: argparse.Namespace) -> int:
     print(path.read_text(encoding="utf-8"))
     print(f"wrote {path} (and compare.csv, compare.json, PNG plots beside it)")
     return 0 if comparison.summaries else 1
+
+
+def interrupted(args: argparse.Namespace) -> str:
+    """The one line after Ctrl-C: the report is written at the end, so nothing changed."""
+    return f"no report written; {args.out} holds what it held before"

@@ -3,27 +3,35 @@
 from __future__ import annotations
 
 import argparse
-import sys
 
-from . import add_common_options
+from . import add_common_options, positive_int
 
 HELP = "the paper's figures and tables, reproduced beside ours"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the command's options."""
-    add_common_options(parser, out="out/paper", progress=False)
+    from sim.studies.paper import RANDOM_SEED, Settings  # noqa: PLC0415 (numpy only)
+
     parser.add_argument(
         "--quick",
         action="store_true",
         help="reduced setting for smoke tests: 8 random targets, 3 table targets, one repeat, "
-        "coarse n and k for the paper's searches",
+        "coarse n and k for the paper's searches (default: off)",
     )
     parser.add_argument(
-        "--tests", type=int, default=None, help="number of random targets (default: 100)"
+        "--tests",
+        type=positive_int,
+        default=None,
+        help=f"number of random targets (default: {Settings().tests}; "
+        f"{Settings.quick().tests} with --quick)",
     )
-    parser.add_argument(
-        "--seed", type=int, default=None, help="seed of the random targets (default: fixed)"
+    add_common_options(
+        parser,
+        out="out/paper",
+        seed="the random targets",
+        seed_default=RANDOM_SEED,
+        progress="progress output (this command shows none)",
     )
 
 
@@ -35,17 +43,13 @@ def run(args: argparse.Namespace) -> int:
     from sim.studies.paper import Settings, run_paper  # noqa: PLC0415
 
     settings = Settings.quick() if args.quick else Settings()
+    settings = replace(settings, seed=args.seed)
     if args.tests is not None:
-        if args.tests < 1:
-            print(f"paper: --tests expected an integer >= 1, got {args.tests}", file=sys.stderr)
-            return 2
         settings = replace(settings, tests=args.tests)
-    if args.seed is not None:
-        settings = replace(settings, seed=args.seed)
-    try:
-        report = write(run_paper(settings), args.out)
-    except ValueError as exc:
-        print(f"paper: {exc}", file=sys.stderr)
-        return 2
-    print(report)
+    print(write(run_paper(settings), args.out))
     return 0
+
+
+def interrupted(args: argparse.Namespace) -> str:
+    """The one line after Ctrl-C: the report is written at the end."""
+    return f"the report in {args.out} was not written (or not finished)"

@@ -10,11 +10,15 @@ from typing import Any
 
 from bezier_ik.scenes import PAPER_JOINTS, PAPER_LINK_RADIUS, PAPER_OBSTACLE_SCENES, PAPER_TARGETS
 
-from . import add_common_options, positive_int, solver_name
+from . import (
+    MOTIONS,
+    add_common_options,
+    add_solver_options,
+    check_solver_options,
+    positive_int,
+)
 
 HELP = "reach trials in MuJoCo: solve, drive the actuators, measure reach and contacts"
-
-MOTIONS = ("interpolate", "track", "step")
 
 
 def _targets(text: str) -> tuple[str, int]:
@@ -35,29 +39,16 @@ def _scene(text: str) -> tuple[str, int]:
     return text, 0
 
 
-def _option(text: str) -> tuple[str, Any]:
-    name, sep, value = text.partition("=")
-    if not sep or not name.isidentifier():
-        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
-    for kind in (int, float):
-        try:
-            return name, kind(value)
-        except ValueError:
-            pass
-    return name, {"true": True, "false": False}.get(value.lower(), value)
-
-
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the command's options."""
-    parser.add_argument(
-        "--solver", type=solver_name, default="bezier", help="solver name (default: bezier)"
-    )
+    add_solver_options(parser)
     parser.add_argument(
         "--targets",
         type=_targets,
         default=("paper", 0),
         metavar="paper|random:N",
-        help="the paper's nine targets on its arm, or N seeded random reachable targets",
+        help="the paper's nine targets on its arm, or N seeded random reachable targets "
+        "(default: paper)",
     )
     parser.add_argument(
         "--scene",
@@ -65,9 +56,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=("none", 0),
         metavar="none|paper-obstacles|random:N",
         help="obstacle scenes added to the target trials: none, the paper's two (Fig. 10), "
-        "or N seeded random disc scenes",
+        "or N seeded random disc scenes (default: none)",
     )
-    parser.add_argument("--motion", choices=MOTIONS, default="interpolate")
+    parser.add_argument(
+        "--motion",
+        choices=MOTIONS,
+        default="interpolate",
+        help="how the arm moves to the solution (default: interpolate)",
+    )
     parser.add_argument(
         "--processes",
         type=positive_int,
@@ -75,17 +71,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="worker processes (default: one per CPU, at most one per trial)",
     )
     parser.add_argument(
-        "--option",
-        type=_option,
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="solver option, repeatable (for example --option tol=1e-9)",
-    )
-    parser.add_argument(
         "--clip",
         action="store_true",
-        help="render a clip of each obstacle-scene trial (or the first trial) to OUT/clips",
+        help="render a clip of each obstacle-scene trial (or the first trial) to OUT/clips "
+        "(default: off)",
     )
     add_common_options(parser, out="out/trials", seed="the random targets and scenes")
 
@@ -153,6 +142,7 @@ def _clips(results: list[Any], scene_names: set[str], out: Path) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the trials and write the report; returns the exit code."""
+    check_solver_options(args.solver, args.option)  # before MuJoCo loads: bad input fails fast
     from sim.pipeline.runner import run_trials  # noqa: PLC0415  (imports MuJoCo)
     from sim.reports.trials import write  # noqa: PLC0415
 
@@ -165,3 +155,14 @@ def run(args: argparse.Namespace) -> int:
     if args.clip:
         _clips(results, scene_names, out)
     return 0
+
+
+def interrupted(args: argparse.Namespace) -> str:
+    """The one line after Ctrl-C: the finished trials in the streamed file, if there is one."""
+    stream = Path(args.out) / "trials.jsonl"
+    try:
+        with stream.open("rb") as handle:
+            done = sum(1 for line in handle if line.endswith(b"\n"))
+    except OSError:
+        return f"no trials written (the report in {args.out} is written when all have finished)"
+    return f"{done} finished trial(s) in {stream}"

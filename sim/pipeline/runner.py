@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
+import threading
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -20,6 +22,26 @@ def run_spec(spec: Mapping[str, Any]) -> TrialResult:
     options = dict(spec)
     target = options.pop("target")
     return run_trial(target, **options)
+
+
+def _ignore_sigint() -> None:
+    """Worker start-up: Ctrl-C is the parent's to handle (it stops the pool and reports)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _start_pool(context: Any, workers: int) -> Any:
+    """A pool whose workers ignore Ctrl-C from their first instruction on.
+
+    SIGINT is ignored in this process while the workers start, so that they inherit SIG_IGN
+    and a Ctrl-C during their imports (before the initializer runs) prints nothing there.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return context.Pool(workers, initializer=_ignore_sigint)
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        return context.Pool(workers, initializer=_ignore_sigint)
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def run_trials(
@@ -59,7 +81,7 @@ def run_trials(
             return results
         # "spawn": a forked child would inherit MuJoCo and OpenGL state from the parent.
         context = multiprocessing.get_context("spawn")
-        with context.Pool(workers) as pool:
+        with _start_pool(context, workers) as pool:
             results = []
             chunk = max(1, len(items) // (4 * workers))
             for result in pool.imap(run_spec, items, chunksize=chunk):
