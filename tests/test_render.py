@@ -231,7 +231,7 @@ def test_render_trial_writes_one_frame_per_recorded_sample(tmp_path):
     path = clips.render_trial(trial, tmp_path / "trial.mp4", fps=15, width=160, height=120)
     frames = iio.imread(path, index=None)
     assert path == tmp_path / "trial.mp4"
-    assert frames.shape == (len(rf.frame_times(trial.times, 15)), 120, 160, 3)
+    assert frames.shape == (len(rf.frame_times(trial.times, 15, rf.HOLD_AFTER)), 120, 160, 3)
 
 
 # The arm over an infinite, checker-textured floor (size 0 0: MuJoCo's 200 x 200 quad grid).
