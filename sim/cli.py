@@ -87,11 +87,10 @@ def _interrupted(module: ModuleType | None, args: argparse.Namespace | None, pro
     return EXIT_INTERRUPTED
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the process exit code."""
+def _run(args_in: list[str]) -> int:
+    """Parse, check and run one command; every way out is an exit code."""
     from sim.commands import UsageError  # noqa: PLC0415
 
-    args_in = list(sys.argv[1:] if argv is None else argv)
     selected = next((a for a in args_in if not a.startswith("-")), None)
     prog = f"bezier-ik {selected}" if selected in COMMANDS else "bezier-ik"
     module: ModuleType | None = None
@@ -102,14 +101,20 @@ def main(argv: Sequence[str] | None = None) -> int:
             args = parser.parse_args(args_in)
         except SystemExit as done:  # --help, --version, or a bad option (already printed)
             return done.code if isinstance(done.code, int) else EXIT_USAGE
-        code = int(module.run(args) or 0) if module is not None else EXIT_USAGE
-        sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's last flush
-        return code
+        return int(module.run(args) or 0) if module is not None else EXIT_USAGE
     except UsageError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         return _interrupted(module, args, prog)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the process exit code."""
+    try:
+        code = _run(list(sys.argv[1:] if argv is None else argv))
+        sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's last flush
+        return code
     except BrokenPipeError:
         _silence_stdout()
         return EXIT_BROKEN_PIPE

@@ -3,11 +3,12 @@
 Every clip is written to a temporary name beside its path and renamed into place when it is
 complete (:func:`sim._files.atomic_path`): an interrupted render leaves no truncated file.
 
-A gif has 256 colours. One palette serves the whole clip (median cut over a sample of its
-frames, by Pillow), with shades of the overlay colours reserved in it, so that the small orange
-target and the thin curve keep their colours instead of being merged into the greys of the
-scene. Frame delays are whole centiseconds in a gif: they are distributed so that the clip
-plays at the requested rate on average (at 30 fps: 30, 40, 30 ms, ...).
+A gif has 256 colours. One palette serves the whole clip: Pillow's median cut over a sample of
+its frames for the scene, plus reserved shades of every overlay colour (lighting darkens them,
+highlights saturate them), so that the small orange target and the thin curve keep their
+colours instead of being merged into the scene's greys. Frame delays are whole centiseconds in
+a gif: they are distributed so that the clip plays at the requested rate on average (30 fps:
+30, 40, 30 ms).
 """
 
 from __future__ import annotations
@@ -34,8 +35,8 @@ GIF_MAX_FPS = 50.0
 """Highest gif frame rate [1/s]: delays are whole centiseconds, and viewers slow down delays
 shorter than 2 cs."""
 
-_SHADES = (0.45, 0.65, 0.85, 1.0)
-"""Brightness of the reserved shades of each overlay colour (lighting darkens them)."""
+_SHADES = np.linspace(0.3, 1.6, 12)
+"""Brightness factors of the reserved shades of each overlay colour (above 1: highlights)."""
 
 
 def _reserved_colours(style: OverlayStyle | None = None) -> np.ndarray:
@@ -115,7 +116,7 @@ def write_clip(frames: Iterable[np.ndarray], path: str | os.PathLike[str], fps: 
 
 
 def _write_mp4(first: np.ndarray, rest: Iterable[np.ndarray], path: Path, fps: float) -> None:
-    with iio.get_writer(
+    writer = iio.get_writer(
         path,
         format="FFMPEG",
         mode="I",
@@ -125,10 +126,15 @@ def _write_mp4(first: np.ndarray, rest: Iterable[np.ndarray], path: Path, fps: f
         macro_block_size=2,
         ffmpeg_log_level="error",
         output_params=["-preset", "veryfast"],
-    ) as writer:
+    )
+    try:
         writer.append_data(first)
         for frame in rest:
             writer.append_data(frame)
+    finally:
+        # Also on an exception: imageio's own __exit__ then leaves ffmpeg running, and it
+        # would write the file after the caller has removed it.
+        writer.close()
 
 
 def render_trial(

@@ -1,0 +1,275 @@
+#!/usr/bin/env python3
+"""Build the sdist and wheel, install the wheel as a user would, and run every command.
+
+What a user gets from `pip install <checkout>`: a wheel built from the sdist (so the sdist is
+complete enough to build it), installed into a fresh venv with no extras and not editable, run
+from a folder outside the checkout. Checks, in order:
+
+  artefacts  the sdist holds every test module, conftest.py, strategies.py, LICENSE and the
+             MJCF models; the wheel holds every package (each folder with __init__.py) and
+             the models; a quick run of tests from the unpacked sdist (the dev venv's pytest)
+  install    `pip install <wheel>` into a new venv (pip's cache, the package registries)
+  commands   --version, --help of every subcommand, a small real run of trials (2 worker
+             processes, with a clip), render (mp4 and gif), bench --quick, paper --quick,
+             compare (1 episode), and gymnasium.make + reset + step of the env
+  bad input  --out that is a file, an unknown --option: exit 2, one line on stderr
+  signals    Ctrl-C during trials: exit 130, one line, no traceback; `bench | head`: quiet
+
+Prints one line per check with its wall time, and exits 1 if any failed. Usage:
+
+    .venv/bin/python scripts/check_wheel.py [--keep] [--python PYTHON]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tarfile
+import tempfile
+import time
+import zipfile
+from collections.abc import Callable
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+class Check:
+    """Runs named checks, times them, and remembers which failed."""
+
+    def __init__(self) -> None:
+        self.failed: list[str] = []
+
+    def __call__(self, name: str, step: Callable[[], str | None]) -> None:
+        start = time.perf_counter()
+        try:
+            note = step() or ""
+            mark = "ok  "
+        except Exception as exc:  # noqa: BLE001 (every failure is reported, then the next runs)
+            note, mark = f"{type(exc).__name__}: {exc}", "FAIL"
+            self.failed.append(name)
+        print(f"{mark} {time.perf_counter() - start:6.1f} s  {name}  {note}".rstrip(), flush=True)
+
+
+def run(cmd: list[str], *, cwd: Path, env: dict[str, str], timeout: float = 300, code: int = 0):
+    """Run a command; raise with its stderr's tail unless it exits with ``code``."""
+    done = subprocess.run(
+        cmd, cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout, check=False
+    )
+    if done.returncode != code:
+        tail = "\n".join((done.stderr or done.stdout).strip().splitlines()[-8:])
+        raise RuntimeError(f"{' '.join(cmd)} exited {done.returncode} (expected {code}):\n{tail}")
+    return done
+
+
+def one_line_error(done: subprocess.CompletedProcess, option: str) -> str:
+    lines = done.stderr.strip().splitlines()
+    if len(lines) != 1 or option not in lines[0]:
+        raise RuntimeError(f"expected one line naming {option} on stderr, got {lines!r}")
+    return lines[0][:90] + ("..." if len(lines[0]) > 90 else "")
+
+
+def check_artefacts(dist: Path) -> str:
+    (sdist,) = dist.glob("*.tar.gz")
+    (wheel,) = dist.glob("*.whl")
+    with tarfile.open(sdist) as tar:
+        names = {n.split("/", 1)[1] for n in tar.getnames() if "/" in n}
+    wanted = {"LICENSE", "tests/conftest.py", "tests/strategies.py"}
+    wanted |= {str(p.relative_to(ROOT)) for p in (ROOT / "tests").glob("test_*.py")}
+    wanted |= {str(p.relative_to(ROOT)) for p in (ROOT / "sim" / "models").rglob("*.xml")}
+    missing = sorted(wanted - names)
+    if missing:
+        raise RuntimeError(f"sdist lacks {missing}")
+    inside = set(zipfile.ZipFile(wheel).namelist())
+    packages = {
+        str(p.parent.relative_to(ROOT)) + "/__init__.py"
+        for top in ("bezier_ik", "sim")
+        for p in (ROOT / top).rglob("__init__.py")
+    }
+    models = {str(p.relative_to(ROOT)) for p in (ROOT / "sim" / "models").rglob("*.xml")}
+    missing = sorted((packages | models) - inside)
+    if missing:
+        raise RuntimeError(f"wheel lacks {missing}")
+    if not any(n.endswith("/licenses/LICENSE") for n in inside):
+        raise RuntimeError("wheel lacks the LICENSE file")
+    return f"{sdist.name}: {len(names)} files; {wheel.name}: {len(inside)} files"
+
+
+def check_sdist_tests(dist: Path, tmp: Path, env: dict[str, str]) -> str:
+    (sdist,) = dist.glob("*.tar.gz")
+    with tarfile.open(sdist) as tar:
+        tar.extractall(tmp / "sdist", filter="data")
+    (tree,) = (tmp / "sdist").iterdir()
+    # From the unpacked tree (first on sys.path), with the dev venv's pytest and hypothesis.
+    tests = ["tests/test_package.py", "tests/test_chain.py", "tests/test_setpoints.py"]
+    python = str(ROOT / ".venv" / "bin" / "python")
+    where = run([python, "-c", "import sim; print(sim.__file__)"], cwd=tree, env=env).stdout
+    if not where.startswith(str(tree)):
+        raise RuntimeError(f"sim imported from {where.strip()}, not from the sdist")
+    done = run([python, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *tests], cwd=tree,
+               env=env)  # fmt: skip
+    return done.stdout.strip().splitlines()[-1]
+
+
+def expect_files(folder: Path, *names: str) -> None:
+    missing = [n for n in names if not list(folder.glob(n))]
+    if missing:
+        raise RuntimeError(f"{folder} lacks {missing}")
+
+
+def interrupt_trials(work: Path, env: dict[str, str], bin_dir: Path) -> str:
+    out = work / "interrupted"
+    cmd = [str(bin_dir / "bezier-ik"), "trials", "--targets", "random:400", "--processes", "2",
+           "--out", str(out)]  # fmt: skip
+    proc = subprocess.Popen(cmd, cwd=work, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)  # fmt: skip
+    time.sleep(6.0)  # workers started and some trials done (about 2 s of start-up here)
+    os.killpg(proc.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole process group
+    _, err = proc.communicate(timeout=60)
+    lines = err.strip().splitlines()
+    if proc.returncode != 130 or "Traceback" in err or "SpawnPoolWorker" in err:
+        raise RuntimeError(f"exit {proc.returncode}, stderr tail {lines[-5:]!r}")
+    if "interrupted" not in lines[-1]:
+        raise RuntimeError(f"last line {lines[-1]!r} does not say interrupted")
+    stream = out / "trials.jsonl"
+    if stream.exists():
+        rows = [json.loads(line) for line in stream.read_text().splitlines(keepends=True)
+                if line.endswith("\n")]  # fmt: skip
+        return f"{lines[-1]} ({len(rows)} rows read back)"
+    return lines[-1]
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--keep", action="store_true", help="keep the temporary folder")
+    parser.add_argument("--python", default="python3", help="interpreter of the fresh venv")
+    args = parser.parse_args()
+    tmp = Path(tempfile.mkdtemp(prefix="bezier-ik-wheel-"))
+    dist, venv, work = tmp / "dist", tmp / "venv", tmp / "work"
+    work.mkdir()
+    env = {k: v for k, v in os.environ.items() if k not in {"PYTHONPATH", "VIRTUAL_ENV"}}
+    bin_dir = venv / "bin"
+    user_env = dict(env, PATH=f"{bin_dir}{os.pathsep}{env.get('PATH', '')}")
+    cli = str(bin_dir / "bezier-ik")
+    check = Check()
+    print(f"check_wheel: {tmp}", flush=True)
+
+    def build() -> str:
+        run([sys.executable, "-m", "build", "--outdir", str(dist), str(ROOT)], cwd=tmp, env=env)
+        return check_artefacts(dist)
+
+    def install() -> str:
+        run([args.python, "-m", "venv", "--without-pip", str(venv)], cwd=tmp, env=env)
+        (wheel,) = dist.glob("*.whl")
+        run([sys.executable, "-m", "pip", "--python", str(bin_dir / "python"), "install",
+             "--quiet", "--no-compile", str(wheel)], cwd=tmp, env=env, timeout=600)  # fmt: skip
+        where = run([str(bin_dir / "python"), "-c", "import sim; print(sim.__file__)"],
+                    cwd=work, env=user_env).stdout.strip()  # fmt: skip
+        if str(ROOT) in where:
+            raise RuntimeError(f"sim imported from the checkout: {where}")
+        return where
+
+    def commands_help() -> str:
+        version = run([cli, "--version"], cwd=work, env=user_env).stdout.strip()
+        names = ["trials", "compare", "render", "bench", "paper"]
+        for name in names:
+            run([cli, name, "--help"], cwd=work, env=user_env)
+        return f"{version}; --help of {', '.join(names)}"
+
+    def trials() -> str:
+        run([cli, "trials", "--targets", "random:2", "--scene", "random:1", "--processes", "2",
+             "--clip", "--no-progress", "--out", "trials"], cwd=work, env=user_env)  # fmt: skip
+        expect_files(work / "trials", "report.md", "trials.csv", "trials.json", "clips/*.mp4")
+        return "report.md, trials.csv, trials.json, clips/*.mp4"
+
+    def render() -> str:
+        run([cli, "render", "--target", "2,3", "--target", "7,1", "--size", "160x120",
+             "--no-progress", "--out", "render"], cwd=work, env=user_env)  # fmt: skip
+        run([cli, "render", "--scene", "paper-fig10b", "--format", "gif", "--fps", "20",
+             "--size", "160x120", "--no-progress", "--out", "render-gif"], cwd=work,
+            env=user_env)  # fmt: skip
+        expect_files(work / "render", "00_*.mp4", "01_*.mp4")
+        expect_files(work / "render-gif", "00_*.gif")
+        return "2 mp4, 1 gif"
+
+    def bench() -> str:
+        run([cli, "bench", "--quick", "--solvers", "bezier,fabrik", "--no-progress", "--out",
+             "bench"], cwd=work, env=user_env)  # fmt: skip
+        expect_files(work / "bench", "bench.md", "bench.csv", "bench.json", "time.png")
+        return "bench.md, .csv, .json, 3 PNG"
+
+    def paper() -> str:
+        run([cli, "paper", "--quick", "--out", "paper"], cwd=work, env=user_env)
+        expect_files(work / "paper", "report.md", "fig8.png", "fig10.png")
+        return "report.md, fig8.png, fig10.png"
+
+    def compare() -> str:
+        run([cli, "compare", "--episodes", "1", "--solvers", "bezier,fabrik", "--no-progress",
+             "--out", "compare"], cwd=work, env=user_env)  # fmt: skip
+        expect_files(work / "compare", "compare.md", "compare.csv", "compare.json", "*.png")
+        return "compare.md, .csv, .json, 2 PNG"
+
+    def gym() -> str:
+        code = (
+            "import gymnasium\n"
+            "env = gymnasium.make('sim:BezierIK/PlanarArmReach-v0')\n"
+            "obs, info = env.reset(seed=0)\n"
+            "obs, reward, terminated, truncated, info = env.step(env.action_space.sample())\n"
+            "env.close()\n"
+            "print(obs.shape, round(float(reward), 4))\n"
+        )
+        return run([str(bin_dir / "python"), "-c", code], cwd=work, env=user_env).stdout.strip()
+
+    def bad_input() -> str:
+        (work / "a-file").write_text("not a folder\n")
+        start = time.perf_counter()
+        done = run([cli, "bench", "--out", "a-file"], cwd=work, env=user_env, code=2)
+        out_line, out_s = one_line_error(done, "--out"), time.perf_counter() - start
+        start = time.perf_counter()
+        done = run([cli, "trials", "--option", "nope=1"], cwd=work, env=user_env, code=2)
+        option_line, option_s = one_line_error(done, "--option"), time.perf_counter() - start
+        return f"--out {out_s:.2f} s, --option {option_s:.2f} s: {out_line} | {option_line}"
+
+    def broken_pipe() -> str:
+        proc = subprocess.Popen([cli, "bench", "--quick", "--solvers", "fabrik", "--no-progress",
+                                 "--out", "pipe"], cwd=work, env=user_env,
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE)  # fmt: skip
+        proc.stdout.close()  # as `| head` does once it has what it wants
+        err = proc.stderr.read().decode()
+        proc.wait(timeout=120)
+        if err.strip() or proc.returncode not in (0, 141):
+            raise RuntimeError(f"exit {proc.returncode}, stderr {err[-300:]!r}")
+        return f"exit {proc.returncode}, stderr empty"
+
+    check("build sdist and wheel (the wheel from the sdist)", build)
+    check("tests run from the unpacked sdist", lambda: check_sdist_tests(dist, tmp, env))
+    check("pip install <wheel> into a fresh venv, no extras", install)
+    if "pip install <wheel> into a fresh venv, no extras" not in check.failed:
+        check("--version, --help", commands_help)
+        check("trials", trials)
+        check("render", render)
+        check("bench --quick", bench)
+        check("paper --quick", paper)
+        check("compare", compare)
+        check("gymnasium.make + reset + step", gym)
+        check("bad --out / --option", bad_input)
+        check("Ctrl-C during trials", lambda: interrupt_trials(work, user_env, bin_dir))
+        check("closed stdout (| head)", broken_pipe)
+    if args.keep:
+        print(f"check_wheel: kept {tmp}")
+    else:
+        shutil.rmtree(tmp, ignore_errors=True)
+    if check.failed:
+        print(f"check_wheel: FAILED: {', '.join(check.failed)}", file=sys.stderr)
+        return 1
+    print("check_wheel: the installed wheel works from outside the checkout")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
