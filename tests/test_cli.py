@@ -201,12 +201,18 @@ def test_ctrl_c_while_the_trials_run_stops_the_workers_quietly(tmp_path):
     assert err.strip().splitlines()[-1].startswith("bezier-ik trials: interrupted; ")
 
 
-def test_a_closed_stdout_ends_the_command_quietly(tmp_path):
+@pytest.mark.parametrize("buffered", [True, False])
+def test_a_closed_stdout_ends_the_command_quietly(buffered, tmp_path):
+    env = dict(os.environ)
+    env.pop("PYTHONUNBUFFERED", None)  # buffered: the report fails at the last flush
+    if not buffered:
+        env["PYTHONUNBUFFERED"] = "1"  # unbuffered: it fails inside the command's print
     proc = subprocess.Popen(
         [*CLI, "bench", "--quick", "--n", "1", "--solvers", "ccd", "--no-progress", "--out",
          str(tmp_path)],  # fmt: skip
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
+        env=env,
     )
     proc.stdout.close()  # as `| head` does once it has its lines
     err = proc.stderr.read()

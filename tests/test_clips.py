@@ -109,6 +109,18 @@ def test_an_unreachable_target_stays_in_frame(unreachable):
     assert r > 150 and r > g > b  # the orange marker is drawn where the target projects
 
 
+def test_the_camera_backs_off_and_centres_to_fit_far_points(reached):
+    model = _model(reached)
+    before = model.cam_pos[model.camera("side").id].copy()
+    far = np.array([[-10.0, 0.0, 0.0], [20.0, 0.0, 9.0]])  # wider than the view at any shift
+    assert rf.fit_camera(model, far, width=W, height=H)
+    after = model.cam_pos[model.camera("side").id]
+    assert after[1] < before[1]  # the side camera looks along +y: it moved back
+    assert after[0] == pytest.approx(5.0) and after[2] == pytest.approx(4.5)
+    px = _pixels(model, far)
+    assert np.all((px > 0) & (px < [W, H]))
+
+
 def test_the_camera_is_left_alone_when_everything_is_in_view(reached):
     model = _model(reached)
     before = model.cam_pos.copy()
