@@ -9,6 +9,7 @@ Layers, each importing only those below it (``bezier_ik`` is the numpy-only solv
     pipeline        target -> TrialResult: scene, setpoints, arm and contacts, motion, plan, trial
     problems        every seeded target, scene and episode set, in one place
     records _checks machine description and JSON data | argument checks
+    _files          files written atomically; the set of files one run leaves in a folder
     bezier_ik       the solver library (numpy only)
 
 Importing ``sim`` registers the gymnasium environment ``BezierIK/PlanarArmReach-v0`` and sets
