@@ -144,77 +144,83 @@ def interrupt_trials(work: Path, env: dict[str, str], bin_dir: Path) -> str:
     return lines[-1]
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--keep", action="store_true", help="keep the temporary folder")
-    parser.add_argument("--python", default="python3", help="interpreter of the fresh venv")
-    args = parser.parse_args()
-    tmp = Path(tempfile.mkdtemp(prefix="bezier-ik-wheel-"))
-    dist, venv, work = tmp / "dist", tmp / "venv", tmp / "work"
-    work.mkdir()
-    env = {k: v for k, v in os.environ.items() if k not in {"PYTHONPATH", "VIRTUAL_ENV"}}
-    bin_dir = venv / "bin"
-    user_env = dict(env, PATH=f"{bin_dir}{os.pathsep}{env.get('PATH', '')}")
-    cli = str(bin_dir / "bezier-ik")
-    check = Check()
-    print(f"check_wheel: {tmp}", flush=True)
+class Installed:
+    """The steps against one temporary folder: dist/, venv/ (the fresh install), work/."""
 
-    def build() -> str:
-        run([sys.executable, "-m", "build", "--outdir", str(dist), str(ROOT)], cwd=tmp, env=env)
-        return check_artefacts(dist)
+    def __init__(self, tmp: Path, python: str) -> None:
+        self.tmp, self.python = tmp, python
+        self.dist, self.venv, self.work = tmp / "dist", tmp / "venv", tmp / "work"
+        self.work.mkdir()
+        self.env = {k: v for k, v in os.environ.items() if k not in {"PYTHONPATH", "VIRTUAL_ENV"}}
+        self.bin = self.venv / "bin"
+        self.user_env = dict(self.env, PATH=f"{self.bin}{os.pathsep}{self.env.get('PATH', '')}")
+        self.cli = str(self.bin / "bezier-ik")
 
-    def install() -> str:
-        run([args.python, "-m", "venv", "--without-pip", str(venv)], cwd=tmp, env=env)
-        (wheel,) = dist.glob("*.whl")
-        run([sys.executable, "-m", "pip", "--python", str(bin_dir / "python"), "install",
-             "--quiet", "--no-compile", str(wheel)], cwd=tmp, env=env, timeout=600)  # fmt: skip
-        where = run([str(bin_dir / "python"), "-c", "import sim; print(sim.__file__)"],
-                    cwd=work, env=user_env).stdout.strip()  # fmt: skip
+    def user(self, *args: str, code: int = 0) -> subprocess.CompletedProcess:
+        """Run the installed `bezier-ik` from the work folder, as a user would."""
+        return run([self.cli, *args], cwd=self.work, env=self.user_env, code=code)
+
+    def build(self) -> str:
+        run([sys.executable, "-m", "build", "--outdir", str(self.dist), str(ROOT)], cwd=self.tmp,
+            env=self.env)  # fmt: skip
+        return check_artefacts(self.dist)
+
+    def sdist_tests(self) -> str:
+        return check_sdist_tests(self.dist, self.tmp, self.env)
+
+    def install(self) -> str:
+        run([self.python, "-m", "venv", "--without-pip", str(self.venv)], cwd=self.tmp,
+            env=self.env)  # fmt: skip
+        (wheel,) = self.dist.glob("*.whl")
+        run([sys.executable, "-m", "pip", "--python", str(self.bin / "python"), "install",
+             "--quiet", "--no-compile", str(wheel)], cwd=self.tmp, env=self.env,
+            timeout=600)  # fmt: skip
+        where = run([str(self.bin / "python"), "-c", "import sim; print(sim.__file__)"],
+                    cwd=self.work, env=self.user_env).stdout.strip()  # fmt: skip
         if str(ROOT) in where:
             raise RuntimeError(f"sim imported from the checkout: {where}")
         return where
 
-    def commands_help() -> str:
-        version = run([cli, "--version"], cwd=work, env=user_env).stdout.strip()
+    def commands_help(self) -> str:
+        version = self.user("--version").stdout.strip()
         names = ["trials", "compare", "render", "bench", "paper"]
         for name in names:
-            run([cli, name, "--help"], cwd=work, env=user_env)
+            self.user(name, "--help")
         return f"{version}; --help of {', '.join(names)}"
 
-    def trials() -> str:
-        run([cli, "trials", "--targets", "random:2", "--scene", "random:1", "--processes", "2",
-             "--clip", "--no-progress", "--out", "trials"], cwd=work, env=user_env)  # fmt: skip
-        expect_files(work / "trials", "report.md", "trials.csv", "trials.json", "clips/*.mp4")
+    def trials(self) -> str:
+        self.user("trials", "--targets", "random:2", "--scene", "random:1", "--processes", "2",
+                  "--clip", "--no-progress", "--out", "trials")  # fmt: skip
+        expect_files(self.work / "trials", "report.md", "trials.csv", "trials.json", "clips/*.mp4")
         return "report.md, trials.csv, trials.json, clips/*.mp4"
 
-    def render() -> str:
-        run([cli, "render", "--target", "2,3", "--target", "7,1", "--size", "160x120",
-             "--no-progress", "--out", "render"], cwd=work, env=user_env)  # fmt: skip
-        run([cli, "render", "--scene", "paper-fig10b", "--format", "gif", "--fps", "20",
-             "--size", "160x120", "--no-progress", "--out", "render-gif"], cwd=work,
-            env=user_env)  # fmt: skip
-        expect_files(work / "render", "00_*.mp4", "01_*.mp4")
-        expect_files(work / "render-gif", "00_*.gif")
+    def render(self) -> str:
+        self.user("render", "--target", "2,3", "--target", "7,1", "--size", "160x120",
+                  "--no-progress", "--out", "render")  # fmt: skip
+        self.user("render", "--scene", "paper-fig10b", "--format", "gif", "--fps", "20",
+                  "--size", "160x120", "--no-progress", "--out", "render-gif")  # fmt: skip
+        expect_files(self.work / "render", "00_*.mp4", "01_*.mp4")
+        expect_files(self.work / "render-gif", "00_*.gif")
         return "2 mp4, 1 gif"
 
-    def bench() -> str:
-        run([cli, "bench", "--quick", "--solvers", "bezier,fabrik", "--no-progress", "--out",
-             "bench"], cwd=work, env=user_env)  # fmt: skip
-        expect_files(work / "bench", "bench.md", "bench.csv", "bench.json", "time.png")
+    def bench(self) -> str:
+        self.user("bench", "--quick", "--solvers", "bezier,fabrik", "--no-progress", "--out",
+                  "bench")  # fmt: skip
+        expect_files(self.work / "bench", "bench.md", "bench.csv", "bench.json", "time.png")
         return "bench.md, .csv, .json, 3 PNG"
 
-    def paper() -> str:
-        run([cli, "paper", "--quick", "--out", "paper"], cwd=work, env=user_env)
-        expect_files(work / "paper", "report.md", "fig8.png", "fig10.png")
+    def paper(self) -> str:
+        self.user("paper", "--quick", "--out", "paper")
+        expect_files(self.work / "paper", "report.md", "fig8.png", "fig10.png")
         return "report.md, fig8.png, fig10.png"
 
-    def compare() -> str:
-        run([cli, "compare", "--episodes", "1", "--solvers", "bezier,fabrik", "--no-progress",
-             "--out", "compare"], cwd=work, env=user_env)  # fmt: skip
-        expect_files(work / "compare", "compare.md", "compare.csv", "compare.json", "*.png")
+    def compare(self) -> str:
+        self.user("compare", "--episodes", "1", "--solvers", "bezier,fabrik", "--no-progress",
+                  "--out", "compare")  # fmt: skip
+        expect_files(self.work / "compare", "compare.md", "compare.csv", "compare.json", "*.png")
         return "compare.md, .csv, .json, 2 PNG"
 
-    def gym() -> str:
+    def gym(self) -> str:
         code = (
             "import gymnasium\n"
             "env = gymnasium.make('sim:BezierIK/PlanarArmReach-v0')\n"
@@ -223,21 +229,26 @@ def main() -> int:
             "env.close()\n"
             "print(obs.shape, round(float(reward), 4))\n"
         )
-        return run([str(bin_dir / "python"), "-c", code], cwd=work, env=user_env).stdout.strip()
+        python = str(self.bin / "python")
+        return run([python, "-c", code], cwd=self.work, env=self.user_env).stdout.strip()
 
-    def bad_input() -> str:
-        (work / "a-file").write_text("not a folder\n")
+    def bad_input(self) -> str:
+        (self.work / "a-file").write_text("not a folder\n")
         start = time.perf_counter()
-        done = run([cli, "bench", "--out", "a-file"], cwd=work, env=user_env, code=2)
-        out_line, out_s = one_line_error(done, "--out"), time.perf_counter() - start
+        out_line = one_line_error(self.user("bench", "--out", "a-file", code=2), "--out")
+        out_s = time.perf_counter() - start
         start = time.perf_counter()
-        done = run([cli, "trials", "--option", "nope=1"], cwd=work, env=user_env, code=2)
-        option_line, option_s = one_line_error(done, "--option"), time.perf_counter() - start
+        option_line = one_line_error(self.user("trials", "--option", "nope=1", code=2), "--option")
+        option_s = time.perf_counter() - start
         return f"--out {out_s:.2f} s, --option {option_s:.2f} s: {out_line} | {option_line}"
 
-    def broken_pipe() -> str:
-        proc = subprocess.Popen([cli, "bench", "--quick", "--solvers", "fabrik", "--no-progress",
-                                 "--out", "pipe"], cwd=work, env=user_env,
+    def interrupt(self) -> str:
+        return interrupt_trials(self.work, self.user_env, self.bin)
+
+    def broken_pipe(self) -> str:
+        env = {k: v for k, v in self.user_env.items() if k != "PYTHONUNBUFFERED"}
+        proc = subprocess.Popen([self.cli, "bench", "--quick", "--solvers", "fabrik",
+                                 "--no-progress", "--out", "pipe"], cwd=self.work, env=env,
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE)  # fmt: skip
         proc.stdout.close()  # as `| head` does once it has what it wants
         err = proc.stderr.read().decode()
@@ -246,20 +257,30 @@ def main() -> int:
             raise RuntimeError(f"exit {proc.returncode}, stderr {err[-300:]!r}")
         return f"exit {proc.returncode}, stderr empty"
 
-    check("build sdist and wheel (the wheel from the sdist)", build)
-    check("tests run from the unpacked sdist", lambda: check_sdist_tests(dist, tmp, env))
-    check("pip install <wheel> into a fresh venv, no extras", install)
-    if "pip install <wheel> into a fresh venv, no extras" not in check.failed:
-        check("--version, --help", commands_help)
-        check("trials", trials)
-        check("render", render)
-        check("bench --quick", bench)
-        check("paper --quick", paper)
-        check("compare", compare)
-        check("gymnasium.make + reset + step", gym)
-        check("bad --out / --option", bad_input)
-        check("Ctrl-C during trials", lambda: interrupt_trials(work, user_env, bin_dir))
-        check("closed stdout (| head)", broken_pipe)
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--keep", action="store_true", help="keep the temporary folder")
+    parser.add_argument("--python", default="python3", help="interpreter of the fresh venv")
+    args = parser.parse_args()
+    tmp = Path(tempfile.mkdtemp(prefix="bezier-ik-wheel-"))
+    steps = Installed(tmp, args.python)
+    check = Check()
+    print(f"check_wheel: {tmp}", flush=True)
+    check("build sdist and wheel (the wheel from the sdist)", steps.build)
+    check("tests run from the unpacked sdist", steps.sdist_tests)
+    check("pip install <wheel> into a fresh venv, no extras", steps.install)
+    if not check.failed or check.failed == ["tests run from the unpacked sdist"]:
+        check("--version, --help", steps.commands_help)
+        check("trials", steps.trials)
+        check("render", steps.render)
+        check("bench --quick", steps.bench)
+        check("paper --quick", steps.paper)
+        check("compare", steps.compare)
+        check("gymnasium.make + reset + step", steps.gym)
+        check("bad --out / --option", steps.bad_input)
+        check("Ctrl-C during trials", steps.interrupt)
+        check("closed stdout (| head)", steps.broken_pipe)
     if args.keep:
         print(f"check_wheel: kept {tmp}")
     else:

@@ -217,7 +217,7 @@ def add_common_options(
     out: str,
     seed: str | None = None,
     seed_default: int = 0,
-    progress: str = "the progress bar",
+    progress: str | None = "the progress bar",
 ) -> None:
     """Add ``--out DIR``, ``--no-progress``, and ``--seed N`` when the command draws anything.
 
@@ -226,8 +226,8 @@ def add_common_options(
         out: Default output folder.
         seed: What the seed seeds, for its help text; ``None`` adds no ``--seed``.
         seed_default: The seed's default.
-        progress: What ``--no-progress`` hides (every command takes it, so scripts can pass
-            it to any of them).
+        progress: What ``--no-progress`` hides; ``None`` for a command without progress output
+            (it still takes the flag, so that scripts can pass it to every command).
     """
     parser.add_argument(
         "--out",
@@ -244,7 +244,10 @@ def add_common_options(
             default=seed_default,
             help=f"seed of {seed} (default: {seed_default})",
         )
-    parser.add_argument(
-        "--no-progress", action="store_true", help=f"hide {progress} (default: shown)"
+    helps = (
+        f"hide {progress} (default: shown)"
+        if progress
+        else "accepted like in every command; this one shows no progress bar (default: none)"
     )
+    parser.add_argument("--no-progress", action="store_true", help=helps)
 

@@ -31,7 +31,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         out="out/paper",
         seed="the random targets",
         seed_default=RANDOM_SEED,
-        progress="progress output (this command shows none)",
+        progress=None,
     )
 
 

@@ -307,9 +307,7 @@ def trial_frames(
     _check_size(width, height)
     style = style or overlay.OverlayStyle()
     times = np.asarray(trial.times, dtype=float).ravel()
-    qpos = np.asarray(trial.qpos, dtype=float).reshape(len(times), -1)
-    when = frame_times(times, fps, hold)
-    angles = np.column_stack([np.interp(when, times, qpos[:, j]) for j in range(qpos.shape[1])])
+    when, angles = _frame_angles(trial, times, fps, hold)
     full = _hinge_qpos(model, angles) if angles.size else np.tile(model.qpos0, (len(when), 1))
     if angles.size and getattr(trial, "start", None) is not None:
         fit_camera(
@@ -321,10 +319,7 @@ def trial_frames(
     attempts = overlay.attempt_poses(final_ik)
     contacts = tuple(getattr(trial, "contacts", ()) or ())
     obstacle_ids = _obstacle_ids(model)
-    stamp = Caption(height) if caption else None
-    lines = trial_lines(trial) if caption else ()
-    settle = getattr(trial, "settle_time", None) if getattr(trial, "settled", False) else None
-    reach = float(getattr(trial, "reach_error", float("nan")))
+    stamp = _captioner(trial, height, float(times[-1])) if caption else None
     mujoco = mujoco_module()
     tip_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "tip")
     tips: list[np.ndarray] = []
@@ -347,10 +342,29 @@ def trial_frames(
                 trail = np.asarray(tips).reshape(-1, 3)
                 _draw_overlays(frames.scene, trial, ik, attempts, offset, style, trail)
             image = frames.render()
-            if stamp is not None:
-                clock = time_line(float(t), float(times[-1]), reach, settle)
-                stamp.stamp(image, [*lines, clock])
-            yield image
+            yield image if stamp is None else stamp(image, float(t))
+
+
+def _frame_angles(
+    trial: Any, times: np.ndarray, fps: float, hold: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Frame instants (F,) [s] and hinge angles (F, m-1) [rad], held after the recording."""
+    qpos = np.asarray(trial.qpos, dtype=float).reshape(len(times), -1)
+    when = frame_times(times, fps, hold)
+    angles = np.column_stack([np.interp(when, times, qpos[:, j]) for j in range(qpos.shape[1])])
+    return when, angles
+
+
+def _captioner(trial: Any, height: int, end: float) -> Any:
+    """``stamp(image, t)``: the trial's caption drawn on a frame at simulated time ``t``."""
+    caption, lines = Caption(height), trial_lines(trial)
+    settle = getattr(trial, "settle_time", None) if getattr(trial, "settled", False) else None
+    reach = float(getattr(trial, "reach_error", float("nan")))
+
+    def stamp(image: np.ndarray, t: float) -> np.ndarray:
+        return caption.stamp(image, [*lines, time_line(t, end, reach, settle)])
+
+    return stamp
 
 
 def _draw_overlays(
