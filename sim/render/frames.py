@@ -323,9 +323,13 @@ def trial_frames(
     mujoco = mujoco_module()
     tip_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "tip")
     tips: list[np.ndarray] = []
+    held: np.ndarray | None = None
     with FrameRenderer(model, width=width, height=height, quality=quality, camera=camera) as frames:
         offset = None
         for i, t in enumerate(when):
+            if held is not None:  # after the recording nothing changes: render the hold once
+                yield held.copy()
+                continue
             frames.update(full[i])
             if tip_id >= 0:
                 tips.append(frames.data.site_xpos[tip_id].copy())
@@ -342,7 +346,10 @@ def trial_frames(
                 trail = np.asarray(tips).reshape(-1, 3)
                 _draw_overlays(frames.scene, trial, ik, attempts, offset, style, trail)
             image = frames.render()
-            yield image if stamp is None else stamp(image, float(t))
+            image = image if stamp is None else stamp(image, float(t))
+            if t > times[-1] + 1e-9:
+                held = image
+            yield image
 
 
 def _frame_angles(
