@@ -27,13 +27,14 @@ _gl.configure()
 
 import gymnasium  # noqa: E402
 
-from .gym import ENV_ID  # noqa: E402 (the package's __init__ only: no MuJoCo)
+from .gym import ENV_ID, MAX_EPISODE_STEPS, REWARD_THRESHOLD  # noqa: E402 (no MuJoCo)
 
 if ENV_ID not in gymnasium.registry:
     gymnasium.register(
         id=ENV_ID,
         entry_point="sim.gym.env:PlanarArmReachEnv",
-        max_episode_steps=200,
+        max_episode_steps=MAX_EPISODE_STEPS,
+        reward_threshold=REWARD_THRESHOLD,
     )
 
 _LAZY = {

@@ -66,8 +66,10 @@ def test_make_works_in_a_fresh_process():
 
 
 def test_human_mode_is_listed_only_where_a_window_can_open():
-    modes = PlanarArmReachEnv.metadata["render_modes"]
-    assert {"rgb_array", "depth_array"} <= set(modes)
+    environment = PlanarArmReachEnv()
+    modes = environment.metadata["render_modes"]
+    environment.close()
+    assert {"rgb_array", "depth_array", "rgbd_tuple"} <= set(modes)
     assert ("human" in modes) == human_render_available()
     if not human_render_available():
         with pytest.raises(ValueError, match="human"):
@@ -86,13 +88,14 @@ def test_spaces_follow_the_actuators_and_the_slot_count():
     np.testing.assert_allclose(
         environment.action_space.high, environment.model.actuator_ctrlrange[:, 1], rtol=1e-6
     )
-    assert environment.observation_space.shape == (2 * n + 4 + OBSTACLE_FEATURES * 2,)
+    assert environment.observation_space.shape == (2 * n + 6 + OBSTACLE_FEATURES * 2,)
     obstacle = Capsule((1.5, 1.0), (2.0, 1.2), 0.2)
     obs, info = environment.reset(seed=0, options={"target": (1.0, 2.0), "obstacles": [obstacle]})
     assert environment.observation_space.contains(obs)
     np.testing.assert_allclose(obs[2 * n : 2 * n + 2], info["chain"][-1])
     np.testing.assert_allclose(obs[2 * n + 2 : 2 * n + 4], (1.0, 2.0))
-    slots = obs[2 * n + 4 :].reshape(2, OBSTACLE_FEATURES)
+    np.testing.assert_allclose(obs[2 * n + 4 : 2 * n + 6], info["chain"][-1] - (1.0, 2.0))
+    slots = obs[2 * n + 6 :].reshape(2, OBSTACLE_FEATURES)
     np.testing.assert_allclose(slots[0], (1.5, 1.0, 2.0, 1.2, 0.2, 1.0))
     np.testing.assert_array_equal(slots[1], np.zeros(OBSTACLE_FEATURES))
     np.testing.assert_allclose(link_lengths(info["chain"]), (1.5, 1.0, 0.5))
@@ -185,7 +188,7 @@ def test_a_collision_terminates_the_episode_and_is_penalised():
                 break
         assert info["collided"]
         assert info["collision_kind"] == "obstacle"
-        assert info["reward_collision"] == -10.0
+        assert info["reward_collision"] == -info["collision_penalty"] < -10.0
         assert terminated is terminate
         environment.close()
 

@@ -13,49 +13,39 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 from gymnasium import utils
-from gymnasium.envs.mujoco import MujocoEnv
-from gymnasium.spaces import Box
 
-from bezier_ik.chain import as_joints, as_point, link_lengths, reach_limits
+from bezier_ik.chain import as_point
 from bezier_ik.obstacles import Capsule
-from bezier_ik.scenes import PAPER_JOINTS
 
 from .. import _checks
 from ..pipeline.arm import COLLISION_DEPTH
-from ..pipeline.index import SceneIndex, as_capsules, set_obstacles, set_target
-from ..pipeline.scene import ARM5_SCENE, build_scene
+from ..pipeline.index import set_obstacles, set_target
 from ..problems import EpisodeSampler
+from . import MAX_EPISODE_STEPS, arguments
+from .arguments import OFFSCREEN_MODES, EpisodeEnd, human_render_available
+from .base import PlanarArmBase
+from .observation import OBSTACLE_FEATURES, observation_slices, obstacle_block
+from .reward import Reward
 
-__all__ = ["OBSTACLE_FEATURES", "PlanarArmReachEnv", "human_render_available"]
-
-OBSTACLE_FEATURES = 6
-"""Observation entries per obstacle slot: first end (2), second end (2), radius, present."""
-
-
-def human_render_available() -> bool:
-    """Whether ``render_mode="human"`` can open a window here.
-
-    It needs a display (``DISPLAY`` or ``WAYLAND_DISPLAY``) and MuJoCo on the GLFW backend
-    (``MUJOCO_GL=glfw``; ``sim`` defaults to headless ``egl``). Decided once, when this module is
-    imported, because gymnasium reads ``metadata`` from the class.
-    """
-    has_display = bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
-    return has_display and os.environ.get("MUJOCO_GL") == "glfw"
+__all__ = [
+    "OBSTACLE_FEATURES",
+    "PlanarArmReachEnv",
+    "human_render_available",
+    "observation_slices",
+]
 
 
-_RENDER_MODES = ["rgb_array", "depth_array"] + (["human"] if human_render_available() else [])
-
-
-class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
+class PlanarArmReachEnv(PlanarArmBase, utils.EzPickle):
     r"""A planar serial arm in a vertical plane reaches a target among capsule obstacles.
 
     ## Description
     The arm of ``sim.pipeline.scene.build_scene`` (by default the paper's: five unit links standing
-    straight up from the origin on a floor) moves in the world x-z plane; the solver's plane is
-    (x, y) = world (x, z). Each hinge is driven by a position actuator, so an action is the set
-    of joint-angle *setpoints* an IK solver produces (``sim.joint_angles(joints)``), not torques.
-    A target and up to ``obstacle_slots`` obstacles (discs or capsules in the plane) are drawn
-    at each reset. Lengths are in link units (the paper's links are 1 long) and MuJoCo metres.
+    straight up from the origin on a floor), or of an MJCF file (``xml_file``), moves in the world
+    x-z plane; the solver's plane is (x, y) = world (x, z). Each hinge is driven by a position
+    actuator, so an action is the set of joint-angle *setpoints* an IK solver produces
+    (``sim.joint_angles(joints)``), not torques. A target and up to ``obstacle_slots`` obstacles
+    (discs or capsules in the plane) are drawn at each reset. Lengths are in link units (the
+    paper's links are 1 long) and MuJoCo metres.
 
     ## Action Space
     ``Box(low, high, (n,), float32)`` with ``n`` joints and bounds from the actuators'
@@ -66,12 +56,14 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
     |-----|---------------------------------|-----------------|-----------------|-----------|------|
     | i   | angle setpoint of joint ``i+1`` | ctrlrange[i, 0] | ctrlrange[i, 1] | joint{i+1}| rad  |
 
-    MuJoCo clamps a setpoint outside ``ctrlrange``; ``info["out_of_range"]`` counts them. The
-    box is in radians on purpose, not normalised to [-1, 1]: an IK solver's angles go straight
-    in (wrap it in ``gymnasium.wrappers.RescaleAction`` for a learner that wants [-1, 1]).
+    A setpoint outside the box is clamped to it, as MuJoCo's ``ctrlrange`` does;
+    ``info["out_of_range"]`` counts them. The box is in radians on purpose, not normalised to
+    [-1, 1]: an IK solver's angles go straight in (wrap it in
+    ``gymnasium.wrappers.RescaleAction`` for a learner that wants [-1, 1]).
 
     ## Observation Space
-    ``Box(-inf, inf, (2n + 4 + 6K,), float64)`` with ``K = obstacle_slots``:
+    ``Box(-inf, inf, (2n + 6 + 6K,), float64)`` with ``K = obstacle_slots``
+    (:func:`observation_slices` gives the same blocks by name):
 
     | Num             | Observation                                   | Unit              |
     |-----------------|-----------------------------------------------|-------------------|
@@ -79,23 +71,41 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
     | n .. 2n-1       | joint angular velocities ``qvel``             | rad/s             |
     | 2n, 2n+1        | tip position x, y (site ``tip``)              | link units        |
     | 2n+2, 2n+3      | target position x, y                          | link units        |
-    | 2n+4+6k + 0, 1  | obstacle slot k: first end ``a`` (disc centre)| link units        |
-    | 2n+4+6k + 2, 3  | obstacle slot k: second end ``b`` (= a: disc) | link units        |
-    | 2n+4+6k + 4     | obstacle slot k: radius                       | link units        |
-    | 2n+4+6k + 5     | obstacle slot k: present (1) or empty (0)     | flag              |
+    | 2n+4, 2n+5      | tip - target, x and y                         | link units        |
+    | 2n+6+6k + 0, 1  | obstacle slot k: first end ``a`` (disc centre)| link units        |
+    | 2n+6+6k + 2, 3  | obstacle slot k: second end ``b`` (= a: disc) | link units        |
+    | 2n+6+6k + 4     | obstacle slot k: radius                       | link units        |
+    | 2n+6+6k + 5     | obstacle slot k: present (1) or empty (0)     | flag              |
 
     Empty slots are all zeros. Obstacles fill slots in the order they were given or drawn.
 
     ## Rewards
-    ``reward = reward_dist + reward_collision + reward_ctrl`` (each term is in ``info``):
+    ``reward = reward_dist + reward_ctrl + reward_collision`` (each term is in ``info``), all <= 0:
 
     - ``reward_dist = -w_dist * |tip - target|`` after the step.
-    - ``reward_collision = -w_collision`` if the arm collided during the step (a contact between
-      a link and an obstacle, the floor, or a non-adjacent link, deeper than
-      ``collision_depth``, default ``sim.pipeline.arm.COLLISION_DEPTH``, at any of the
-      ``frame_skip`` physics steps), else 0.
-    - ``reward_ctrl = -w_ctrl * |action - previous action|^2``: setpoints are absolute, so the
-      cost is on how much they jump per step (the first step compares with the reset pose).
+    - ``reward_ctrl = -w_ctrl * |u - u_prev|^2`` on the *applied* setpoints ``u`` (the action
+      clamped to the box) and the previous step's applied setpoints (at the first step: the
+      reset pose, clamped): setpoints are absolute, so the cost is on how much they jump.
+    - ``reward_collision = -P`` if the arm collided during the step (a contact between a link
+      and an obstacle, the floor, or a non-adjacent link, deeper than ``collision_depth``, at
+      any of the ``frame_skip`` physics steps), else 0, with the episode's penalty
+      ``P = w_collision + horizon * c_max`` (``info["collision_penalty"]``) and
+      ``c_max = w_dist * (reach + |target - base|) + w_ctrl * sum((high - low)^2)``.
+
+    Why: ``c_max`` bounds the cost of any collision-free step (the tip stays within ``reach``
+    of the base; clamped setpoints move at most across the box), so every collision-free
+    episode of at most ``horizon`` steps returns at least ``-horizon * c_max``, and every
+    episode with a collision at most ``-P < -horizon * c_max``. Crashing therefore scores
+    below *every* collision-free behaviour in the same episode, holding still included, no
+    matter how early the crash ends the episode; a penalty of a fixed size does not (ending
+    an episode early stops the distance cost, so a fixed penalty pays for crashing early). As
+    every term is <= 0, the best an episode can do is reach the target soon, without jumping
+    the setpoints, and settle there: the episode then ends (``terminate_on_reach``) and costs
+    nothing more. ``horizon`` must be at least the episode length (the ``TimeLimit``'s
+    ``max_episode_steps``, 200 by default): a longer episode logs one warning.
+    ``reward_threshold`` (registered, ``sim.gym.REWARD_THRESHOLD``) is a mean return that the
+    project's collision-free planner (``SolverPolicy("bezier", "plan")``) beats on the default
+    distribution and holding still does not (README, "The environment").
 
     ## Starting State
     ``qpos`` is the home pose (all zeros: the arm straight up) plus
@@ -115,36 +125,45 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
     - ``terminate_on_reach`` (default True): the tip is within ``reach_tolerance`` of the target
       and every joint turns slower than ``settle_speed`` (``info["settled"]``).
     - ``terminate_on_collision`` (default True): a collision (see Rewards) during the step.
+      With False, every step in collision costs ``P``.
 
     ### Truncation
     Left to ``TimeLimit``: ``gymnasium.make`` applies ``max_episode_steps=200`` (4 s at the
     default 50 Hz control rate).
 
     ## Simulation
-    The scene is compiled in memory by ``sim.pipeline.scene.build_scene(joints, obstacle_slots=K)``:
-    ``_initialize_simulation`` (MujocoEnv's documented hook for creating ``MjModel``/``MjData``)
-    is overridden, so no temporary XML file is written; the path handed to ``MujocoEnv`` only
-    passes its existence check and names this kind of scene. Obstacles and target are moved in
-    place at reset (``sim.pipeline.index.set_obstacles``, ``set_target``), so one model serves every
-    episode. The physics timestep is the model's (2 ms); one ``step`` is ``frame_skip``
-    (default 10) physics steps, so ``dt = 0.02 s`` and ``metadata["render_fps"] = 50``.
+    By default the scene is compiled in memory by ``build_scene(joints, obstacle_slots=K)``
+    (``_initialize_simulation``, MujocoEnv's hook for creating ``MjModel``/``MjData``, is
+    overridden; no file is written). ``xml_file`` loads an MJCF file instead: any planar chain in
+    this project's form (``sim.gym.model``: names of ``sim.pipeline.index``, hinges about world
+    ``(0, -1, 0)``, links straight up at ``qpos = 0``, a mocap ``target``), e.g. the shipped
+    ``sim/models/arm5/scene.xml``; its obstacle slots, floor and link radius are read from it.
+    Obstacles and target are moved in place at reset, so one model serves every episode. One
+    ``step`` is ``frame_skip`` (default 10) physics steps of the model's timestep (2 ms), so
+    ``dt = 0.02 s`` and ``metadata["render_fps"] = 50``; a collision is looked for after every
+    physics step. MuJoCo warnings (``info["warnings"]``) are read from ``data.warning.number``.
 
     ## Rendering
-    ``rgb_array`` (``(height, width, 3)`` uint8) and ``depth_array`` (``(height, width)``
-    float32, OpenGL depth-buffer values in [0, 1], as ``MujocoRenderer`` returns them) render
-    off-screen with no display (``MUJOCO_GL=egl`` by default, see ``sim._gl``).
-    ``human`` is listed in ``metadata["render_modes"]`` only where
-    :func:`human_render_available` (a display and ``MUJOCO_GL=glfw``), decided when this
-    module is imported: gymnasium's ``check_env`` opens a window for every listed "human" mode
-    and aborts a headless process. The default camera is the scene's ``side`` camera.
+    ``rgb_array`` ((height, width, 3) uint8), ``depth_array`` ((height, width) float32,
+    OpenGL depth-buffer values in [0, 1]) and ``rgbd_tuple`` (both) render off-screen with no
+    display (``MUJOCO_GL=egl`` by default, see ``sim._gl``). With ``fast_render`` (default)
+    shadows, multisampling, the skybox and reflections are off: in software GL they cost most of
+    a frame (``scripts/bench_env.py``). The default camera is a free camera framing what the
+    scene's ``side`` camera frames; ``default_camera_config`` (``lookat``, ``distance``,
+    ``azimuth``, ``elevation``, ...) overrides its entries; ``camera_name="side"`` (or
+    ``"overview"``) picks a fixed camera. ``human`` needs a display and ``MUJOCO_GL=glfw``; where
+    those are missing, ``render_mode="human"`` raises a ValueError saying so, whether the env is
+    constructed or made by ``gymnasium.make`` (the class lists "human", so ``make`` does not
+    swap in its pygame wrapper; an instance lists only the modes that work here, so
+    ``check_env`` does not try to open a window).
 
     ## Info
     Reset and step: ``chain`` (joint positions (n+1, 2), from MuJoCo, base first, tip last),
     ``target`` (2,), ``obstacles`` (tuple of ``bezier_ik.Capsule``), ``link_radius``,
     ``floor_height`` (paper y of the floor surface; ``-inf`` without a floor),
-    ``distance`` (|tip - target|), ``settled``. Step also: the reward terms, ``collided``,
-    ``collision_kind`` ("obstacle", "floor", "self" or ""), ``out_of_range`` and ``warnings``
-    (MuJoCo warnings raised during the step; the arm model is meant to keep this at 0).
+    ``distance`` (|tip - target|), ``settled``, ``collision_penalty`` (``P``). Step also: the
+    reward terms, ``collided``, ``collision_kind`` ("obstacle", "floor", "self" or ""),
+    ``out_of_range`` and ``warnings`` (MuJoCo warnings raised during the step).
     ``chain``, ``target``, ``obstacles`` and ``link_radius`` are what a solver needs::
 
         result = bezier_ik.SOLVERS["fabrik"](info["chain"], info["target"],
@@ -155,9 +174,12 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
     | Parameter                 | Type           | Default     | Description                  |
     |---------------------------|----------------|-------------|------------------------------|
     | ``joints``                | (m, 2) array   | paper's arm | home chain [link units]      |
-    | ``obstacle_slots``        | int            | 3           | K: slots in obs and model    |
+    | ``xml_file``              | path or None   | None        | MJCF file instead of joints  |
+    | ``frame_skip``            | int            | 10          | physics steps per ``step``   |
+    | ``default_camera_config`` | dict           | side view   | free camera's settings       |
+    | ``obstacle_slots``        | int            | 3 (file: its)| K: slots in obs and model   |
     | ``obstacle_count``        | (int, int)     | (0, K)      | drawn count, inclusive       |
-    | ``link_radius``           | float          | 0.05        | link capsules [link units]   |
+    | ``link_radius``           | float          | 0.05 (file: its)| link capsules [units]    |
     | ``obstacle_radius``       | (float, float) | (0.1, 0.3)  | drawn radius [link units]    |
     | ``capsule_probability``   | float          | 0.5         | chance of a capsule, not disc|
     | ``capsule_length``        | (float, float) | (0.2, 0.8)  | capsule axis [link units]    |
@@ -169,28 +191,38 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
     | ``collision_depth``       | float          | 1e-5        | contact depth counted [units]|
     | ``terminate_on_reach``    | bool           | True        | see Episode End              |
     | ``terminate_on_collision``| bool           | True        | see Episode End              |
-    | ``reward_dist_weight``    | float          | 1.0         | ``w_dist``                   |
-    | ``reward_collision_weight``| float         | 10.0        | ``w_collision``              |
-    | ``reward_control_weight`` | float          | 0.01        | ``w_ctrl``                   |
+    | ``reward_dist_weight``    | float >= 0     | 1.0         | ``w_dist``                   |
+    | ``reward_collision_weight``| float >= 0    | 10.0        | ``w_collision``              |
+    | ``reward_control_weight`` | float >= 0     | 0.01        | ``w_ctrl``                   |
+    | ``horizon``               | int            | 200         | steps ``P`` covers           |
     | ``reset_noise_scale``     | float          | 0.0         | start pose noise [rad]       |
-    | ``frame_skip``            | int            | 10          | physics steps per ``step``   |
+    | ``fast_render``           | bool           | True        | see Rendering                |
+    | ``render_mode``           | str or None    | None        | see Rendering                |
 
-    ``render_mode``, ``width``, ``height``, ``camera_name`` (default ``"side"``), ``camera_id``,
-    ``default_camera_config`` and ``visual_options`` are as in ``MujocoEnv``.
+    ``**kwargs`` go to ``MujocoEnv``: ``width``, ``height`` (480), ``camera_name``,
+    ``camera_id``, ``max_geom`` (1000) and ``visual_options``.
 
     ## Version History
-    * v0: initial version.
+    * v0: initial version; collision penalty that covers the horizon, control cost on the
+      applied setpoints, tip - target in the observation, ``xml_file``, ``max_geom``,
+      ``rgbd_tuple``, a free default camera, fast off-screen rendering.
     """
 
-    metadata: dict[str, Any] = {"render_modes": list(_RENDER_MODES)}  # noqa: RUF012
+    # The class lists every mode it implements, so that gymnasium.make passes "human" to the
+    # constructor (which explains what is missing) instead of wrapping it in pygame; each
+    # instance lists only the modes that work here (check_env renders every listed mode).
+    metadata: dict[str, Any] = {"render_modes": [*OFFSCREEN_MODES, "human"]}  # noqa: RUF012
 
     def __init__(
         self,
         joints: npt.ArrayLike | None = None,
         *,
-        obstacle_slots: int = 3,
+        xml_file: str | os.PathLike[str] | None = None,
+        frame_skip: int = 10,
+        default_camera_config: dict[str, Any] | None = None,
+        obstacle_slots: int | None = None,
         obstacle_count: tuple[int, int] | None = None,
-        link_radius: float = 0.05,
+        link_radius: float | None = None,
         obstacle_radius: tuple[float, float] = (0.1, 0.3),
         capsule_probability: float = 0.5,
         capsule_length: tuple[float, float] = (0.2, 0.8),
@@ -205,112 +237,59 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
         reward_dist_weight: float = 1.0,
         reward_collision_weight: float = 10.0,
         reward_control_weight: float = 0.01,
+        horizon: int = MAX_EPISODE_STEPS,
         reset_noise_scale: float = 0.0,
-        frame_skip: int = 10,
+        fast_render: bool = True,
         render_mode: str | None = None,
-        width: int = 480,
-        height: int = 480,
-        camera_name: str | None = None,
-        camera_id: int | None = None,
-        default_camera_config: dict[str, float] | None = None,
-        visual_options: dict[int, bool] | None = None,
+        **kwargs: Any,
     ) -> None:
-        arguments = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
-        utils.EzPickle.__init__(self, **arguments)
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            hint = " ('human' needs a display and MUJOCO_GL=glfw)" if render_mode == "human" else ""
-            raise ValueError(
-                f"render_mode: expected None or one of {self.metadata['render_modes']}, "
-                f"got {render_mode!r}{hint}"
-            )
-
-        self._home = as_joints(PAPER_JOINTS if joints is None else joints, name="joints")
-        self._lengths = link_lengths(self._home)
-        r_min, self._reach = reach_limits(self._lengths)
-        self._slots = _checks.count("obstacle_slots", obstacle_slots, low=0)
-        self._link_radius = _checks.number("link_radius", link_radius, low=0.0, open_low=True)
-        # The episode distribution; the floor is read from the compiled model.
-        distribution = _distribution(
-            self._slots,
-            obstacle_count,
-            obstacle_radius,
-            capsule_probability,
-            capsule_length,
-            obstacle_margin,
-            target_distance,
-            target_clearance,
+        given = {k: v for k, v in locals().items() if k not in ("self", "kwargs", "__class__")}
+        utils.EzPickle.__init__(self, **given, **kwargs)
+        self._end = EpisodeEnd.checked(
+            reach_tolerance, settle_speed, terminate_on_reach, terminate_on_collision
         )
-        self._reach_tolerance = _checks.number(
-            "reach_tolerance", reach_tolerance, low=0.0, open_low=True
-        )
-        self._settle_speed = _checks.number("settle_speed", settle_speed, low=0.0)
-        self._collision_depth = _checks.number("collision_depth", collision_depth, low=0.0)
-        self._terminate_on_reach = bool(terminate_on_reach)
-        self._terminate_on_collision = bool(terminate_on_collision)
-        self._w_dist = _checks.number("reward_dist_weight", reward_dist_weight)
-        self._w_collision = _checks.number("reward_collision_weight", reward_collision_weight)
-        self._w_ctrl = _checks.number("reward_control_weight", reward_control_weight)
         self._reset_noise_scale = _checks.number("reset_noise_scale", reset_noise_scale, low=0.0)
-        frame_skip = _checks.count("frame_skip", frame_skip, low=1)
-        self._options: dict[str, Any] = {}
-
-        n = len(self._lengths)
-        observation_space = Box(
-            low=-np.inf,
-            high=np.inf,
-            shape=(2 * n + 4 + OBSTACLE_FEATURES * self._slots,),
-            dtype=np.float64,
-        )
-        MujocoEnv.__init__(
+        PlanarArmBase.__init__(
             self,
-            _MODEL_PATH,
-            frame_skip,
-            observation_space=observation_space,
-            render_mode=render_mode,
-            width=width,
-            height=height,
-            camera_id=camera_id,
-            camera_name=("side" if camera_name is None and camera_id is None else camera_name),
+            joints=joints,
+            xml_file=xml_file,
+            obstacle_slots=obstacle_slots,
+            link_radius=link_radius,
+            frame_skip=frame_skip,
             default_camera_config=default_camera_config,
-            visual_options=visual_options,
+            fast_render=fast_render,
+            render_mode=render_mode,
+            collision_depth=collision_depth,
+            mujoco_kwargs=kwargs,
         )
-        self.metadata = {
-            "render_modes": list(_RENDER_MODES),
-            "render_fps": round(1.0 / self.dt),
-        }
-        self._scene = SceneIndex(self.model)
-        self._floor_height = self._scene.floor_height(self.model)
         self._sampler = EpisodeSampler(
             base=self._home[0].copy(),
             reach=self._reach,
-            r_min=r_min,
+            r_min=self._r_min,
             link_radius=self._link_radius,
             floor=self._floor_height,
-            **distribution,
+            **arguments.distribution(
+                self._slots,
+                obstacle_count,
+                obstacle_radius,
+                capsule_probability,
+                capsule_length,
+                obstacle_margin,
+                target_distance,
+                target_clearance,
+            ),
         )
+        self._reward = Reward(
+            weights=(reward_dist_weight, reward_control_weight, reward_collision_weight),
+            horizon=horizon,
+            reach=self._reach,
+            base=self._home[0],
+            box=self.model.actuator_ctrlrange,
+        )
+        self._options: dict[str, Any] = {}
         self._target = np.zeros(2)
         self._obstacles: tuple[Capsule, ...] = ()
-        self._previous_action = np.zeros(n)
-        self._collision_kind = ""
-
-    # ---- MujocoEnv hooks ---------------------------------------------------------------------
-
-    def _initialize_simulation(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
-        """Compile the scene in memory (no XML file) with K obstacle slots."""
-        model = build_scene(self._home, link_radius=self._link_radius, obstacle_slots=self._slots)
-        model.vis.global_.offwidth = max(model.vis.global_.offwidth, self.width)
-        model.vis.global_.offheight = max(model.vis.global_.offheight, self.height)
-        return model, mujoco.MjData(model)
-
-    def _step_mujoco_simulation(self, ctrl: np.ndarray, n_frames: int) -> None:
-        # One physics step at a time, so that a contact is seen at every step, not only at
-        # the end of the control period.
-        self.data.ctrl[:] = ctrl
-        self._collision_kind = ""
-        for _ in range(n_frames):
-            mujoco.mj_step(self.model, self.data)
-            if self.data.ncon and not self._collision_kind:
-                self._collision_kind = self._scene.collision_kind(self.data, self._collision_depth)
+        self._obstacle_obs = obstacle_block((), self._slots)
 
     def reset_model(self) -> np.ndarray:
         """Start pose, then the episode's target and obstacles (drawn or from ``options``)."""
@@ -318,20 +297,20 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
         qpos = self.init_qpos + self.np_random.uniform(-noise, noise, size=self.model.nq)
         self.set_state(qpos, np.zeros(self.model.nv))
         options = self._options
-        start = self._chain()
         if "target" in options:
             target = as_point(options["target"], name="options['target']")
         else:
             target = self._sampler.target(self.np_random)
         if "obstacles" in options:
-            obstacles = _given_obstacles(options["obstacles"], self._slots)
+            obstacles = arguments.given_obstacles(options["obstacles"], self._slots)
         else:
-            obstacles = self._sampler.obstacles(self.np_random, start, target)
+            obstacles = self._sampler.obstacles(self.np_random, self.chain(), target)
         self._target, self._obstacles = target, obstacles
         set_obstacles(self.model, obstacles, self._scene)
         set_target(self.model, self.data, target, self._scene)
         mujoco.mj_forward(self.model, self.data)
-        self._previous_action = self.data.qpos.copy()
+        self._obstacle_obs = obstacle_block(obstacles, self._slots)
+        self._reward.start(target, self.data.qpos)
         return self._get_obs()
 
     def reset(
@@ -342,13 +321,7 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
         Raises:
             ValueError: Unknown option keys, a bad target, or more obstacles than slots.
         """
-        options = dict(options or {})
-        unknown = sorted(set(options) - {"target", "obstacles"})
-        if unknown:
-            raise ValueError(
-                f"reset options: unknown key(s) {unknown}; valid keys: 'target', 'obstacles'"
-            )
-        self._options = options
+        self._options = arguments.reset_options(options)
         try:
             return super().reset(seed=seed, options=options)
         finally:
@@ -369,60 +342,41 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
                 f"action: expected joint-angle setpoints of shape {self.action_space.shape} "
                 f"[rad], got shape {action.shape}"
             )
-        if not np.all(np.isfinite(action)):
+        if not np.isfinite(action).all():
             raise ValueError(f"action: expected finite setpoints [rad], got {action}")
-        warnings_before = sum(int(w.number) for w in self.data.warning)
-        self.do_simulation(action, self.frame_skip)
-
-        low, high = self.model.actuator_ctrlrange.T
-        out_of_range = int(np.count_nonzero((action < low) | (action > high)))
-        collided = bool(self._collision_kind)
+        applied = self._reward.clamp(action)
+        warnings_before = self.warning_count()
+        self._step_mujoco_simulation(applied, self.frame_skip)
+        collided = bool(self.collision_kind)
         info = self._state_info()
-        reward_dist = -self._w_dist * info["distance"]
-        reward_collision = -self._w_collision if collided else 0.0
-        reward_ctrl = -self._w_ctrl * float(np.sum((action - self._previous_action) ** 2))
-        self._previous_action = action.copy()
-        reward = reward_dist + reward_collision + reward_ctrl
+        terms = self._reward.step(info["distance"], collided, applied)
+        info.update(terms)
         info.update(
-            reward_dist=reward_dist,
-            reward_collision=reward_collision,
-            reward_ctrl=reward_ctrl,
             collided=collided,
-            collision_kind=self._collision_kind,
-            out_of_range=out_of_range,
-            warnings=sum(int(w.number) for w in self.data.warning) - warnings_before,
+            collision_kind=self.collision_kind,
+            out_of_range=int(np.count_nonzero(applied != action)),
+            warnings=self.warning_count() - warnings_before,
         )
-        terminated = (self._terminate_on_reach and info["settled"]) or (
-            self._terminate_on_collision and collided
+        terminated = (self._end.on_reach and info["settled"]) or (
+            self._end.on_collision and collided
         )
         if self.render_mode == "human":
             self.render()
         # Truncation is left to the TimeLimit wrapper that gymnasium.make adds.
-        return self._get_obs(), float(reward), bool(terminated), False, info
-
-    # ---- observation and info ----------------------------------------------------------------
-
-    def _chain(self) -> np.ndarray:
-        return self._scene.chain(self.data)
+        reward = terms["reward_dist"] + terms["reward_ctrl"] + terms["reward_collision"]
+        return self._get_obs(), reward, bool(terminated), False, info
 
     def _get_obs(self) -> np.ndarray:
-        slots = np.zeros((self._slots, OBSTACLE_FEATURES))
-        for k, obstacle in enumerate(self._obstacles):
-            slots[k] = (*obstacle.a, *obstacle.b, obstacle.radius, 1.0)
+        tip = self.data.site_xpos[self._scene.tip_site, [0, 2]]
+        target = self._target
         return np.concatenate(
-            [
-                self.data.qpos,
-                self.data.qvel,
-                self._scene.tip(self.data),
-                self._target,
-                slots.ravel(),
-            ]
+            [self.data.qpos, self.data.qvel, tip, target, tip - target, self._obstacle_obs]
         )
 
     def _state_info(self) -> dict[str, Any]:
-        chain = self._chain()
+        chain = self.chain()
         distance = math.hypot(*(chain[-1] - self._target))
-        speed = float(np.max(np.abs(self.data.qvel))) if self.model.nv else 0.0
+        speed = float(np.abs(self.data.qvel).max()) if self.model.nv else 0.0
         return {
             "chain": chain,
             "target": self._target.copy(),
@@ -430,69 +384,16 @@ class PlanarArmReachEnv(MujocoEnv, utils.EzPickle):
             "link_radius": self._link_radius,
             "floor_height": self._floor_height,
             "distance": distance,
-            "settled": bool(distance <= self._reach_tolerance and speed <= self._settle_speed),
+            "settled": self._end.settled(distance, speed),
+            "collision_penalty": self._reward.penalty,
         }
-
-    # ---- episode distribution ----------------------------------------------------------------
-
-    @property
-    def reach(self) -> float:
-        """Length of the chain: the outer radius of its workspace [link units]."""
-        return self._reach
-
-    @property
-    def obstacle_slots(self) -> int:
-        """Number of obstacle slots K in the model and the observation."""
-        return self._slots
 
     @property
     def reach_tolerance(self) -> float:
         """Tip error under which the arm counts as on the target [link units]."""
-        return self._reach_tolerance
+        return self._end.reach_tolerance
 
-
-# ---- helpers ---------------------------------------------------------------------------------
-
-# MujocoEnv only checks that this path exists; the model itself comes from build_scene.
-_MODEL_PATH = str(ARM5_SCENE)
-
-
-def _given_obstacles(value: Any, slots: int) -> tuple[Capsule, ...]:
-    items = as_capsules(value, "options['obstacles']")
-    if len(items) > slots:
-        raise ValueError(
-            f"options['obstacles']: expected at most obstacle_slots={slots} obstacles, "
-            f"got {len(items)}"
-        )
-    return items
-
-
-def _distribution(
-    slots: int,
-    obstacle_count: tuple[int, int] | None,
-    obstacle_radius: tuple[float, float],
-    capsule_probability: float,
-    capsule_length: tuple[float, float],
-    obstacle_margin: float,
-    target_distance: tuple[float, float],
-    target_clearance: float,
-) -> dict[str, Any]:
-    """The validated episode distribution: keyword arguments of ``EpisodeSampler``."""
-    low, high = (0, slots) if obstacle_count is None else obstacle_count
-    count = (_checks.count("obstacle_count[0]", low), _checks.count("obstacle_count[1]", high))
-    if not count[0] <= count[1] <= slots:
-        raise ValueError(
-            f"obstacle_count: expected 0 <= low <= high <= obstacle_slots={slots}, "
-            f"got {obstacle_count!r}"
-        )
-    return {
-        "obstacle_count": count,
-        "obstacle_radius": _checks.interval("obstacle_radius", obstacle_radius, low=0.0),
-        "capsule_probability": _checks.number(
-            "capsule_probability", capsule_probability, low=0.0, high=1.0
-        ),
-        "capsule_length": _checks.interval("capsule_length", capsule_length, low=0.0),
-        "margin": _checks.number("obstacle_margin", obstacle_margin, low=0.0),
-        "target_distance": _checks.interval("target_distance", target_distance, low=0.0, high=1.0),
-        "target_clearance": _checks.number("target_clearance", target_clearance, low=0.0),
-    }
+    @property
+    def horizon(self) -> int:
+        """Longest episode the collision penalty covers [steps]."""
+        return self._reward.horizon
