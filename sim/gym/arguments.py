@@ -11,6 +11,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from bezier_ik.obstacles import Capsule
 
 from .. import _checks
@@ -193,9 +195,14 @@ class EpisodeEnd:
             bool(terminate_on_collision),
         )
 
-    def settled(self, distance: float, speed: float) -> bool:
-        """On the target (``distance`` [link units]) and slower than ``settle_speed`` [rad/s]."""
-        return distance <= self.reach_tolerance and speed <= self.settle_speed
+    def settled(self, distance: float, qvel: np.ndarray) -> bool:
+        """On the target (``distance`` [link units]), every joint slower than ``settle_speed``.
+
+        The speeds ``qvel`` [rad/s] are looked at only on the target (most steps are not).
+        """
+        if distance > self.reach_tolerance:
+            return False
+        return not qvel.size or float(np.abs(qvel).max()) <= self.settle_speed
 
 
 RESET_OPTIONS = ("target", "obstacles")

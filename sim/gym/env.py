@@ -364,10 +364,10 @@ class PlanarArmReachEnv(PlanarArmBase, utils.EzPickle):
             self.render()
         # Truncation is left to the TimeLimit wrapper that gymnasium.make adds.
         reward = terms["reward_dist"] + terms["reward_ctrl"] + terms["reward_collision"]
-        return self._get_obs(), reward, bool(terminated), False, info
+        return self._get_obs(info["chain"][-1]), reward, bool(terminated), False, info
 
-    def _get_obs(self) -> np.ndarray:
-        tip = self.data.site_xpos[self._scene.tip_site, [0, 2]]
+    def _get_obs(self, tip: np.ndarray | None = None) -> np.ndarray:
+        tip = self.chain()[-1] if tip is None else tip
         target = self._target
         return np.concatenate(
             [self.data.qpos, self.data.qvel, tip, target, tip - target, self._obstacle_obs]
@@ -376,7 +376,6 @@ class PlanarArmReachEnv(PlanarArmBase, utils.EzPickle):
     def _state_info(self) -> dict[str, Any]:
         chain = self.chain()
         distance = math.hypot(*(chain[-1] - self._target))
-        speed = float(np.abs(self.data.qvel).max()) if self.model.nv else 0.0
         return {
             "chain": chain,
             "target": self._target.copy(),
@@ -384,7 +383,7 @@ class PlanarArmReachEnv(PlanarArmBase, utils.EzPickle):
             "link_radius": self._link_radius,
             "floor_height": self._floor_height,
             "distance": distance,
-            "settled": self._end.settled(distance, speed),
+            "settled": self._end.settled(distance, self.data.qvel),
             "collision_penalty": self._reward.penalty,
         }
 
