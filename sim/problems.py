@@ -247,9 +247,7 @@ def trial_scenes(seed: int, n: int) -> list[Case]:
     return scenes
 
 
-def paper_targets(
-    count: int, seed: int, joints: npt.ArrayLike = PAPER_JOINTS
-) -> np.ndarray:
+def paper_targets(count: int, seed: int, joints: npt.ArrayLike = PAPER_JOINTS) -> np.ndarray:
     """Seeded reachable targets (count, 2), uniform by area over the paper's test region.
 
     The region is the quarter annulus right of and above the base, between 0.4 and 1 times the
@@ -263,9 +261,7 @@ def paper_targets(
     return chain[0] + points
 
 
-def capsule_scenes(
-    seed: int, n: int, count: int, solve: Callable[..., object]
-) -> list[Case]:
+def capsule_scenes(seed: int, n: int, count: int, solve: Callable[..., object]) -> list[Case]:
     """Scenes of ``count`` capsules dropped on or near the default pose's links.
 
     Args:

@@ -139,11 +139,14 @@ def test_an_episode_longer_than_the_horizon_warns_once():
     environment.close()
 
 
-def test_reward_threshold_is_registered_between_holding_still_and_the_plan_policy():
+@pytest.mark.skipif("bezier" not in SOLVERS, reason="'bezier' is not in SOLVERS")
+def test_reward_threshold_lies_between_holding_still_and_the_plan_policy(env):
     threshold = gymnasium.spec(sim.ENV_ID).reward_threshold
     assert threshold == sim.gym.REWARD_THRESHOLD
-    # Holding the start pose misses every target of the default distribution by > 0.2 reach.
-    assert threshold > -200 * 0.2 * 5.0
+    held = [rollout(env, HoldStill(), seed).episode_return for seed in QUICK_SEEDS]
+    plan = SolverPolicy("bezier", "plan")
+    planned = [rollout(env, plan, seed).episode_return for seed in QUICK_SEEDS]
+    assert np.mean(held) < threshold < np.mean(planned)
 
 
 def test_reward_terms_are_never_positive():

@@ -62,9 +62,7 @@ def test_moving_path_is_a_closed_circle_of_small_steps():
     path = moving_circle(100)
     assert path.shape == (101, 2)
     np.testing.assert_allclose(path[0], path[-1], atol=1e-12)
-    np.testing.assert_allclose(
-        np.hypot(*(path - MOVING_CENTER).T), MOVING_RADIUS, atol=1e-12
-    )
+    np.testing.assert_allclose(np.hypot(*(path - MOVING_CENTER).T), MOVING_RADIUS, atol=1e-12)
     steps = np.hypot(*np.diff(path, axis=0).T)
     assert steps.max() < 0.15
     assert np.hypot(*path.T).max() < TOTAL

@@ -167,5 +167,3 @@ class ContactLog:
             names = (self.index.names[pair[0]], self.index.names[pair[1]])
             out.append(Contact(time, self._kind(pair), names, -dist))
         return tuple(out)
-
-

@@ -139,5 +139,3 @@ def check_backend() -> None:
     status = backend_status()
     if status is not None:
         raise RenderUnavailableError(status)
-
-

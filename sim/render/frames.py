@@ -225,5 +225,3 @@ def _obstacle_ids(model: mujoco.MjModel) -> dict[str, int]:
         for i in range(model.ngeom)
         if model.geom(i).name.startswith("obstacle")
     }
-
-

@@ -19,6 +19,7 @@ from ..records import jsonable
 
 __all__ = ["figure", "fmt", "markdown_table", "write_csv", "write_json"]
 
+
 def write_json(payload: Any, path: str | os.PathLike[str], *, indent: int = 2) -> Path:
     """Write :func:`jsonable` of ``payload`` to ``path`` (UTF-8, trailing newline)."""
     path = Path(path)
