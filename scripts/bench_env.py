@@ -185,7 +185,8 @@ def vector_table(args: argparse.Namespace) -> None:
             envs.close()
     single = step_rate(gymnasium.make(sim.ENV_ID), args.steps, args.seed, args.steps)
     print(
-        f"\n| vector env | steps/s (autoreset included) | x gymnasium.make single ({single:,.0f}) |"
+        "\n| vector env | steps/s (autoreset included) | "
+        f"x single env, resets excluded ({single:,.0f}) |"
     )
     print("|---|---|---|")
     for name, rate in rates.items():

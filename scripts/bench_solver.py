@@ -56,8 +56,12 @@ def run(solver: Callable, targets, **options) -> dict:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=1000, help="targets per set (default 1000)")
-    parser.add_argument("--n-linear", type=int, default=50,
-                        help="targets for the slow paper-linear mode (default 50)")
+    parser.add_argument(
+        "--n-linear",
+        type=int,
+        default=50,
+        help="targets for the slow paper-linear mode (default 50)",
+    )
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--obstacles", action="store_true", help="also time obstacle scenes")
     args = parser.parse_args()
@@ -65,10 +69,14 @@ def main() -> int:
         "random": fk_targets(stream(args.seed, "random"), args.n),
         "near-base": annulus_points(stream(args.seed, "near-base"), args.n, 0.0, 1.5),
     }
-    print(f"# bench_solver: {platform.platform()}, {os.cpu_count()} CPUs, Python "
-          f"{platform.python_version()}, numpy {np.__version__}, seed {args.seed}")
-    print("| set | solver | n | median µs | p95 µs | max µs | iters (median) | worst tip err "
-          "| worst link err | success | median / FABRIK | p95 / FABRIK |")
+    print(
+        f"# bench_solver: {platform.platform()}, {os.cpu_count()} CPUs, Python "
+        f"{platform.python_version()}, numpy {np.__version__}, seed {args.seed}"
+    )
+    print(
+        "| set | solver | n | median µs | p95 µs | max µs | iters (median) | worst tip err "
+        "| worst link err | success | median / FABRIK | p95 / FABRIK |"
+    )
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name, targets in sets.items():
         ref = run(SOLVERS["fabrik"], targets, tol=1e-10, max_iter=10_000)
@@ -79,10 +87,12 @@ def main() -> int:
             "bezier-paper-linear": run(SOLVERS["bezier-paper-linear"], targets[: args.n_linear]),
         }
         for solver, r in rows.items():
-            print(f"| {name} | {solver} | {r['n']} | {r['median_us']:.1f} | {r['p95_us']:.1f} | "
-                  f"{r['max_us']:.1f} | {r['iterations']:.0f} | {r['worst_error']:.2e} | "
-                  f"{r['worst_link']:.2e} | {r['success']:.1%} | "
-                  f"{r['median_us'] / ref['median_us']:.2f} | {r['p95_us'] / ref['p95_us']:.2f} |")
+            print(
+                f"| {name} | {solver} | {r['n']} | {r['median_us']:.1f} | {r['p95_us']:.1f} | "
+                f"{r['max_us']:.1f} | {r['iterations']:.0f} | {r['worst_error']:.2e} | "
+                f"{r['worst_link']:.2e} | {r['success']:.1%} | "
+                f"{r['median_us'] / ref['median_us']:.2f} | {r['p95_us'] / ref['p95_us']:.2f} |"
+            )
         sys.stdout.flush()
     if args.obstacles:
         print("\n| capsules | scenes | median µs | p95 µs | solved (REACHED) | default pose free |")
@@ -99,8 +109,10 @@ def main() -> int:
                 solved += r.reached
                 free += bool(r.info.get("default_free"))
             t = np.array(times) * 1e6
-            print(f"| {count} | {len(scenes)} | {np.median(t):.0f} | {np.percentile(t, 95):.0f} |"
-                  f" {solved / len(scenes):.1%} | {free / len(scenes):.1%} |")
+            print(
+                f"| {count} | {len(scenes)} | {np.median(t):.0f} | {np.percentile(t, 95):.0f} |"
+                f" {solved / len(scenes):.1%} | {free / len(scenes):.1%} |"
+            )
     return 0
 
 

@@ -51,23 +51,36 @@ def main() -> None:
     sim_time = sum(r.sim_time for r in results)
     physics_steps = sim_time / model.opt.timestep
     settle = [r.settle_time for r in results if r.settled]
-    print(f"machine: {platform.machine()}, {os.cpu_count()} CPUs, Python "
-          f"{platform.python_version()}, mujoco {mujoco.__version__}")
-    print(f"settings: solver {args.solver}, motion {args.motion}, timestep "
-          f"{model.opt.timestep} s, {len(results)} trials (9 paper targets x {args.repeats})")
+    print(
+        f"machine: {platform.machine()}, {os.cpu_count()} CPUs, Python "
+        f"{platform.python_version()}, mujoco {mujoco.__version__}"
+    )
+    print(
+        f"settings: solver {args.solver}, motion {args.motion}, timestep "
+        f"{model.opt.timestep} s, {len(results)} trials (9 paper targets x {args.repeats})"
+    )
     print(f"trials per second (one core): {len(results) / wall:.0f}")
-    print(f"wall time per trial: {1e3 * wall / len(results):.2f} ms "
-          f"(of which IK {1e3 * sum(r.ik_time for r in results) / len(results):.3f} ms)")
-    print(f"simulated time to settle: median {statistics.median(settle):.3f} s, max "
-          f"{max(settle):.3f} s; settled {len(settle)}/{len(results)}")
-    print(f"simulated time per trial: {sim_time / len(results):.3f} s; real-time factor "
-          f"{sim_time / wall:.0f}x")
+    print(
+        f"wall time per trial: {1e3 * wall / len(results):.2f} ms "
+        f"(of which IK {1e3 * sum(r.ik_time for r in results) / len(results):.3f} ms)"
+    )
+    print(
+        f"simulated time to settle: median {statistics.median(settle):.3f} s, max "
+        f"{max(settle):.3f} s; settled {len(settle)}/{len(results)}"
+    )
+    print(
+        f"simulated time per trial: {sim_time / len(results):.3f} s; real-time factor "
+        f"{sim_time / wall:.0f}x"
+    )
     print(f"reach error: max {max(r.reach_error for r in results):.2e} link units")
-    print(f"baseline: bare mj_step {1e6 * step_wall:.2f} us/step -> real-time factor "
-          f"{model.opt.timestep / step_wall:.0f}x; trial loop costs "
-          f"{wall / physics_steps / step_wall:.2f}x bare stepping per physics step")
-    print(f"ratio: trial RTF / bare RTF = "
-          f"{(sim_time / wall) / (model.opt.timestep / step_wall):.2f}")
+    print(
+        f"baseline: bare mj_step {1e6 * step_wall:.2f} us/step -> real-time factor "
+        f"{model.opt.timestep / step_wall:.0f}x; trial loop costs "
+        f"{wall / physics_steps / step_wall:.2f}x bare stepping per physics step"
+    )
+    print(
+        f"ratio: trial RTF / bare RTF = {(sim_time / wall) / (model.opt.timestep / step_wall):.2f}"
+    )
 
 
 if __name__ == "__main__":

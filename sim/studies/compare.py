@@ -150,7 +150,10 @@ class Comparison:
 
 def _make_env(obstacles: int, max_steps: int, env_kwargs: Mapping[str, Any]) -> Any:
     return gymnasium.make(
-        ENV_ID, max_episode_steps=max_steps, obstacle_slots=obstacles, **dict(env_kwargs)
+        ENV_ID,
+        max_episode_steps=max_steps,
+        obstacle_slots=obstacles,
+        **{"horizon": max_steps, **dict(env_kwargs)},  # the collision penalty covers the limit
     )
 
 
