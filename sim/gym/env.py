@@ -95,17 +95,17 @@ class PlanarArmReachEnv(PlanarArmBase, utils.EzPickle):
     Why: ``c_max`` bounds the cost of any collision-free step (the tip stays within ``reach``
     of the base; clamped setpoints move at most across the box), so every collision-free
     episode of at most ``horizon`` steps returns at least ``-horizon * c_max``, and every
-    episode with a collision at most ``-P < -horizon * c_max``. Crashing therefore scores
-    below *every* collision-free behaviour in the same episode, holding still included, no
-    matter how early the crash ends the episode; a penalty of a fixed size does not (ending
-    an episode early stops the distance cost, so a fixed penalty pays for crashing early). As
+    episode with a collision at most ``-P < -horizon * c_max`` (``w_collision > 0``). Crashing
+    therefore scores below *every* collision-free behaviour in the same episode, holding still
+    included, however early the crash ends the episode; a fixed penalty does not (ending an
+    episode early stops the distance cost, so a fixed penalty pays for crashing early). As
     every term is <= 0, the best an episode can do is reach the target soon, without jumping
     the setpoints, and settle there: the episode then ends (``terminate_on_reach``) and costs
     nothing more. ``horizon`` must be at least the episode length (the ``TimeLimit``'s
     ``max_episode_steps``, 200 by default): a longer episode logs one warning.
     ``reward_threshold`` (registered, ``sim.gym.REWARD_THRESHOLD``) is a mean return that the
-    project's collision-free planner (``SolverPolicy("bezier", "plan")``) beats on the default
-    distribution and holding still does not (README, "The environment").
+    project's planner (``SolverPolicy("bezier", "plan")``, which collides in 4 of 100 default
+    episodes) beats and holding still does not (README, "The environment").
 
     ## Starting State
     ``qpos`` is the home pose (all zeros: the arm straight up) plus
