@@ -35,6 +35,7 @@ __all__ = [
 ]
 
 
+
 def write_json(payload: Any, path: str | os.PathLike[str], *, indent: int = 2) -> Path:
     """Write :func:`jsonable` of ``payload`` to ``path`` atomically (UTF-8, trailing newline)."""
     return write_text(path, json.dumps(jsonable(payload), indent=indent) + "\n")
