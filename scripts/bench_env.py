@@ -199,7 +199,7 @@ def returns_table(args: argparse.Namespace) -> None:
     policies: dict[str, Callable] = {
         "crash (base joint into the floor)": CrashIntoFloor(env.action_space.high),
         "hold still": HoldStill(),
-        'SolverPolicy("bezier", "plan")': SolverPolicy("bezier", "plan"),
+        'SolverPolicy("bezier", "plan", env=env)': SolverPolicy("bezier", "plan", env=env),
     }
     seeds = range(args.seed, args.seed + args.returns)
     print(

@@ -88,8 +88,8 @@ def train(args: argparse.Namespace) -> dict:
     held_out = range(10_000, 10_000 + args.eval_episodes)
     references = {"hold still": mean_return(env, HoldStill(), held_out)}
     if not args.no_plan:
-        references['SolverPolicy("bezier", "plan")'] = mean_return(
-            env, SolverPolicy("bezier", "plan"), held_out
+        references['SolverPolicy("bezier", "plan", env=env)'] = mean_return(
+            env, SolverPolicy("bezier", "plan", env=env), held_out
         )
     strategy = cma.CMAEvolutionStrategy(
         np.zeros(LinearPolicy.size(n)),

@@ -191,3 +191,29 @@ def test_a_thin_obstacle_between_samples_is_not_missed():
     path = plan_path(a, b, checker, margin=0.01)
     assert path.direct_clearance > 0.01
     assert path.planned or path.certified == -math.inf  # never the straight ramp, certified
+
+
+def _episode(env, policy, seed):
+    obs, info = env.reset(seed=seed)
+    collided = False
+    while True:
+        obs, _, terminated, truncated, info = env.step(policy(obs, info))
+        collided |= info["collided"]
+        if terminated or truncated:
+            return collided, info["settled"]
+
+
+def test_a_plan_policy_given_its_env_follows_the_path_where_plain_setpoints_collide():
+    import gymnasium
+
+    from sim import ENV_ID
+    from sim.gym.policy import SolverPolicy
+
+    env = gymnasium.make(ENV_ID)
+    try:
+        # Seed 47: the planned path clears a disc, but setpoints stepped at 4 rad/s without the
+        # motion's dynamics let the distal links swing into it.
+        assert _episode(env, SolverPolicy("bezier", "plan"), 47) == (True, False)
+        assert _episode(env, SolverPolicy("bezier", "plan", env=env), 47) == (False, True)
+    finally:
+        env.close()

@@ -15,9 +15,10 @@ from bezier_ik.obstacles import Floor
 from bezier_ik.result import IKResult
 from bezier_ik.solvers import get_solver
 
-from ..pipeline.motion import RestToRest
+from ..pipeline.motion import MAX_JOINT_ACCEL, RestToRest
 from ..pipeline.params import joint_ranges
 from ..pipeline.plan import PLAN_MARGIN, JointPath, PathChecker, end_margin, plan_path
+from ..pipeline.servo import Feedforward
 from ..pipeline.setpoints import joint_angles
 
 __all__ = ["MODES", "SolverPolicy"]
@@ -70,6 +71,7 @@ class SolverPolicy:
         *,
         avoid_floor: bool = True,
         max_step: float = 0.08,
+        env: Any = None,
         **solver_options: Any,
     ) -> None:
         """Look the solver up and check the mode.
@@ -80,6 +82,12 @@ class SolverPolicy:
             avoid_floor: Pass the scene's floor to the solver as an obstacle.
             max_step: ``"plan"`` mode: how far the setpoints move along the path per call, in
                 the max-norm of joint changes [rad] (0.08 is 4 rad/s at the env's 0.02 s step).
+            env: ``"plan"`` mode: the environment the policy drives (wrapped or not). With it
+                the setpoints carry the planned motion's dynamics forward
+                (:mod:`sim.pipeline.servo`) at the env's step ``dt``, and the path's segments
+                accelerate at most :data:`sim.pipeline.motion.MAX_JOINT_ACCEL`, as a trial's
+                ``interpolate`` motion does: the servos then stay on the certified path. Without
+                it the setpoints step along the path as they are.
             **solver_options: Passed to the solver at every solve.
 
         Raises:
@@ -91,6 +99,11 @@ class SolverPolicy:
         if not (isinstance(max_step, int | float) and math.isfinite(max_step) and max_step > 0):
             raise ValueError(f"max_step: expected a number > 0 [rad], got {max_step!r}")
         self.max_step = float(max_step)
+        self._feedforward, self._dt = None, 1.0
+        if env is not None:
+            unwrapped = getattr(env, "unwrapped", env)
+            self._feedforward = Feedforward(unwrapped.model)
+            self._dt = float(unwrapped.dt)
         self.path: JointPath | None = None
         self._schedule: RestToRest | None = None
         self._calls = 0
@@ -163,8 +176,12 @@ class SolverPolicy:
             start, goal = joint_angles(chain), self._action.astype(float)
             margin = end_margin(checker, start, goal, PLAN_MARGIN)
             self.path = plan_path(start, goal, checker, margin=margin)
-            # Time in calls: every segment lasts a whole number of calls, peaking at max_step.
-            self._schedule = RestToRest.along(self.path.waypoints, self.max_step, quantum=1.0)
+            # Every segment lasts a whole number of steps, peaking at max_step per step.
+            dt = self._dt
+            accel = MAX_JOINT_ACCEL if self._feedforward is not None else None
+            self._schedule = RestToRest.along(
+                self.path.waypoints, self.max_step / dt, max_accel=accel, quantum=dt
+            )
             self._calls = 0
         return self._next()
 
@@ -174,7 +191,11 @@ class SolverPolicy:
         if self._schedule is None:
             return self._action.copy()
         self._calls += 1
-        return self._schedule.at(float(self._calls)).astype(np.float32)
+        if self._feedforward is None:
+            return self._schedule.at(self._calls * self._dt).astype(np.float32)
+        # The env holds the setpoints for one step: aim at the step's middle, forces included.
+        state = self._schedule.state((self._calls - 0.5) * self._dt)
+        return self._feedforward.setpoint(*state).astype(np.float32)
 
     def __repr__(self) -> str:
         options = "".join(f", {k}={v!r}" for k, v in self.solver_options.items())

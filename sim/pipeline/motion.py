@@ -22,12 +22,18 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "MAX_JOINT_ACCEL",
     "QUINTIC_PEAK",
     "QUINTIC_PEAK_CURVATURE",
     "RestToRest", "TipLine", "quintic", "quintic_rates", "ramp_time"]
 
 QUINTIC_PEAK = 1.875
 """Peak slope of :func:`quintic` (at s = 1/2)."""
+MAX_JOINT_ACCEL = 25.0
+"""Peak joint acceleration of the harness's ramps [rad/s^2]: a ramp of 1 rad at 4 rad/s
+accelerates at 26 rad/s^2, and a short segment of a planned path at that speed at 105 rad/s^2,
+where the servos, even with the feedforward of :mod:`sim.pipeline.servo`, strayed 0.018 from the
+path in the random obstacle scenes (0.004 at this limit)."""
 QUINTIC_PEAK_CURVATURE = 10.0 / math.sqrt(3.0)
 """Peak second derivative of :func:`quintic` (at s = 1/2 -+ sqrt(3)/6): a ramp over a distance
 ``d`` in time ``T`` accelerates at most ``5.774 d / T^2``."""
@@ -86,13 +92,11 @@ class RestToRest:
         """
         points = np.asarray(waypoints, dtype=float)
         lengths = np.abs(np.diff(points, axis=0)).max(axis=1)
-        if quantum is not None:
-            steps = [max(1, math.ceil(ramp_time(d, max_speed * quantum))) for d in lengths]
-            durations = np.array(steps, dtype=float) * quantum
-        else:
-            durations = np.maximum(ramp_time(lengths, max_speed), min_time / len(lengths))
+        durations = np.maximum(ramp_time(lengths, max_speed), min_time / len(lengths))
         if max_accel is not None:
             durations = np.maximum(durations, np.sqrt(QUINTIC_PEAK_CURVATURE * lengths / max_accel))
+        if quantum is not None:
+            durations = np.maximum(1.0, np.ceil(durations / quantum)) * quantum
         return cls(points, durations)
 
     @property

@@ -46,7 +46,7 @@ from bezier_ik.solvers import get_solver
 from .. import _checks
 from .arm import Arm
 from .index import as_capsules, set_obstacles, set_target
-from .motion import RestToRest, TipLine
+from .motion import MAX_JOINT_ACCEL, RestToRest, TipLine
 from .params import LINK_RADIUS, floor_height, joint_ranges
 from .plan import PLAN_MARGIN, JointPath, PathChecker, end_margin, plan_path
 from .result import TrialResult
@@ -56,7 +56,6 @@ from .setpoints import joint_angles
 
 __all__ = [
     "CONTROL_DT",
-    "MAX_JOINT_ACCEL",
     "MAX_JOINT_SPEED",
     "MIN_MOVE_TIME",
     "MOTIONS",
@@ -78,11 +77,6 @@ RECORD_HZ = 30.0
 """Default rate of the recorded trajectory [Hz]."""
 MAX_JOINT_SPEED = 4.0
 """Peak joint speed of the interpolating ramp [rad/s]."""
-MAX_JOINT_ACCEL = 25.0
-"""Peak joint acceleration of the interpolating ramp [rad/s^2]: a ramp of 1 rad at full speed
-accelerates at 26 rad/s^2, and a short segment of a planned path at full speed at 105 rad/s^2,
-where the servos, even with the feedforward of :mod:`sim.pipeline.servo`, strayed 0.018 from the
-path in the random obstacle scenes (0.004 at this limit)."""
 TRACK_SPEED = 4.0
 """Peak speed of the moving target in ``track`` motion [link units/s]."""
 MIN_MOVE_TIME = 0.2

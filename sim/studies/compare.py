@@ -298,7 +298,7 @@ def run_comparison(
     try:
         with tqdm(total=total, desc="compare", unit="ep", disable=not progress) as bar:
             for name in runnable:
-                policy = SolverPolicy(name, mode)
+                policy = SolverPolicy(name, mode, env=env)
                 done: list[EpisodeResult] = []
                 try:
                     for scenario in SCENARIOS:
