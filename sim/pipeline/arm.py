@@ -9,6 +9,11 @@ other event a near miss.
 MuJoCo warnings (unstable step, bad acceleration, full contact buffer) raise ``RuntimeError``
 naming the warning: MuJoCo would otherwise reset the state silently and go on. They are read
 from MuJoCo's own counters (``data.warning.number``), not counted in Python.
+
+Two ways to advance: :meth:`Arm.step` (Python between the physics steps, for any model), and
+:meth:`Arm.rollout` + :meth:`Arm.accept` (whole stretches of control periods in one
+``mujoco.rollout`` call, for scenes with the trial sensors of :mod:`sim.pipeline.sensors`):
+the same trajectory, contacts and near misses, bit for bit.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ from .. import _checks
 from .contacts import Contact, ContactLog
 from .index import SceneIndex
 from .params import NEAR_MISS_GAP
+from .stretch import FULL_STATE, Roller, Stretch
 
 __all__ = ["COLLISION_DEPTH", "Arm"]
 
@@ -71,6 +77,9 @@ class Arm:
         self.ctrl_range = model.actuator_ctrlrange.copy()
         self._limited = model.actuator_ctrllimited.astype(bool).copy()
         self._warnings = self.data.warning.number.copy()
+        self._roller: Roller | None = None
+        self._last: Stretch | None = None
+        self._cut = False
         self.reset()
 
     # --- state -------------------------------------------------------------------------------
@@ -117,6 +126,7 @@ class Arm:
             self.data.ctrl[:] = q
         mujoco.mj_forward(self.model, self.data)
         self._warnings = self.data.warning.number.copy()
+        self._cut = False
         self.log.clear()
         now = float(self.data.time)
         self.log.touching(self.data, now)
@@ -170,6 +180,7 @@ class Arm:
             ValueError: ``n`` is not a positive integer.
         """
         n = _checks.count("n", n, low=1)
+        self._check_not_cut()
         model, data, log = self.model, self.data, self.log
         dt = model.opt.timestep
         for _ in range(n):
@@ -180,6 +191,75 @@ class Arm:
         self._check_warnings()
         self._kinematics()
         log.sample(data, float(data.time))
+
+    def rollout(self, setpoints: npt.ArrayLike, steps: int) -> Stretch:
+        """Simulate control periods ahead in one ``mujoco.rollout`` call.
+
+        Period ``k`` holds ``setpoints[k]`` for ``steps`` physics steps, as
+        ``set_setpoints(setpoints[k]); step(steps)`` would. What the arm reports (time, state,
+        contacts) changes only when :meth:`accept` takes the stretch.
+
+        Args:
+            setpoints: Setpoints of each period (K, n) [rad].
+            steps: Physics steps per period, >= 1.
+
+        Returns:
+            The :class:`sim.pipeline.stretch.Stretch`.
+
+        Raises:
+            ValueError: Bad setpoints or steps, or a scene without the trial sensors.
+        """
+        steps = _checks.count("steps", steps, low=1)
+        q = np.asarray(setpoints, dtype=float)
+        if q.ndim != 2 or q.shape[1] != self.n_joints or len(q) == 0:
+            raise ValueError(
+                f"setpoints: expected shape (K, {self.n_joints}) with K >= 1, got {q.shape}"
+            )
+        if not np.all(np.isfinite(q)):
+            raise ValueError(f"setpoints: expected finite values [rad], got {q.tolist()}")
+        self._check_not_cut()
+        if self._roller is None:
+            self._roller = Roller(self.model, self.index)
+        stretch = self._roller.run(self.data, q, steps)
+        self._last = stretch
+        self._warnings = self.data.warning.number.copy()
+        return stretch
+
+    def accept(self, stretch: Stretch, periods: int | None = None) -> None:
+        """Take the first ``periods`` periods (default all) of the last :meth:`rollout`.
+
+        Logs their contacts and near misses and leaves the arm at the end of the last one
+        taken. After a stretch cut short, :meth:`reset` before simulating on (MuJoCo's warm
+        start of the cut point is not recorded).
+
+        Raises:
+            RuntimeError: MuJoCo warned within the periods taken.
+            ValueError: Not the last stretch, or ``periods`` out of range.
+        """
+        k = len(stretch) if periods is None else _checks.count("periods", periods, low=1)
+        if self._roller is None or self._last is not stretch:
+            raise ValueError("accept: expected the stretch of the last rollout")
+        if k > len(stretch):
+            raise ValueError(f"periods: expected at most {len(stretch)}, got {k}")
+        if 0 <= stretch.warning < k * stretch.steps:
+            time = float(stretch.states[stretch.warning, 0])
+            raise RuntimeError(
+                f"MuJoCo warning {', '.join(stretch.warnings)} at t = {time:.4f} s "
+                "(the simulation went unstable or ran out of buffers; MuJoCo reset the state)"
+            )
+        self._last = None
+        self._roller.absorb(self.log, stretch, k)
+        if k < len(stretch):
+            mujoco.mj_setState(
+                self.model, self.data, stretch.states[k * stretch.steps - 1], FULL_STATE
+            )
+            self._cut = True
+        self.data.ctrl[:] = stretch.setpoints[k - 1]
+        self._kinematics()
+
+    def _check_not_cut(self) -> None:
+        if self._cut:
+            raise RuntimeError("the arm was left inside a stretch: reset it before simulating on")
 
     def _check_warnings(self) -> None:
         counts = self.data.warning.number

@@ -15,6 +15,7 @@ classified by :class:`sim.pipeline.index.SceneIndex` as ``"obstacle"``, ``"floor
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import mujoco
@@ -132,8 +133,16 @@ class ContactLog:
 
     def touching(self, data: mujoco.MjData, time: float) -> None:
         """Log the link pairs in MuJoCo's contact list at ``time`` [s]."""
+        for when, pair, depth in self.touches(data, time):
+            self._open(pair, self._kind(pair), when, depth)
+
+    def touches(
+        self, data: mujoco.MjData, time: float
+    ) -> list[tuple[float, tuple[int, int], float]]:
+        """The link pairs in MuJoCo's contact list: ``(time, (link, other), depth)`` each."""
         if not data.ncon:
-            return
+            return []
+        out = []
         for (g1, g2), dist in zip(
             data.contact.geom.tolist(), data.contact.dist.tolist(), strict=True
         ):
@@ -141,15 +150,42 @@ class ContactLog:
                 continue
             found = self.index.kind(g1, g2)
             if found is not None:
-                self._open(found[1], found[0], time, -dist)
+                out.append((time, found[1], -dist))
+        return out
 
     def sample(self, data: mujoco.MjData, time: float) -> None:
         """Sample near pairs at the current kinematics; end events not seen since the last one."""
-        for pair, dist in self.near(data):
+        self.period((), time, self.near(data))
+
+    def period(
+        self,
+        touches: Iterable[tuple[float, tuple[int, int], float]],
+        time: float,
+        near: Iterable[tuple[tuple[int, int], float]],
+    ) -> None:
+        """Log one control period at once: what touched at its steps, what was near at its end.
+
+        The same events as :meth:`touching` at each step and :meth:`sample` at the end.
+
+        Args:
+            touches: ``(time [s], (link geom, other geom), depth [link units])`` of every pair
+                in MuJoCo's contact list at each physics step, in time order.
+            time: End of the period [s].
+            near: ``((link geom, other geom), distance [link units])`` of the pairs closer
+                than ``near_gap`` at the end of the period, as :meth:`near` gives them.
+        """
+        for when, pair, depth in touches:
+            self._open(pair, self._kind(pair), when, depth)
+        for pair, dist in near:
             self._open(pair, self._kind(pair), time, -dist)
         for pair in [p for p in self._active if p not in self._seen]:
             self._closed.append(self._active.pop(pair).close())
         self._seen = set()
+
+    @property
+    def active(self) -> bool:
+        """Whether an event is ongoing (a period with nothing seen would end it)."""
+        return bool(self._active)
 
     def _kind(self, pair: tuple[int, int]) -> str:
         found = self.index.kind(*pair)

@@ -96,6 +96,21 @@ class RestToRest:
         a, b = self.waypoints[k], self.waypoints[k + 1]
         return a + s * (b - a)
 
+    def at_many(self, times: npt.ArrayLike) -> np.ndarray:
+        """:meth:`at` of every time (K,) at once (K, n) [rad]: the same floats, vectorised.
+
+        The trial's control loop computes a stretch of setpoints ahead with it.
+        """
+        t = np.asarray(times, dtype=float)
+        starts = self.starts
+        last = len(self.durations) - 1
+        k = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, last)
+        # quintic(), operation by operation, so that every float equals the scalar one's.
+        s = np.minimum(np.maximum((t - starts[k]) / self.durations[k], 0.0), 1.0)
+        s = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
+        a, b = self.waypoints[k], self.waypoints[k + 1]
+        return a + s[:, None] * (b - a)
+
 
 @dataclass(frozen=True)
 class TipLine:

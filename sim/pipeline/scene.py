@@ -15,7 +15,7 @@ obstacle.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from importlib import resources
 from pathlib import Path
 
@@ -84,6 +84,7 @@ def build_scene(
     target: npt.ArrayLike | None = None,
     obstacle_slots: int | None = None,
     floor: bool = True,
+    extend: Callable[[mujoco.MjSpec], None] | None = None,
 ) -> mujoco.MjModel:
     """Build, with MjSpec, a scene for any planar chain: arm, floor, light, cameras, obstacles.
 
@@ -100,6 +101,8 @@ def build_scene(
         obstacle_slots: Number of obstacle geoms to create (>= len(obstacles)); extra slots are
             disabled and can be filled later with :func:`sim.pipeline.index.set_obstacles`.
         floor: Whether to add the floor.
+        extend: Called with the finished spec just before it compiles, to add elements that
+            only some users need (the trials' sensors: :mod:`sim.pipeline.sensors`).
 
     Returns:
         The compiled model.
@@ -131,6 +134,8 @@ def build_scene(
     key.qpos = np.zeros(len(lengths))
     key.ctrl = np.zeros(len(lengths))
     key.mpos = to_world(marker)
+    if extend is not None:
+        extend(spec)
     model = spec.compile()
     set_obstacles(model, items)
     return model

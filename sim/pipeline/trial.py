@@ -32,7 +32,7 @@ import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -46,11 +46,21 @@ from bezier_ik.solvers import get_solver
 from .. import _checks
 from .arm import Arm
 from .index import as_capsules, set_obstacles, set_target
+from .loop import (
+    CONTROL_DT,
+    SETTLE_HOLD,
+    SETTLE_JOINT_SPEED,
+    SETTLE_TIMEOUT,
+    SETTLE_TIP_SPEED,
+    Motion,
+    simulate,
+)
 from .motion import RestToRest, TipLine
 from .params import LINK_RADIUS, floor_height, joint_ranges
 from .plan import PLAN_MARGIN, JointPath, PathChecker, end_margin, plan_path
 from .result import TrialResult
 from .scene import build_scene
+from .sensors import add_trial_sensors
 from .setpoints import joint_angles
 
 __all__ = [
@@ -70,8 +80,6 @@ __all__ = [
 
 MOTIONS = ("interpolate", "track", "step")
 """How a trial moves the arm from its start pose to the solution."""
-CONTROL_DT = 0.01
-"""Control period [s] (100 Hz): setpoints, track re-solves and settle checks run this often."""
 RECORD_HZ = 30.0
 """Default rate of the recorded trajectory [Hz]."""
 MAX_JOINT_SPEED = 4.0
@@ -80,14 +88,6 @@ TRACK_SPEED = 4.0
 """Peak speed of the moving target in ``track`` motion [link units/s]."""
 MIN_MOVE_TIME = 0.2
 """Shortest motion [s]."""
-SETTLE_JOINT_SPEED = 1e-4
-"""Settled: every joint slower than this [rad/s] ..."""
-SETTLE_TIP_SPEED = 1e-4
-"""... and the tip slower than this [link units/s] ..."""
-SETTLE_HOLD = 0.05
-"""... for this long without a break [s]."""
-SETTLE_TIMEOUT = 5.0
-"""Simulated time allowed after the motion ends before a trial counts as not settled [s]."""
 
 SolverArg = str | Callable[..., IKResult]
 
@@ -110,7 +110,11 @@ def arm_for(chain: np.ndarray, link_radius: float, n_obstacles: int) -> Arm:
     if arm is None:
         if len(_ARMS) >= _MAX_CACHED:
             _ARMS.pop(next(iter(_ARMS)))
-        arm = Arm(build_scene(chain, link_radius=link_radius, obstacle_slots=slots))
+        arm = Arm(
+            build_scene(
+                chain, link_radius=link_radius, obstacle_slots=slots, extend=add_trial_sensors
+            )
+        )
         _ARMS[key] = arm
     return arm
 
@@ -145,18 +149,6 @@ def _resolve_solver(solver: SolverArg) -> tuple[str, Callable[..., IKResult]]:
     return solver, get_solver(solver)
 
 
-class _Motion(Protocol):
-    """What the simulation loop asks of a motion."""
-
-    duration: float
-    ik: IKResult
-    out_of_range: set[int]
-    moving: bool
-
-    def setpoint(self, t: float, arm: Arm) -> np.ndarray:
-        """The setpoints to send at time ``t`` [s] from the trial's start."""
-
-
 @dataclass
 class _Hold:
     """``step``: the solution's setpoints at once (and the end of every other motion)."""
@@ -169,6 +161,9 @@ class _Hold:
 
     def setpoint(self, t: float, arm: Arm) -> np.ndarray:
         return self.goal
+
+    def setpoints(self, times: np.ndarray, arm: Arm) -> np.ndarray:
+        return np.tile(self.goal, (len(times), 1))
 
 
 @dataclass
@@ -187,6 +182,9 @@ class _Interpolate:
 
     def setpoint(self, t: float, arm: Arm) -> np.ndarray:
         return self.schedule.at(t)
+
+    def setpoints(self, times: np.ndarray, arm: Arm) -> np.ndarray:
+        return self.schedule.at_many(times)
 
 
 @dataclass
@@ -213,6 +211,11 @@ class _Track:
         self.out_of_range.update(arm.out_of_range(self.goal))
         return self.goal
 
+    def setpoints(self, times: np.ndarray, arm: Arm) -> np.ndarray:
+        if self.moving:
+            raise RuntimeError("track: setpoints ahead are known only once the target stops")
+        return np.tile(self.goal, (len(times), 1))
+
 
 def _schedule(
     motion: str,
@@ -221,7 +224,7 @@ def _schedule(
     goal_point: np.ndarray,
     scene: tuple[Obstacle, ...],
     plan: bool,
-) -> _Motion:
+) -> Motion:
     """Solve, then turn the solution into the motion that drives the arm there."""
     start_angles = joint_angles(chain)
     if motion == "track":
@@ -243,59 +246,6 @@ def _schedule(
         path = JointPath(np.array([start_angles, goal]), clear, False, clear)
     schedule = RestToRest.along(path.waypoints, MAX_JOINT_SPEED, min_time=MIN_MOVE_TIME)
     return _Interpolate(schedule, path, ik)
-
-
-@dataclass
-class _Recording:
-    """The trajectory sampled at the record rate, and the settle verdict."""
-
-    times: list[float]
-    frames: list[np.ndarray]
-    iks: list[IKResult]
-    settled: bool = False
-    settle_time: float = math.nan
-
-
-def _simulate(arm: Arm, motion: _Motion, record_hz: float, timeout: float) -> _Recording:
-    """Run the control loop until the arm settles after the motion, or the timeout."""
-    t0 = arm.time
-    steps = max(1, round(CONTROL_DT / arm.model.opt.timestep))
-    control_dt = steps * arm.model.opt.timestep
-    record_dt = 1.0 / record_hz
-    rec = _Recording([0.0], [arm.qpos], [motion.ik])
-    next_record = record_dt
-    hold_start: float | None = None
-    tip_before = arm.tip()
-    while True:
-        arm.set_setpoints(motion.setpoint(arm.time - t0, arm))
-        arm.step(steps)
-        t = arm.time - t0
-        if t + 1e-9 >= next_record:
-            rec.times.append(t)
-            rec.frames.append(arm.qpos)
-            rec.iks.append(motion.ik)
-            next_record += record_dt
-        tip_now = arm.tip()
-        if t >= motion.duration and not motion.moving:
-            slow = (
-                float(np.abs(arm.data.qvel).max()) < SETTLE_JOINT_SPEED
-                and float(np.hypot(*(tip_now - tip_before))) / control_dt < SETTLE_TIP_SPEED
-            )
-            if not slow:
-                hold_start = None
-            elif hold_start is None:
-                hold_start = t
-            elif t - hold_start >= SETTLE_HOLD - 1e-9:
-                rec.settled, rec.settle_time = True, hold_start
-                break
-            if t - motion.duration >= timeout:
-                break
-        tip_before = tip_now
-    if rec.times[-1] < arm.time - t0 - 1e-9:
-        rec.times.append(arm.time - t0)
-        rec.frames.append(arm.qpos)
-        rec.iks.append(motion.ik)
-    return rec
 
 
 def run_trial(
@@ -359,7 +309,7 @@ def run_trial(
     bound = _Solver(solver_name, solve, scene if avoid_floor else items, radius, options)
     moving = _schedule(motion, bound, chain, goal_point, scene, plan)
     out_of_range = set(arm.out_of_range(joint_angles(moving.ik.joints)))
-    rec = _simulate(arm, moving, record_hz, timeout)
+    rec = simulate(arm, moving, record_hz, timeout)
     out_of_range |= moving.out_of_range
     path = moving.path if isinstance(moving, _Interpolate) else None
     contacts = arm.contacts()

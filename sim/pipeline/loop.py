@@ -1,0 +1,220 @@
+"""The control loop of a trial: setpoints in stretches, recorded frames, the settle rule.
+
+Every :data:`CONTROL_DT` the loop sends the motion's setpoints to the servos, advances the
+physics, records a frame when one is due (:func:`simulate`'s ``record_hz``) and applies the
+settle rule: after the motion has ended, every joint slower than :data:`SETTLE_JOINT_SPEED` and
+the tip slower than :data:`SETTLE_TIP_SPEED`, continuously for :data:`SETTLE_HOLD`; the trial
+gives up :data:`SETTLE_TIMEOUT` after the motion ended.
+
+Setpoints known ahead (a planned ramp, a held pose) are simulated in stretches of periods, one
+``mujoco.rollout`` call each (:meth:`sim.pipeline.arm.Arm.rollout`): no Python runs between
+the physics steps, and contacts come from MuJoCo's contact sensors. A motion that re-solves
+from the measured pose (``track``) runs one period per stretch until its target stops. The
+trajectory, events and verdict are those of stepping period by period.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from bezier_ik.result import IKResult
+
+from .arm import Arm
+from .stretch import Stretch
+
+__all__ = [
+    "CONTROL_DT",
+    "SETTLE_HOLD",
+    "SETTLE_JOINT_SPEED",
+    "SETTLE_TIMEOUT",
+    "SETTLE_TIP_SPEED",
+    "STRETCH_HOLD",
+    "STRETCH_LOOKAHEAD",
+    "Motion",
+    "Recording",
+    "simulate",
+]
+
+CONTROL_DT = 0.01
+"""Control period [s] (100 Hz): setpoints, track re-solves and settle checks run this often."""
+SETTLE_JOINT_SPEED = 1e-4
+"""Settled: every joint slower than this [rad/s] ..."""
+SETTLE_TIP_SPEED = 1e-4
+"""... and the tip slower than this [link units/s] ..."""
+SETTLE_HOLD = 0.05
+"""... for this long without a break [s]."""
+SETTLE_TIMEOUT = 5.0
+"""Simulated time allowed after the motion ends before a trial counts as not settled [s]."""
+
+
+class Motion(Protocol):
+    """What the control loop asks of a motion.
+
+    Attributes:
+        duration: When the commanded motion ends [s] from the trial's start.
+        ik: The solver result in effect (updated by ``track`` as it re-solves).
+        out_of_range: Indices of setpoints found outside their actuator's range.
+        moving: Whether the setpoints still depend on the arm's measured state (``track``
+            before its target stops): the loop then runs one period at a time, and the settle
+            rule waits.
+    """
+
+    duration: float
+    ik: IKResult
+    out_of_range: set[int]
+    moving: bool
+
+    def setpoint(self, t: float, arm: Arm) -> np.ndarray:
+        """The setpoints to send at time ``t`` [s] from the trial's start."""
+
+    def setpoints(self, times: np.ndarray, arm: Arm) -> np.ndarray:
+        """:meth:`setpoint` at each of ``times`` (K,) [s], while not ``moving`` (K, n)."""
+
+
+@dataclass
+class Recording:
+    """The trajectory sampled at the record rate, and the settle verdict."""
+
+    times: list[float]
+    frames: list[np.ndarray]
+    iks: list[IKResult]
+    settled: bool = False
+    settle_time: float = math.nan
+
+
+def simulate(arm: Arm, motion: Motion, record_hz: float, timeout: float) -> Recording:
+    """Run the control loop until the arm settles after the motion, or the timeout.
+
+    Period by period the loop sends the motion's setpoint, steps the physics, records a frame
+    when one is due and applies the settle rule. MuJoCo runs the periods whose setpoints are
+    known ahead (all but ``track``'s re-solving ones) in stretches (:meth:`Arm.rollout`); the
+    rule then reads the stretch, and the arm takes it up to the period where the trial ends.
+    """
+    t0 = arm.time
+    steps = max(1, round(CONTROL_DT / arm.model.opt.timestep))
+    clock = _Clock(t0, steps, steps * arm.model.opt.timestep, 1.0 / record_hz)
+    rec = Recording([0.0], [arm.qpos], [motion.ik])
+    rule = _SettleRule(motion.duration, timeout, clock.control_dt)
+    tip_before = arm.tip()
+    while True:
+        setpoints = _setpoints_ahead(motion, arm, clock, rule.started)
+        stretch = arm.rollout(setpoints, steps)
+        end, tip_before = rule.scan(stretch, clock, motion.moving, tip_before)
+        arm.accept(stretch, end + 1)
+        for k in range(end + 1):
+            t = float(stretch.times[k]) - t0
+            if clock.record_due(t):
+                rec.times.append(t)
+                rec.frames.append(stretch.qpos[k, : arm.n_joints].copy())
+                rec.iks.append(motion.ik)
+        if rule.done:
+            break
+    rec.settled, rec.settle_time = rule.settled, rule.settle_time
+    if rec.times[-1] < arm.time - t0 - 1e-9:
+        rec.times.append(arm.time - t0)
+        rec.frames.append(arm.qpos)
+        rec.iks.append(motion.ik)
+    return rec
+
+
+@dataclass
+class _Clock:
+    """The loop's times: the control period, the record rate, the trial's start [s]."""
+
+    t0: float
+    steps: int
+    control_dt: float
+    record_dt: float
+    next_record: float = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.next_record = self.record_dt
+
+    def record_due(self, t: float) -> bool:
+        """Whether a frame is due at ``t`` [s] from the start (then the next one is set)."""
+        if t + 1e-9 >= self.next_record:
+            self.next_record += self.record_dt
+            return True
+        return False
+
+    def period_starts(self, now: float, periods: int, timestep: float) -> np.ndarray:
+        """Start times of the next ``periods`` periods from ``now`` [s], as MuJoCo counts.
+
+        MuJoCo adds the timestep to ``time`` at every step; accumulating in the same order
+        gives the same floats, so the setpoints computed ahead are those of the step loop.
+        """
+        increments = np.full(periods * self.steps, timestep)
+        times = np.add.accumulate(np.concatenate([[now], increments]))
+        return times[: periods * self.steps : self.steps]
+
+
+STRETCH_LOOKAHEAD = 0.33
+"""Simulated time run past the end of the motion in the first stretch [s]: most trials end
+within it (the servos come to rest about 0.3 s after the motion: median 0.31 s over the
+paper's nine targets), and a trial that ends sooner wastes only the rest of it."""
+STRETCH_HOLD = 0.05
+"""Simulated time of each later stretch while waiting for the arm to settle [s] (each
+``mujoco.rollout`` call costs about as much as ten physics steps)."""
+
+
+def _setpoints_ahead(motion: Motion, arm: Arm, clock: _Clock, started: bool) -> np.ndarray:
+    """The setpoints of the next stretch (K, n): one period while the motion re-solves."""
+    now = arm.time
+    if motion.moving:
+        return motion.setpoint(now - clock.t0, arm)[None]
+    elapsed = now - clock.t0
+    if not started:
+        ahead = max(0.0, motion.duration - elapsed) + STRETCH_LOOKAHEAD
+    else:
+        ahead = STRETCH_HOLD
+    periods = max(1, math.ceil(ahead / clock.control_dt - 1e-9))
+    starts = clock.period_starts(now, periods, arm.model.opt.timestep)
+    return motion.setpoints(starts - clock.t0, arm)
+
+
+@dataclass
+class _SettleRule:
+    """Settled: after the motion, joints and tip slow for :data:`SETTLE_HOLD` without a break."""
+
+    duration: float
+    timeout: float
+    control_dt: float
+    started: bool = False
+    hold_start: float | None = None
+    done: bool = False
+    settled: bool = False
+    settle_time: float = math.nan
+
+    def scan(
+        self, stretch: Stretch, clock: _Clock, moving: bool, tip_before: np.ndarray
+    ) -> tuple[int, np.ndarray]:
+        """Apply the rule to each period of ``stretch`` in turn.
+
+        Returns:
+            The index of the period at which the trial ends (else the last one), and the tip
+            position there.
+        """
+        tips = stretch.tips
+        moved = np.hypot(*(tips - np.vstack([tip_before, tips[:-1]])).T) / self.control_dt
+        fastest = np.abs(stretch.qvel).max(axis=1)
+        times = (stretch.times - clock.t0).tolist()
+        for k, t in enumerate(times):
+            if t >= self.duration and not moving:
+                self.started = True
+                slow = fastest[k] < SETTLE_JOINT_SPEED and moved[k] < SETTLE_TIP_SPEED
+                if not slow:
+                    self.hold_start = None
+                elif self.hold_start is None:
+                    self.hold_start = t
+                elif t - self.hold_start >= SETTLE_HOLD - 1e-9:
+                    self.done = self.settled = True
+                    self.settle_time = self.hold_start
+                    return k, tips[k]
+                if t - self.duration >= self.timeout:
+                    self.done = True
+                    return k, tips[k]
+        return len(times) - 1, tips[-1]
