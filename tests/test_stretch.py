@@ -124,7 +124,8 @@ def test_rollout_and_accept_log_the_same_events_as_stepping(arm):
         advance()
         return arm.events(), arm.qpos, arm.time
 
-    setpoints = np.array([[-0.8, 0, 0, 0, 0]] * 40)
+    # Through the disc, back out, through again: events of one pair, apart in time.
+    setpoints = np.array([[-0.8, 0, 0, 0, 0]] * 25 + [[0.0] * 5] * 30 + [[-0.8, 0, 0, 0, 0]] * 25)
 
     def stepping():
         for q in setpoints:
@@ -136,7 +137,9 @@ def test_rollout_and_accept_log_the_same_events_as_stepping(arm):
             arm.accept(arm.rollout(chunk, 5))
 
     a, b = events(stepping), events(stretches)
-    assert a[0] and a[0] == b[0]
+    hits = [c for c in a[0] if c.geoms == ("link3", "obstacle0") and c.depth > 0]
+    assert len(hits) >= 2 and hits[0].time + hits[0].duration < hits[1].time
+    assert a[0] == b[0]
     np.testing.assert_array_equal(a[1], b[1])
     assert a[2] == b[2]
 
@@ -241,3 +244,18 @@ def test_period_starts_are_mujocos_times():
     stretch = arm.rollout(np.zeros((40, 5)), 5)
     arm.accept(stretch)
     np.testing.assert_array_equal(starts[1:], stretch.times[:-1])
+
+
+def test_the_settle_rule_measures_the_first_periods_tip_speed_from_the_last_stretch():
+    from types import SimpleNamespace
+
+    clock = loop._Clock(0.0, 5, 0.01, 1 / 30)
+    rule = loop._SettleRule(duration=0.0, timeout=5.0, control_dt=0.01)
+    still = np.zeros((10, 2)) + [1.0, 2.0]
+    stretch = SimpleNamespace(tips=still, qvel=np.zeros((10, 5)), times=0.01 * np.arange(1, 11))
+    # The tip arrived from 1e-3 away during the first period: 0.1 link units/s, not slow.
+    end, _ = rule.scan(stretch, clock, False, still[0] - [1e-3, 0.0])
+    assert rule.settled and rule.settle_time == pytest.approx(0.02)
+    rule = loop._SettleRule(duration=0.0, timeout=5.0, control_dt=0.01)
+    rule.scan(stretch, clock, False, still[0])
+    assert rule.settle_time == pytest.approx(0.01)
