@@ -17,6 +17,7 @@ COMMANDS = {
     "render": "one off-screen clip per trial (mp4 or gif)",
     "bench": "kinematic benchmark of every solver (no physics)",
     "paper": "the paper's figures and tables, reproduced beside ours",
+    "report": "rebuild a sweep's report from its trials.jsonl (after a crash, too)",
 }
 
 

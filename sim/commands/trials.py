@@ -8,8 +8,6 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from bezier_ik.scenes import PAPER_JOINTS, PAPER_LINK_RADIUS, PAPER_OBSTACLE_SCENES, PAPER_TARGETS
-
 from . import add_common_options, positive_int, solver_name
 
 HELP = "reach trials in MuJoCo: solve, drive the actuators, measure reach and contacts"
@@ -88,53 +86,80 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="render a clip of each obstacle-scene trial (or the first trial) to OUT/clips",
     )
     add_common_options(parser, out="out/trials", seed="the random targets and scenes")
+    add_sweep_arguments(parser)
 
 
-def _specs(args: argparse.Namespace) -> list[dict[str, Any]]:
-    from sim.problems import trial_scenes, trial_targets  # noqa: PLC0415 (numpy only)
+def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
+    """The sweep's options: a sweep file, resume, the executor, trajectories."""
+    parser.add_argument(
+        "--sweep",
+        metavar="FILE",
+        default=None,
+        help="a sweep in TOML: solvers, targets, scenes, motions, options, seeds (replaces "
+        "--solver, --targets, --scene, --motion, --option and --seed; default: none)",
+    )
+    parser.add_argument(
+        "--resume",
+        action="store_true",
+        help="finish the sweep in --out: keep the trials in OUT/trials.jsonl, run the rest",
+    )
+    parser.add_argument(
+        "--executor",
+        choices=("local", "ray"),
+        default="local",
+        help="local worker processes, or Ray tasks (extra bezier-ik[ray]) (default: local)",
+    )
+    parser.add_argument(
+        "--address",
+        default=None,
+        help="with --executor ray: the cluster's address (ray start --head prints it; "
+        "default: start a local Ray instance)",
+    )
+    parser.add_argument(
+        "--trajectories",
+        action="store_true",
+        help="also stream each trial's recorded trajectory to OUT/trajectories.jsonl",
+    )
 
-    common = {"solver": args.solver, "motion": args.motion, **dict(args.option)}
-    specs: list[dict[str, Any]] = []
+
+_ONE_VALUE = {"solver": "bezier", "targets": ("paper", 0), "scene": ("none", 0),
+              "motion": "interpolate", "option": [], "seed": 0}  # fmt: skip
+
+
+def _sweep(args: argparse.Namespace) -> Any:
+    """The sweep of the command line: the --sweep file, or one value per factor."""
+    from sim.sweeps.spec import Sweep, SweepError  # noqa: PLC0415 (numpy only)
+
+    if args.sweep is not None:
+        given = [f"--{k}" for k, v in _ONE_VALUE.items() if getattr(args, k) != v]
+        if given:
+            raise SweepError(f"--sweep: the file describes the factors; drop {', '.join(given)}")
+        return Sweep.from_toml(args.sweep)
     kind, count = args.targets
-    if kind == "paper":
-        points = [tuple(float(v) for v in t) for t in PAPER_TARGETS]
-    else:
-        points = [tuple(float(v) for v in t) for t in trial_targets(args.seed, count)]
-    for k, point in enumerate(points):
-        name = "target-" + "-".join(f"{v:g}" for v in point).replace("--", "-m")
-        specs.append(
-            {
-                "target": point,
-                "joints": PAPER_JOINTS,
-                "link_radius": PAPER_LINK_RADIUS,
-                "name": name if kind == "paper" else f"random-target-{k:03d}",
-                **common,
-            }
-        )
-    scene, count = args.scene
-    if scene == "paper-obstacles":
-        scenes = [(s.name, s) for s in PAPER_OBSTACLE_SCENES]
-    elif scene == "random":
-        drawn = trial_scenes(args.seed, count)
-        scenes = [(f"random-scene-{k:03d}", s) for k, s in enumerate(drawn)]
-    else:
-        scenes = []
-    for name, s in scenes:
-        specs.append(
-            {
-                "target": tuple(float(v) for v in s.target),
-                "joints": s.joints,
-                "obstacles": tuple(s.obstacles),
-                "link_radius": s.link_radius,
-                "name": name,
-                "scene": True,
-                **common,
-            }
-        )
-    return specs
+    scene, scenes = args.scene
+    return Sweep(
+        solvers=(args.solver,),
+        targets=("paper",) if kind == "paper" else (f"random:{count}",),
+        scenes=() if scene == "none" else (scene if not scenes else f"random:{scenes}",),
+        motions=(args.motion,),
+        options=(dict(args.option),),
+        seeds=(args.seed,),
+    )
 
 
-def _clips(results: list[Any], scene_names: set[str], out: Path) -> None:
+def _pool(args: argparse.Namespace, trials: int) -> Any:
+    import os  # noqa: PLC0415
+
+    if args.executor == "ray":
+        from sim.sweeps.ray_pool import RayPool  # noqa: PLC0415
+
+        return RayPool(args.address, args.processes)
+    from sim.pipeline.runner import ProcessPool  # noqa: PLC0415 (imports MuJoCo)
+
+    return ProcessPool(min(trials, args.processes or os.cpu_count() or 1))
+
+
+def _clips(trials: list[Any], out: Path) -> None:
     try:
         from sim.render.backend import backend_status  # noqa: PLC0415
         from sim.render.clips import render_trial  # noqa: PLC0415
@@ -145,23 +170,55 @@ def _clips(results: list[Any], scene_names: set[str], out: Path) -> None:
     if status:
         print(f"trials: no clips: {status}", file=sys.stderr)
         return
-    chosen = [r for r in results if r.name in scene_names] or results[:1]
-    for result in chosen:
-        path = render_trial(result, out / "clips" / f"{result.name or 'trial'}.mp4")
+    from sim.pipeline.runner import run_spec  # noqa: PLC0415
+
+    # Physics is deterministic: the clip's trial, run again here, is the streamed one.
+    for trial in [t for t in trials if t.scene] or trials[:1]:
+        try:
+            result = run_spec(trial.spec)
+        except Exception as exc:  # a failed trial has no clip; the others still do
+            print(f"trials: no clip of {trial.name}: {exc}", file=sys.stderr)
+            continue
+        path = render_trial(result, out / "clips" / f"{trial.name or 'trial'}.mp4")
         print(f"trials: clip {path}")
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the trials and write the report; returns the exit code."""
-    from sim.pipeline.runner import run_trials  # noqa: PLC0415  (imports MuJoCo)
-    from sim.reports.trials import write  # noqa: PLC0415
+    """Run the sweep, stream its trials, write the report; returns the exit code."""
+    from sim.sweeps.engine import SweepInterrupted, run_sweep  # noqa: PLC0415
+    from sim.sweeps.ray_pool import RayUnavailable  # noqa: PLC0415
+    from sim.sweeps.spec import SweepError  # noqa: PLC0415
 
-    specs = _specs(args)
-    scene_names = {s["name"] for s in specs if s.pop("scene", False)}
-    results = run_trials(specs, processes=args.processes, progress=not args.no_progress)
+    from .report import rebuild  # noqa: PLC0415
+
     out = Path(args.out)
-    report = write(results, out)
-    print(f"trials: {len(results)} trials; report {report}")
+    try:
+        if args.address is not None and args.executor != "ray":
+            raise SweepError(f"--address: only with --executor ray, got {args.address!r}")
+        sweep = _sweep(args)
+        trials = sweep.trials()
+        with _pool(args, len(trials)) as pool:
+            done = run_sweep(
+                trials,
+                out,
+                pool,
+                sweep=sweep.describe(),
+                resume=args.resume,
+                trajectories=args.trajectories,
+                progress=not args.no_progress,
+            )
+    except (SweepError, RayUnavailable) as exc:
+        print(f"trials: {exc}", file=sys.stderr)
+        return 2
+    except SweepInterrupted as exc:
+        print(f"trials: {exc}", file=sys.stderr)
+        return 130
+    report = rebuild(out)
+    print(f"trials: {done.done} trials ({done.errors} failed this run) in {done.stream}; "
+          f"report {report}")  # fmt: skip
+    if done.stopped:
+        print(f"trials: {done.stopped}", file=sys.stderr)
+        return 1
     if args.clip:
-        _clips(results, scene_names, out)
+        _clips(trials, out)
     return 0

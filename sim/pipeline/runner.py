@@ -1,10 +1,23 @@
-"""Many trials at once: :func:`run_trials` spreads trial specs over worker processes."""
+"""Many trials at once: a process pool that survives dying workers, and :func:`run_trials`.
+
+:class:`ProcessPool` runs a function over items in worker processes
+(:class:`concurrent.futures.ProcessPoolExecutor`, "spawn" context: a forked child would inherit
+MuJoCo and OpenGL state) and yields each result as it finishes, keeping only a few items in
+flight. A worker that dies (killed, out of memory) breaks the whole executor, failing every
+item in flight: those items are run again one at a time in a fresh pool, so that the one that
+kills its worker is known; it is reported as died after its retry, and the others go on.
+Workers ignore SIGINT: on Ctrl-C only the parent stops, and it cancels what has not started.
+"""
 
 from __future__ import annotations
 
 import multiprocessing
 import os
-from collections.abc import Mapping, Sequence
+import signal
+from collections import deque
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 from tqdm import tqdm
@@ -12,7 +25,10 @@ from tqdm import tqdm
 from .result import TrialResult
 from .trial import run_trial
 
-__all__ = ["run_spec", "run_trials"]
+__all__ = ["DIED", "ProcessPool", "run_spec", "run_trials"]
+
+DIED = "died"
+"""What :meth:`ProcessPool.imap` yields for an item whose worker died on it twice."""
 
 
 def run_spec(spec: Mapping[str, Any]) -> TrialResult:
@@ -20,6 +36,95 @@ def run_spec(spec: Mapping[str, Any]) -> TrialResult:
     options = dict(spec)
     target = options.pop("target")
     return run_trial(target, **options)
+
+
+def _ignore_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class ProcessPool:
+    """Worker processes that run one function over many items, results as they finish.
+
+    Args:
+        processes: Worker processes, >= 1 (1: run in this process, no pool).
+        retries: Runs of an item after its worker died, each alone in a fresh pool.
+    """
+
+    def __init__(self, processes: int, retries: int = 1) -> None:
+        self.processes = processes
+        self.retries = retries
+        self._pool: ProcessPoolExecutor | None = None
+
+    def _start(self) -> ProcessPoolExecutor:
+        self._pool = ProcessPoolExecutor(
+            self.processes,
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=_ignore_sigint,
+        )
+        return self._pool
+
+    def close(self) -> None:
+        """Stop the workers: cancel what has not started; running items end in the workers."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=False, cancel_futures=True)
+            self._pool = None
+
+    def __enter__(self) -> ProcessPool:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def imap(
+        self, fn: Callable[..., Any], items: Sequence[Any], *args: Any
+    ) -> Iterator[tuple[int, str, Any]]:
+        """Run ``fn(item, *args)`` for every item.
+
+        Yields:
+            ``(index, "ok", value)``, ``(index, "raised", exception)`` or ``(index, DIED,
+            message)`` for each item, in the order they finish.
+        """
+        if self.processes <= 1:
+            for k, item in enumerate(items):
+                try:
+                    yield k, "ok", fn(item, *args)
+                except Exception as exc:  # the caller decides what a raising item means
+                    yield k, "raised", exc
+            return
+        pending = deque(range(len(items)))
+        suspects: deque[int] = deque()
+        deaths = [0] * len(items)
+        running: dict[Future[Any], int] = {}
+        pool = self._start()
+        while pending or suspects or running:
+            # After a death, the suspects run alone: a second death is then theirs alone.
+            limit = 1 if suspects else 2 * self.processes
+            queue = suspects if suspects else pending
+            while queue and len(running) < limit:
+                k = queue.popleft()
+                running[pool.submit(fn, items[k], *args)] = k
+            done, _ = wait(running, return_when=FIRST_COMPLETED)
+            broken = False
+            for future in done:
+                k = running.pop(future)
+                try:
+                    yield k, "ok", future.result()
+                except BrokenProcessPool:
+                    broken = True
+                    running[future] = k  # counted with the others below
+                except Exception as exc:
+                    yield k, "raised", exc
+            if broken:
+                lost = sorted(running.values())
+                running.clear()
+                self.close()
+                pool = self._start()
+                for k in lost:
+                    deaths[k] += 1
+                    if deaths[k] > self.retries:
+                        yield k, DIED, f"its worker process died {deaths[k]} times"
+                    else:
+                        suspects.append(k)
 
 
 def run_trials(
@@ -42,6 +147,9 @@ def run_trials(
 
     Raises:
         ValueError: A spec without ``target``, or ``processes`` < 1.
+        RuntimeError: A trial's worker process died, also on its retry.
+        Exception: The first exception a trial raised (for example
+            ``bezier_ik.BezierIKError`` for a bad option); the other workers are stopped.
     """
     items = [dict(spec) for spec in specs]
     for k, spec in enumerate(items):
@@ -50,19 +158,16 @@ def run_trials(
     if processes is not None and (isinstance(processes, bool) or processes < 1):
         raise ValueError(f"processes: expected an integer >= 1, got {processes!r}")
     workers = min(len(items), processes or os.cpu_count() or 1)
-    with tqdm(total=len(items), desc="trials", unit="trial", disable=not progress) as bar:
-        if workers <= 1:
-            results = []
-            for spec in items:
-                results.append(run_spec(spec))
-                bar.update()
-            return results
-        # "spawn": a forked child would inherit MuJoCo and OpenGL state from the parent.
-        context = multiprocessing.get_context("spawn")
-        with context.Pool(workers) as pool:
-            results = []
-            chunk = max(1, len(items) // (4 * workers))
-            for result in pool.imap(run_spec, items, chunksize=chunk):
-                results.append(result)
-                bar.update()
-            return results
+    results: list[TrialResult | None] = [None] * len(items)
+    with (
+        tqdm(total=len(items), desc="trials", unit="trial", disable=not progress) as bar,
+        ProcessPool(workers) as pool,
+    ):
+        for k, kind, value in pool.imap(run_spec, items):
+            if kind == "raised":
+                raise value
+            if kind == DIED:
+                raise RuntimeError(f"specs[{k}]: {value} (killed, or out of memory?)")
+            results[k] = value
+            bar.update()
+    return results  # type: ignore[return-value]
