@@ -4,13 +4,16 @@
 (:class:`concurrent.futures.ProcessPoolExecutor`, "spawn" context: a forked child would inherit
 MuJoCo and OpenGL state) and yields each result as it finishes, keeping only a few items in
 flight. A worker that dies (killed, out of memory) breaks the whole executor, failing every
-item in flight: those items are run again one at a time in a fresh pool, so that the one that
-kills its worker is known; it is reported as died after its retry, and the others go on.
+item in flight, and which one killed it is not known: those items are retried one at a time
+in a fresh pool. One that kills its worker again, alone, is reported as died; the others go
+on. (So two items that each kill a worker once, in flight together, are both reported as died:
+the second one's own death comes on its retry.)
 Workers ignore SIGINT: on Ctrl-C only the parent stops, and it cancels what has not started.
 """
 
 from __future__ import annotations
 
+import functools
 import multiprocessing
 import os
 import signal
@@ -38,8 +41,9 @@ def run_spec(spec: Mapping[str, Any]) -> TrialResult:
     return run_trial(target, **options)
 
 
-def _ignore_sigint() -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+# A worker ignores SIGINT (Ctrl-C reaches the whole process group): only the parent stops.
+# A partial of a builtin, so that a worker imports nothing to run it.
+_IGNORE_SIGINT = functools.partial(signal.signal, signal.SIGINT, signal.SIG_IGN)
 
 
 class ProcessPool:
@@ -59,7 +63,7 @@ class ProcessPool:
         self._pool = ProcessPoolExecutor(
             self.processes,
             mp_context=multiprocessing.get_context("spawn"),
-            initializer=_ignore_sigint,
+            initializer=_IGNORE_SIGINT,
         )
         return self._pool
 

@@ -26,6 +26,7 @@ from .stream import (
     STREAM,
     TRAJECTORIES,
     StreamWriter,
+    keep_only,
     read_rows,
     repair,
     write_manifest,
@@ -129,18 +130,21 @@ def run_sweep(
     todo = [t for t in trials if t.id not in done]
     write_manifest(out, sweep or {}, [t.id for t in trials])
     run = SweepRun(stream, len(trials), done_before=len(done))
-    paths = StreamWriter(out / TRAJECTORIES, fresh=not resume) if trajectories else None
-    if not trajectories and not resume:
+    if resume:
+        keep_only(out / TRAJECTORIES, done)  # a trial without its row runs again
+    elif not trajectories:
         (out / TRAJECTORIES).unlink(missing_ok=True)  # an earlier run's, not this one's
+    paths = StreamWriter(out / TRAJECTORIES, fresh=not resume) if trajectories else None
     bar = tqdm(total=len(trials), initial=len(done), desc="trials", unit="trial",
                disable=not progress)  # fmt: skip
     try:
         with StreamWriter(stream, fresh=not resume) as rows:
             for k, kind, value in pool.imap(task, todo, trajectories):
                 row = _row(todo[k], kind, value)
-                rows.write(row)
+                # The trajectory first: a trial whose row is in the stream has its trajectory.
                 if paths is not None and kind == "ok" and value["trajectory"] is not None:
                     paths.write(value["trajectory"])
+                rows.write(row)
                 run.finished += 1
                 run.errors += row["outcome"] == ERROR
                 bar.update()

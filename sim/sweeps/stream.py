@@ -30,6 +30,7 @@ __all__ = [
     "TRAJECTORIES",
     "StreamError",
     "StreamWriter",
+    "keep_only",
     "read_manifest",
     "read_rows",
     "repair",
@@ -153,6 +154,28 @@ def repair(path: str | Path) -> int:
             end = start
         handle.truncate(0)
         return data_end
+
+
+def keep_only(path: str | Path, ids: Iterable[str]) -> int:
+    """Rewrite a JSON-lines file (atomically) with only the first line of each id in ``ids``.
+
+    A torn last line goes too. Returns the number of lines dropped (0 when the file is missing).
+    """
+    path = Path(path)
+    if not path.exists():
+        return 0
+    keep, seen, dropped = set(ids), set(), 0
+    tmp = path.with_name(f".{path.name}.tmp")
+    with tmp.open("wb") as out:
+        for line in _lines(path):
+            tid = line.row["id"]
+            if tid in keep and tid not in seen:
+                seen.add(tid)
+                out.write(_line(line.row))
+            else:
+                dropped += 1
+    os.replace(tmp, path)
+    return dropped
 
 
 def sorted_rows(

@@ -1,0 +1,32 @@
+"""Functions for the process-pool tests, in a module that imports nothing heavy.
+
+Spawned workers import the module of the function they run; this one keeps their start fast.
+"""
+
+import os
+import signal
+from pathlib import Path
+
+
+def square(x):
+    return x * x
+
+
+def fail_on_three(x):
+    if x == 3:
+        raise ValueError("three is bad")
+    return x
+
+
+def die_on(x, victims, marker_dir=None):
+    """Kill this worker process (as the OOM killer would) for the victims.
+
+    With ``marker_dir``, a victim dies only the first time (its marker file says it died).
+    """
+    if x in victims:
+        marker = None if marker_dir is None else Path(marker_dir) / f"died-{x}"
+        if marker is None or not marker.exists():
+            if marker is not None:
+                marker.touch()
+            os.kill(os.getpid(), signal.SIGKILL)
+    return x

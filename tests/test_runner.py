@@ -1,0 +1,52 @@
+"""The process pool: results as they finish, raising items, workers that die; run_trials."""
+
+import pytest
+from pool_helpers import die_on, fail_on_three, square
+
+from sim.pipeline.runner import DIED, ProcessPool, run_trials
+
+
+def collect(pool, fn, items, *args):
+    return {k: (kind, value) for k, kind, value in pool.imap(fn, items, *args)}
+
+
+@pytest.mark.parametrize("processes", [1, 2])
+def test_every_item_comes_back_once_with_its_index(processes):
+    with ProcessPool(processes) as pool:
+        out = collect(pool, square, list(range(7)))
+    assert out == {k: ("ok", k * k) for k in range(7)}
+
+
+def test_a_raising_item_is_reported_and_the_others_finish():
+    with ProcessPool(2) as pool:
+        out = collect(pool, fail_on_three, list(range(6)))
+    assert out[3][0] == "raised" and isinstance(out[3][1], ValueError)
+    assert {k: v for k, v in out.items() if k != 3} == {k: ("ok", k) for k in range(6) if k != 3}
+
+
+def test_a_worker_killed_by_its_item_loses_only_that_item_after_one_retry():
+    items = list(range(8))
+    with ProcessPool(2) as pool:
+        out = collect(pool, die_on, items, {5})
+    assert out[5][0] == DIED and "died 2 times" in out[5][1]
+    assert {k: v for k, v in out.items() if k != 5} == {k: ("ok", k) for k in items if k != 5}
+
+
+def test_an_item_whose_worker_died_once_succeeds_on_its_retry(tmp_path):
+    items = list(range(6))
+    with ProcessPool(2) as pool:
+        out = collect(pool, die_on, items, {4}, str(tmp_path))
+    assert out == {k: ("ok", k) for k in items}
+    assert [p.name for p in tmp_path.iterdir()] == ["died-4"]
+
+
+def test_run_trials_keeps_the_order_of_its_specs():
+    specs = [{"target": (3.0, 2 - 0.5 * k), "solver": "fabrik", "name": f"t{k}"} for k in range(3)]
+    results = run_trials(specs, processes=2, progress=False)
+    assert [r.name for r in results] == ["t0", "t1", "t2"]
+    assert [tuple(r.target) for r in results] == [s["target"] for s in specs]
+
+
+def test_run_trials_rejects_zero_processes():
+    with pytest.raises(ValueError, match="processes"):
+        run_trials([{"target": (3.0, 2.0)}], processes=0)
