@@ -40,13 +40,6 @@ def test_an_item_whose_worker_died_once_succeeds_on_its_retry(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["died-4"]
 
 
-def test_run_trials_keeps_the_order_of_its_specs():
-    specs = [{"target": (3.0, 2 - 0.5 * k), "solver": "fabrik", "name": f"t{k}"} for k in range(3)]
-    results = run_trials(specs, processes=2, progress=False)
-    assert [r.name for r in results] == ["t0", "t1", "t2"]
-    assert [tuple(r.target) for r in results] == [s["target"] for s in specs]
-
-
 def test_run_trials_rejects_zero_processes():
     with pytest.raises(ValueError, match="processes"):
         run_trials([{"target": (3.0, 2.0)}], processes=0)

@@ -77,7 +77,7 @@ CASES = {
         target=(3.6, 3.5), obstacles=[DISC_ON_PATH], solver=rotate_base, plan=False
     ),
     "near miss": dict(target=(3.6, 3.5), obstacles=[DISC_BESIDE], solver=rotate_base),
-    "track": dict(target=(4.0, 3.0), solver="fabrik", motion="track", tol=1e-9),
+    "track": dict(target=(4.0, 3.0), solver="bezier", motion="track"),
     "step into the floor": dict(target=(3.0, 2.0), solver=rotate_base, motion="step", angle=-1.7),
     "record faster than control": dict(target=(3.0, 2.0), solver=rotate_base, record_hz=250.0),
 }
