@@ -5,6 +5,7 @@ Spawned workers import the module of the function they run; this one keeps their
 
 import os
 import signal
+import time
 from pathlib import Path
 
 
@@ -18,10 +19,11 @@ def fail_on_three(x):
     return x
 
 
-def die_on(x, victims, marker_dir=None):
+def die_on(x, victims, marker_dir=None, delay=0.0):
     """Kill this worker process (as the OOM killer would) for the victims.
 
-    With ``marker_dir``, a victim dies only the first time (its marker file says it died).
+    With ``marker_dir``, a victim dies only the first time (its marker file says it died). The
+    other items take ``delay`` seconds, so that they are in flight when a victim dies.
     """
     if x in victims:
         marker = None if marker_dir is None else Path(marker_dir) / f"died-{x}"
@@ -29,4 +31,6 @@ def die_on(x, victims, marker_dir=None):
             if marker is not None:
                 marker.touch()
             os.kill(os.getpid(), signal.SIGKILL)
+    else:
+        time.sleep(delay)
     return x

@@ -27,7 +27,7 @@ def test_a_raising_item_is_reported_and_the_others_finish():
 def test_a_worker_killed_by_its_item_loses_only_that_item_after_one_retry():
     items = list(range(8))
     with ProcessPool(2) as pool:
-        out = collect(pool, die_on, items, {5})
+        out = collect(pool, die_on, items, {5}, None, 0.3)
     assert out[5][0] == DIED and "died 2 times" in out[5][1]
     assert {k: v for k, v in out.items() if k != 5} == {k: ("ok", k) for k in items if k != 5}
 

@@ -114,19 +114,28 @@ def test_a_sweep_whose_every_trial_fails_stops_early(tmp_path):
     assert "tol" in run.stopped and "\n" not in run.stopped
 
 
-def interrupt_on_third(trial, trajectory=False, calls=[]):  # noqa: B006 (a counter)
-    calls.append(trial.id)
-    if len(calls) == 3:
-        raise KeyboardInterrupt
-    return run_task(trial, trajectory)
+class InterruptOn:
+    """A task that is interrupted (Ctrl-C) at its n-th call."""
+
+    def __init__(self, n):
+        self.n, self.calls = n, 0
+
+    def __call__(self, trial, trajectory=False):
+        self.calls += 1
+        if self.calls == self.n:
+            raise KeyboardInterrupt
+        return run_task(trial, trajectory)
 
 
 def test_ctrl_c_keeps_the_finished_trials_and_says_where(tmp_path):
-    with ProcessPool(1) as pool, pytest.raises(SweepInterrupted) as caught:
-        run_sweep(trials(5), tmp_path, pool, progress=False, task=interrupt_on_third)
-    assert len(list(read_rows(tmp_path / STREAM))) == 2
+    sweep = trials(6)
+    with ProcessPool(1) as pool:
+        run_sweep(sweep[:2], tmp_path, pool, progress=False)
+        with pytest.raises(SweepInterrupted) as caught:
+            run_sweep(sweep, tmp_path, pool, progress=False, resume=True, task=InterruptOn(3))
+    assert len(list(read_rows(tmp_path / STREAM))) == 4
     assert str(caught.value) == (
-        f"interrupted: 2 of 5 trials finished, in {tmp_path / STREAM} (--resume runs the rest)"
+        f"interrupted: 4 of 6 trials finished, in {tmp_path / STREAM} (--resume runs the rest)"
     )
 
 
