@@ -1,27 +1,65 @@
 #!/usr/bin/env python
-"""Benchmark of the MuJoCo reach trials: trials per second per core, time to settle, real-time
-factor, for the paper's nine targets (one process, so per core).
+"""Benchmark of the MuJoCo reach trials against bare physics on the same model, in one run.
 
-Run: .venv/bin/python scripts/bench_trials.py [--solver S] [--repeats N] [--motion M]
+Run: .venv/bin/python scripts/bench_trials.py [--solver S] [--repeats N] [--motion M] [--profile]
 
-Prints, from the same run, the bare physics rate (mj_step on the paper's arm at rest) as the
-baseline the trial rate is measured against.
+For the paper's nine targets (one process, so per core) it prints trials per second, the
+real-time factor (simulated time / trial time) and its ratio to that of a bare ``mj_step``
+loop on the paper's scene, with where a trial's time goes: solving and planning (``_schedule``),
+the control loop (``simulate``) and the rest. Times are CPU times of this process (the machine
+is shared: wall-clock times include other programs' turns); the wall-clock ratio is printed
+too. Bare stepping is measured between the trials, so both see the same machine.
 """
 
 from __future__ import annotations
 
 import argparse
+import cProfile
 import os
 import platform
+import pstats
 import statistics
 import time
 
 import mujoco
+import numpy as np
 
 from bezier_ik import SOLVERS
 from bezier_ik.scenes import PAPER_JOINTS, PAPER_TARGETS
+from sim.pipeline import trial as trial_module
 from sim.pipeline.scene import build_scene
-from sim.pipeline.trial import run_trial
+from sim.pipeline.trial import arm_for, run_trial
+
+
+class Clock:
+    """CPU and wall time of named parts, summed."""
+
+    def __init__(self) -> None:
+        self.cpu: dict[str, float] = {}
+        self.wall: dict[str, float] = {}
+
+    def wrap(self, module: object, name: str) -> None:
+        inner = getattr(module, name)
+
+        def timed(*args: object, **kwargs: object) -> object:
+            c, w = time.process_time(), time.perf_counter()
+            try:
+                return inner(*args, **kwargs)
+            finally:
+                self.cpu[name] = self.cpu.get(name, 0.0) + time.process_time() - c
+                self.wall[name] = self.wall.get(name, 0.0) + time.perf_counter() - w
+
+        setattr(module, name, timed)
+
+
+def bare_steps(model: mujoco.MjModel, steps: int, setpoints: np.ndarray) -> tuple[float, float]:
+    """CPU and wall seconds of ``steps`` bare ``mj_step`` calls holding ``setpoints``."""
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    data.ctrl[:] = setpoints
+    c, w = time.process_time(), time.perf_counter()
+    mujoco.mj_step(model, data, steps)
+    return time.process_time() - c, time.perf_counter() - w
 
 
 def main() -> None:
@@ -29,45 +67,63 @@ def main() -> None:
     parser.add_argument("--solver", default="bezier" if "bezier" in SOLVERS else "fabrik")
     parser.add_argument("--repeats", type=int, default=20)
     parser.add_argument("--motion", default="interpolate")
+    parser.add_argument("--profile", action="store_true", help="print a cProfile of the trials")
     args = parser.parse_args()
 
-    # Warm up: build the cached scene and import the solver.
-    run_trial(PAPER_TARGETS[0], solver=args.solver, motion=args.motion)
-
-    results = []
-    tic = time.perf_counter()
+    plain = build_scene(PAPER_JOINTS)  # the paper's scene, no trial sensors, no obstacle slots
+    trial_model = arm_for(np.asarray(PAPER_JOINTS, dtype=float), 0.05, 0).model
+    run_trial(PAPER_TARGETS[0], solver=args.solver, motion=args.motion)  # warm up, build scene
+    clock = Clock()
+    for name in ("_schedule", "simulate"):
+        clock.wrap(trial_module, name)
+    results, cpu, wall = [], 0.0, 0.0
+    bare = {"plain": [0.0, 0.0], "trial model": [0.0, 0.0]}
+    profile = cProfile.Profile() if args.profile else None
     for _ in range(args.repeats):
         for target in PAPER_TARGETS:
-            results.append(run_trial(target, solver=args.solver, motion=args.motion))
-    wall = time.perf_counter() - tic
+            c, w = time.process_time(), time.perf_counter()
+            if profile:
+                profile.enable()
+            result = run_trial(target, solver=args.solver, motion=args.motion)
+            if profile:
+                profile.disable()
+            cpu += time.process_time() - c
+            wall += time.perf_counter() - w
+            results.append(result)
+            steps = round(result.sim_time / plain.opt.timestep)
+            for name, model in (("plain", plain), ("trial model", trial_model)):
+                bc, bw = bare_steps(model, steps, result.setpoints)
+                bare[name][0] += bc
+                bare[name][1] += bw
 
-    model = build_scene(PAPER_JOINTS)
-    data = mujoco.MjData(model)
-    steps = 20000
-    t0 = time.perf_counter()
-    mujoco.mj_step(model, data, steps)
-    step_wall = (time.perf_counter() - t0) / steps
-
+    n = len(results)
     sim_time = sum(r.sim_time for r in results)
-    physics_steps = sim_time / model.opt.timestep
+    steps = sim_time / plain.opt.timestep
     settle = [r.settle_time for r in results if r.settled]
     print(f"machine: {platform.machine()}, {os.cpu_count()} CPUs, Python "
-          f"{platform.python_version()}, mujoco {mujoco.__version__}")
+          f"{platform.python_version()}, mujoco {mujoco.__version__}")  # fmt: skip
     print(f"settings: solver {args.solver}, motion {args.motion}, timestep "
-          f"{model.opt.timestep} s, {len(results)} trials (9 paper targets x {args.repeats})")
-    print(f"trials per second (one core): {len(results) / wall:.0f}")
-    print(f"wall time per trial: {1e3 * wall / len(results):.2f} ms "
-          f"(of which IK {1e3 * sum(r.ik_time for r in results) / len(results):.3f} ms)")
+          f"{plain.opt.timestep} s, {n} trials (9 paper targets x {args.repeats})")  # fmt: skip
+    print(f"trials per second (one core, CPU time): {n / cpu:.0f}; wall clock: {n / wall:.0f}")
+    ik = 1e3 * sum(r.ik_time for r in results) / n
+    print(f"CPU time per trial: {1e3 * cpu / n:.2f} ms: solve + plan "
+          f"{1e3 * clock.cpu['_schedule'] / n:.2f} ms (IK {ik:.2f} ms wall), control loop "
+          f"{1e3 * clock.cpu['simulate'] / n:.2f} ms, rest "
+          f"{1e3 * (cpu - clock.cpu['_schedule'] - clock.cpu['simulate']) / n:.2f} ms")  # fmt: skip
     print(f"simulated time to settle: median {statistics.median(settle):.3f} s, max "
-          f"{max(settle):.3f} s; settled {len(settle)}/{len(results)}")
-    print(f"simulated time per trial: {sim_time / len(results):.3f} s; real-time factor "
-          f"{sim_time / wall:.0f}x")
-    print(f"reach error: max {max(r.reach_error for r in results):.2e} link units")
-    print(f"baseline: bare mj_step {1e6 * step_wall:.2f} us/step -> real-time factor "
-          f"{model.opt.timestep / step_wall:.0f}x; trial loop costs "
-          f"{wall / physics_steps / step_wall:.2f}x bare stepping per physics step")
-    print(f"ratio: trial RTF / bare RTF = "
-          f"{(sim_time / wall) / (model.opt.timestep / step_wall):.2f}")
+          f"{max(settle):.3f} s; settled {len(settle)}/{n}")  # fmt: skip
+    print(f"simulated time per trial: {sim_time / n:.3f} s ({steps / n:.0f} physics steps); "
+          f"reach error max {max(r.reach_error for r in results):.2e} link units")  # fmt: skip
+    for name, (bc, _) in bare.items():
+        print(f"bare mj_step ({name}): {1e6 * bc / steps:.2f} us/step CPU -> real-time factor "
+              f"{sim_time / bc:.0f}x")  # fmt: skip
+    bc, bw = bare["plain"]
+    print(f"trial real-time factor: {sim_time / cpu:.0f}x CPU ({sim_time / wall:.0f}x wall)")
+    print(f"ratio: trial RTF / bare RTF (paper scene) = {bc / cpu:.2f} CPU, {bw / wall:.2f} "
+          f"wall; control loop alone {bc / clock.cpu['simulate']:.2f}; without solve + plan "
+          f"{bc / (cpu - clock.cpu['_schedule']):.2f}")  # fmt: skip
+    if profile:
+        pstats.Stats(profile).sort_stats("tottime").print_stats(15)
 
 
 if __name__ == "__main__":

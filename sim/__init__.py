@@ -4,7 +4,7 @@ Layers, each importing only those below it (``bezier_ik`` is the numpy-only solv
 
     commands, cli   one module per ``bezier-ik`` subcommand: parse, validate, call, print
     reports         write only: ``write(data, out_dir) -> Path``, one form for every report
-    studies         measure and return data: bench, compare, paper
+    studies sweeps  measure and return data: bench, compare, paper | sweeps: streamed trials
     gym    render   the gymnasium env and solver policies | GL backend, frames, overlays, clips
     pipeline        target -> TrialResult: scene, setpoints, arm and contacts, motion, plan, trial
     problems        every seeded target, scene and episode set, in one place

@@ -2,11 +2,14 @@
 
 Layers inside, each importing only those below it::
 
-    runner      many trials over worker processes
+    runner      many trials over worker processes (a pool that survives dying workers)
     trial       solve -> schedule -> simulate -> record
+    loop        the control loop: setpoints in stretches, recorded frames, the settle rule
     plan        collision-free joint-space paths (numpy: the solver library's clearance)
     motion      quintic ramps, rest-to-rest schedules, the moving target (numpy)
-    arm         setpoints, stepping, MuJoCo warnings    contacts   contact events
+    arm         setpoints, stepping, MuJoCo warnings
+    stretch     control periods in one mujoco.rollout   sensors    what a trial reads per step
+    contacts    contact events
     scene       MjSpec scenes, the shipped MJCF          index      names and geom roles
     params      every number of the models (numpy)      setpoints  joint positions <-> angles
     result      TrialResult (plain data)

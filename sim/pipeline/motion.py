@@ -104,7 +104,7 @@ class RestToRest:
         t = np.asarray(times, dtype=float)
         starts = self.starts
         last = len(self.durations) - 1
-        k = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, last)
+        k = np.maximum(np.minimum(np.searchsorted(starts, t, side="right") - 1, last), 0)
         # quintic(), operation by operation, so that every float equals the scalar one's.
         s = np.minimum(np.maximum((t - starts[k]) / self.durations[k], 0.0), 1.0)
         s = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
