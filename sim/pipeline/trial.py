@@ -99,7 +99,8 @@ _MAX_CACHED = 16
 
 def arm_for(chain: np.ndarray, link_radius: float, n_obstacles: int) -> Arm:
     """A cached :class:`Arm` for this chain's base and link lengths, with enough obstacle slots."""
-    slots = max(4, 4 * math.ceil(n_obstacles / 4))
+    # No slots for a free target: four empty ones cost 15 % of a physics step (broad phase).
+    slots = 4 * math.ceil(n_obstacles / 4)
     key = (
         tuple(np.round(chain[0], 12)),
         tuple(np.round(link_lengths(chain), 12)),
