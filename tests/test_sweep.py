@@ -165,3 +165,11 @@ def test_ray_runs_the_same_trials_as_the_local_pool_trial_by_trial(tmp_path):
     local = sorted(read_rows(tmp_path / "local" / STREAM), key=lambda r: r["id"])
     ray = sorted(read_rows(tmp_path / "ray" / STREAM), key=lambda r: r["id"])
     assert len(ray) == 4 and untimed(ray) == untimed(local)
+
+
+def test_the_sweeps_motions_are_the_trials_motions():
+    from sim.commands import trials as command
+    from sim.pipeline import trial
+    from sim.sweeps import spec
+
+    assert spec.MOTIONS == trial.MOTIONS == command.MOTIONS

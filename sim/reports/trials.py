@@ -185,15 +185,16 @@ def _factor_figure(factor: str, groups: Mapping[Any, Mapping[str, Any]], out: Pa
     for shift, key, label in ((-0.2, "success", "success"), (0.2, "collided", "collided")):
         values = np.array([g[key] for g in groups.values()]) / n * 100
         rates.bar(x + shift, values, width=0.4, label=label)
-    rates.set(xticks=x, ylabel="trials [%]", ylim=(0, 105), title=f"outcomes by {factor}")
+    rates.set(ylabel="trials [%]", ylim=(0, 125), xlabel=factor, title=f"outcomes by {factor}")
     rates.set_xticks(x, labels, rotation=20, ha="right")
-    rates.legend()
+    rates.legend(loc="upper center", ncol=2)
     for q, marker in ((50, "o"), (90, "^"), (100, "v")):
         values = [_percentiles(g["reach"], (q,))[0] for g in groups.values()]
         shown = [(i, v) for i, v in zip(x, values, strict=True) if v is not None and v > 0]
         if shown:
             errors.plot(*zip(*shown, strict=True), marker, label=f"p{q}" if q < 100 else "max")
-    errors.set(yscale="log", ylabel="reach error [link units]", title=f"reach error by {factor}")
+    errors.set(yscale="log", ylabel="reach error [link units]", xlabel=factor,
+               title=f"reach error by {factor}")  # fmt: skip
     errors.set_xticks(x, labels, rotation=20, ha="right")
     errors.legend()
     name = f"by_{factor}.png"
