@@ -34,3 +34,12 @@ def die_on(x, victims, marker_dir=None, delay=0.0):
     else:
         time.sleep(delay)
     return x
+
+
+def trial_or_death(trial, trajectory=False, victim=""):
+    """A sweep's task that kills its worker on the trial ``victim`` (every time)."""
+    if trial.id == victim:
+        os.kill(os.getpid(), signal.SIGKILL)
+    from sim.sweeps.task import run_task
+
+    return run_task(trial, trajectory)

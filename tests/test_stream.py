@@ -105,6 +105,21 @@ def test_a_trial_that_raises_is_an_error_row_and_the_sweep_goes_on(tmp_path):
     assert {rows[t.name]["outcome"] for t in (sweep[0], sweep[2])} == {"success"}
 
 
+def test_a_trial_that_kills_its_worker_is_an_error_row_and_the_rest_finish(tmp_path):
+    import functools
+
+    from pool_helpers import trial_or_death
+
+    sweep = trials(3)
+    task = functools.partial(trial_or_death, victim=sweep[1].id)
+    with ProcessPool(2) as pool:
+        run = run_sweep(sweep, tmp_path, pool, progress=False, task=task)
+    rows = {r["id"]: r for r in read_rows(tmp_path / STREAM)}
+    assert run.finished == 3 and run.errors == 1 and len(rows) == 3
+    assert rows[sweep[1].id]["error"].startswith("WorkerDied: its worker process died 2 times")
+    assert all(rows[t.id]["outcome"] == "success" for t in sweep if t is not sweep[1])
+
+
 def test_a_sweep_whose_every_trial_fails_stops_early(tmp_path):
     sweep = trials(12, tol=-1.0)
     with ProcessPool(1) as pool:
