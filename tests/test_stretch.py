@@ -78,6 +78,8 @@ CASES = {
     ),
     "near miss": dict(target=(3.6, 3.5), obstacles=[DISC_BESIDE], solver=rotate_base),
     "track": dict(target=(4.0, 3.0), solver="bezier", motion="track"),
+    # The arm barely moves: it is slow already when the target stops (the settle rule's start).
+    "track a target 3e-6 from the tip": dict(target=(3e-6, 5.0), solver="bezier", motion="track"),
     "step into the floor": dict(target=(3.0, 2.0), solver=rotate_base, motion="step", angle=-1.7),
     "record faster than control": dict(target=(3.0, 2.0), solver=rotate_base, record_hz=250.0),
 }
@@ -254,8 +256,8 @@ def test_the_settle_rule_measures_the_first_periods_tip_speed_from_the_last_stre
     still = np.zeros((10, 2)) + [1.0, 2.0]
     stretch = SimpleNamespace(tips=still, qvel=np.zeros((10, 5)), times=0.01 * np.arange(1, 11))
     # The tip arrived from 1e-3 away during the first period: 0.1 link units/s, not slow.
-    end, _ = rule.scan(stretch, clock, False, still[0] - [1e-3, 0.0])
+    end, _ = rule.scan(stretch, clock, still[0] - [1e-3, 0.0])
     assert rule.settled and rule.settle_time == pytest.approx(0.02)
     rule = loop._SettleRule(duration=0.0, timeout=5.0, control_dt=0.01)
-    rule.scan(stretch, clock, False, still[0])
+    rule.scan(stretch, clock, still[0])
     assert rule.settle_time == pytest.approx(0.01)

@@ -91,8 +91,9 @@ def simulate(arm: Arm, motion: Motion, record_hz: float, timeout: float) -> Reco
 
     Period by period the loop sends the motion's setpoint, steps the physics, records a frame
     when one is due and applies the settle rule. MuJoCo runs the periods whose setpoints are
-    known ahead (all but ``track``'s re-solving ones) in stretches (:meth:`Arm.rollout`); the
-    rule then reads the stretch, and the arm takes it up to the period where the trial ends.
+    known ahead in stretches (:meth:`Arm.rollout`): the rule reads the stretch, and the arm
+    takes it up to the period where the trial ends. A motion that re-solves from the measured
+    pose (``track`` while its target moves) needs Python every period: :meth:`Arm.step`.
     """
     t0 = arm.time
     steps = max(1, round(CONTROL_DT / arm.model.opt.timestep))
@@ -100,10 +101,24 @@ def simulate(arm: Arm, motion: Motion, record_hz: float, timeout: float) -> Reco
     rec = Recording([0.0], [arm.qpos], [motion.ik])
     rule = _SettleRule(motion.duration, timeout, clock.control_dt)
     tip_before = arm.tip()
-    while True:
+    while not rule.done:
+        if motion.moving:
+            arm.set_setpoints(motion.setpoint(arm.time - t0, arm))
+            arm.step(steps)
+            t = arm.time - t0
+            if clock.record_due(t):
+                rec.times.append(t)
+                rec.frames.append(arm.qpos)
+                rec.iks.append(motion.ik)
+            tip_now = arm.tip()
+            if t >= motion.duration and not motion.moving:  # the last solve, at the goal
+                moved = float(np.hypot(*(tip_now - tip_before))) / clock.control_dt
+                rule.check(t, float(np.abs(arm.data.qvel).max()), moved)
+            tip_before = tip_now
+            continue
         setpoints = _setpoints_ahead(motion, arm, clock, rule.started)
         stretch = arm.rollout(setpoints, steps)
-        end, tip_before = rule.scan(stretch, clock, motion.moving, tip_before)
+        end, tip_before = rule.scan(stretch, clock, tip_before)
         arm.accept(stretch, end + 1)
         for k in range(end + 1):
             t = float(stretch.times[k]) - t0
@@ -111,8 +126,6 @@ def simulate(arm: Arm, motion: Motion, record_hz: float, timeout: float) -> Reco
                 rec.times.append(t)
                 rec.frames.append(stretch.qpos[k, : arm.n_joints].copy())
                 rec.iks.append(motion.ik)
-        if rule.done:
-            break
     rec.settled, rec.settle_time = rule.settled, rule.settle_time
     if rec.times[-1] < arm.time - t0 - 1e-9:
         rec.times.append(arm.time - t0)
@@ -162,10 +175,8 @@ STRETCH_HOLD = 0.05
 
 
 def _setpoints_ahead(motion: Motion, arm: Arm, clock: _Clock, started: bool) -> np.ndarray:
-    """The setpoints of the next stretch (K, n): one period while the motion re-solves."""
+    """The setpoints of the next stretch (K, n), for a motion that does not re-solve."""
     now = arm.time
-    if motion.moving:
-        return motion.setpoint(now - clock.t0, arm)[None]
     elapsed = now - clock.t0
     if not started:
         ahead = max(0.0, motion.duration - elapsed) + STRETCH_LOOKAHEAD
@@ -189,10 +200,31 @@ class _SettleRule:
     settled: bool = False
     settle_time: float = math.nan
 
+    def check(self, t: float, fastest: float, moved: float) -> bool:
+        """Apply the rule at the end of one period after the motion; returns ``done``.
+
+        Args:
+            t: Time from the trial's start [s].
+            fastest: The fastest joint's speed [rad/s].
+            moved: The tip's speed over the period [link units/s].
+        """
+        self.started = True
+        if not (fastest < SETTLE_JOINT_SPEED and moved < SETTLE_TIP_SPEED):
+            self.hold_start = None
+        elif self.hold_start is None:
+            self.hold_start = t
+        elif t - self.hold_start >= SETTLE_HOLD - 1e-9:
+            self.done = self.settled = True
+            self.settle_time = self.hold_start
+            return True
+        if t - self.duration >= self.timeout:
+            self.done = True
+        return self.done
+
     def scan(
-        self, stretch: Stretch, clock: _Clock, moving: bool, tip_before: np.ndarray
+        self, stretch: Stretch, clock: _Clock, tip_before: np.ndarray
     ) -> tuple[int, np.ndarray]:
-        """Apply the rule to each period of ``stretch`` in turn.
+        """Apply the rule to each period of ``stretch`` (open-loop setpoints) in turn.
 
         Returns:
             The index of the period at which the trial ends (else the last one), and the tip
@@ -201,20 +233,7 @@ class _SettleRule:
         tips = stretch.tips
         moved = np.hypot(*(tips - np.vstack([tip_before, tips[:-1]])).T) / self.control_dt
         fastest = np.abs(stretch.qvel).max(axis=1)
-        times = (stretch.times - clock.t0).tolist()
-        for k, t in enumerate(times):
-            if t >= self.duration and not moving:
-                self.started = True
-                slow = fastest[k] < SETTLE_JOINT_SPEED and moved[k] < SETTLE_TIP_SPEED
-                if not slow:
-                    self.hold_start = None
-                elif self.hold_start is None:
-                    self.hold_start = t
-                elif t - self.hold_start >= SETTLE_HOLD - 1e-9:
-                    self.done = self.settled = True
-                    self.settle_time = self.hold_start
-                    return k, tips[k]
-                if t - self.duration >= self.timeout:
-                    self.done = True
-                    return k, tips[k]
-        return len(times) - 1, tips[-1]
+        for k, t in enumerate((stretch.times - clock.t0).tolist()):
+            if t >= self.duration and self.check(t, fastest[k], moved[k]):
+                return k, tips[k]
+        return len(tips) - 1, tips[-1]
