@@ -74,7 +74,9 @@ def main() -> None:
     trial_model = arm_for(np.asarray(PAPER_JOINTS, dtype=float), 0.05, 0).model
     run_trial(PAPER_TARGETS[0], solver=args.solver, motion=args.motion)  # warm up, build scene
     clock = Clock()
-    for name in ("_schedule", "simulate"):
+    # The control loop was trial._simulate before it moved to sim.pipeline.loop: measure either.
+    loop = "simulate" if hasattr(trial_module, "simulate") else "_simulate"
+    for name in ("_schedule", loop):
         clock.wrap(trial_module, name)
     results, cpu, wall = [], 0.0, 0.0
     bare = {"plain": [0.0, 0.0], "trial model": [0.0, 0.0]}
@@ -108,8 +110,8 @@ def main() -> None:
     ik = 1e3 * sum(r.ik_time for r in results) / n
     print(f"CPU time per trial: {1e3 * cpu / n:.2f} ms: solve + plan "
           f"{1e3 * clock.cpu['_schedule'] / n:.2f} ms (IK {ik:.2f} ms wall), control loop "
-          f"{1e3 * clock.cpu['simulate'] / n:.2f} ms, rest "
-          f"{1e3 * (cpu - clock.cpu['_schedule'] - clock.cpu['simulate']) / n:.2f} ms")  # fmt: skip
+          f"{1e3 * clock.cpu[loop] / n:.2f} ms, rest "
+          f"{1e3 * (cpu - clock.cpu['_schedule'] - clock.cpu[loop]) / n:.2f} ms")  # fmt: skip
     print(f"simulated time to settle: median {statistics.median(settle):.3f} s, max "
           f"{max(settle):.3f} s; settled {len(settle)}/{n}")  # fmt: skip
     print(f"simulated time per trial: {sim_time / n:.3f} s ({steps / n:.0f} physics steps); "
@@ -120,7 +122,7 @@ def main() -> None:
     bc, bw = bare["plain"]
     print(f"trial real-time factor: {sim_time / cpu:.0f}x CPU ({sim_time / wall:.0f}x wall)")
     print(f"ratio: trial RTF / bare RTF (paper scene) = {bc / cpu:.2f} CPU, {bw / wall:.2f} "
-          f"wall; control loop alone {bc / clock.cpu['simulate']:.2f}; without solve + plan "
+          f"wall; control loop alone {bc / clock.cpu[loop]:.2f}; without solve + plan "
           f"{bc / (cpu - clock.cpu['_schedule']):.2f}")  # fmt: skip
     if profile:
         pstats.Stats(profile).sort_stats("tottime").print_stats(15)
