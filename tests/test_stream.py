@@ -129,6 +129,16 @@ def test_a_sweep_whose_every_trial_fails_stops_early(tmp_path):
     assert "tol" in run.stopped and "\n" not in run.stopped
 
 
+def test_a_short_sweep_whose_every_trial_failed_says_so(tmp_path, capsys):
+    from sim.cli import main
+
+    code = main(["trials", "--solver", "fabrik", "--targets", "random:2", "--option", "tol=-1",
+                 "--processes", "1", "--no-progress", "--out", str(tmp_path)])  # fmt: skip
+    assert code == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("trials: every one of the 2 trials failed (")
+
+
 class InterruptOn:
     """A task that is interrupted (Ctrl-C) at its n-th call."""
 

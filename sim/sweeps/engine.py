@@ -60,7 +60,8 @@ class SweepRun:
         done_before: Trials already in the stream when the run started (``resume``).
         finished: Trials this run finished (rows written).
         errors: Of those, the failed ones (outcome ``"error"``).
-        stopped: The line saying why the run stopped early, or ``""``.
+        stopped: The line saying that every trial failed (and the run stopped early, when it
+            did), or ``""``.
     """
 
     stream: Path
@@ -148,8 +149,11 @@ def run_sweep(
                 run.finished += 1
                 run.errors += row["outcome"] == ERROR
                 bar.update()
-                if ok_before == 0 and run.errors == run.finished < len(todo):
-                    if run.finished >= EARLY_STOP:
+                if ok_before == 0 and run.errors == run.finished:
+                    if run.finished == len(todo):
+                        n, error = run.finished, row["error"]
+                        run.stopped = f"every one of the {n} trials failed ({error})"
+                    elif run.finished >= EARLY_STOP:
                         run.stopped = (
                             f"stopped: the first {run.finished} trials all failed "
                             f"({row['error']}); nothing else was run"
