@@ -131,6 +131,38 @@ class RestToRest:
         delta = b - a
         return a + quintic(u) * delta, (rate / duration) * delta, (curvature / duration**2) * delta
 
+    def at_many(self, times: npt.ArrayLike) -> np.ndarray:
+        """:meth:`at` of every time (K,) at once (K, n) [rad]: the same floats, vectorised.
+
+        The trial's control loop computes a stretch of setpoints ahead with it.
+        """
+        t = np.asarray(times, dtype=float)
+        starts = self.starts
+        last = len(self.durations) - 1
+        k = np.maximum(np.minimum(np.searchsorted(starts, t, side="right") - 1, last), 0)
+        # quintic(), operation by operation, so that every float equals the scalar one's.
+        s = np.minimum(np.maximum((t - starts[k]) / self.durations[k], 0.0), 1.0)
+        s = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
+        a, b = self.waypoints[k], self.waypoints[k + 1]
+        return a + s[:, None] * (b - a)
+
+
+    def state_many(self, times: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`state` of every time (K,) at once: angles, speeds, accelerations (K, n)."""
+        t = np.asarray(times, dtype=float)
+        starts = self.starts
+        last = len(self.durations) - 1
+        k = np.maximum(np.minimum(np.searchsorted(starts, t, side="right") - 1, last), 0)
+        duration = self.durations[k]
+        u = (t - starts[k]) / duration
+        inside = (u >= 0.0) & (u <= 1.0)
+        s = np.clip(u, 0.0, 1.0)
+        profile = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
+        rate = np.where(inside, 30.0 * s * s * (1.0 - s) ** 2, 0.0) / duration
+        curvature = np.where(inside, 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s), 0.0) / duration**2
+        a, delta = self.waypoints[k], self.waypoints[k + 1] - self.waypoints[k]
+        return a + profile[:, None] * delta, rate[:, None] * delta, curvature[:, None] * delta
+
 
 @dataclass(frozen=True)
 class TipLine:
