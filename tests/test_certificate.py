@@ -106,9 +106,18 @@ def test_a_found_plan_is_certified_at_its_margin_on_every_segment():
     checker = _checker()
     start, goal = np.zeros(5), np.array([-1.2, 0.3, 0.2, -0.2, 0.1])
     path = plan_path(start, goal, checker, margin=0.01)
-    assert path.planned and path.certified == 0.01 and path.reason == ""
+    assert path.planned and path.certified >= 0.01 and path.reason == ""
     for a, b in zip(path.waypoints, path.waypoints[1:], strict=False):
-        assert _dense_min(checker, a, b) >= 0.01 - 1e-12
+        assert _dense_min(checker, a, b) >= path.certified - 1e-12
+
+
+def test_a_straight_ramp_far_from_everything_is_certified_above_its_margin():
+    checker = _checker()
+    start, goal = np.zeros(5), np.array([0.1, -0.1, 0.1, -0.1, 0.1])
+    path = plan_path(start, goal, checker, margin=0.01)
+    assert not path.planned and path.certified > 0.01
+    assert path.certified == pytest.approx(0.5 * path.direct_clearance)
+    assert _dense_min(checker, start, goal) >= path.certified - 1e-12
 
 
 def test_feedforward_is_the_pose_itself_at_rest():

@@ -198,7 +198,8 @@ def test_ctrl_c_while_the_trials_run_stops_the_workers_quietly(tmp_path):
     err = (seen + rest).decode()
     assert proc.returncode == 130, err
     assert "Traceback" not in err and "SpawnPoolWorker" not in err and "Process " not in err
-    assert err.strip().splitlines()[-1].startswith("bezier-ik trials: interrupted; ")
+    last = err.strip().splitlines()[-1]
+    assert last.startswith("trials: interrupted: ") and "trials.jsonl" in last  # kept, and where
 
 
 @pytest.mark.parametrize("buffered", [True, False])

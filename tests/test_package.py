@@ -77,6 +77,10 @@ def test_every_module_the_harness_imports_is_a_declared_dependency():
             assert module in extras.get(extra, {}), f"{module} ({files}) needs the extra {extra}"
             continue
         if importlib.util.find_spec(module) is None:
+            # A backport for other Pythons: declared with a marker that does not hold here.
+            other = CORE.get(module)
+            if other is not None and other.marker is not None and not other.marker.evaluate():
+                continue
             pytest.fail(f"{module}, imported by {sorted(files)}, is not installed")
         dists = _distributions(module)
         assert dists & set(CORE), f"{module} ({sorted(files)}) is from {dists}: not a dependency"

@@ -11,6 +11,7 @@ import pytest
 
 from sim.pipeline.runner import ProcessPool
 from sim.sweeps.engine import EARLY_STOP, SweepInterrupted, run_sweep
+from sim.sweeps.rows import TIMINGS
 from sim.sweeps.spec import Sweep, SweepError
 from sim.sweeps.stream import (
     STREAM,
@@ -22,8 +23,6 @@ from sim.sweeps.stream import (
     sorted_rows,
 )
 from sim.sweeps.task import run_task
-
-TIMINGS = ("wall_time", "ik_time")
 
 
 def untimed(row):
@@ -129,10 +128,19 @@ def test_a_sweep_whose_every_trial_fails_stops_early(tmp_path):
     assert "tol" in run.stopped and "\n" not in run.stopped
 
 
-def test_a_short_sweep_whose_every_trial_failed_says_so(tmp_path, capsys):
+def test_a_short_sweep_whose_every_trial_failed_says_so(tmp_path, capsys, monkeypatch):
+    from bezier_ik import solvers
     from sim.cli import main
 
-    code = main(["trials", "--solver", "fabrik", "--targets", "random:2", "--option", "tol=-1",
+    fabrik = solvers.SOLVERS["fabrik"]
+
+    def broken(joints, target, **options):  # passes the options check, fails in every trial
+        if tuple(target) == (0.0, 2.0):
+            return fabrik(joints, target, **options)
+        raise RuntimeError("planted solver failure")
+
+    monkeypatch.setitem(solvers._REGISTRY, "broken", broken)
+    code = main(["trials", "--solver", "broken", "--targets", "random:2",
                  "--processes", "1", "--no-progress", "--out", str(tmp_path)])  # fmt: skip
     assert code == 1
     err = capsys.readouterr().err.strip().splitlines()

@@ -7,6 +7,7 @@ import json
 import pytest
 
 from sim.cli import main
+from sim.sweeps.rows import TIMINGS
 from sim.sweeps.spec import Sweep, SweepError, trial_id
 from sim.sweeps.stream import STREAM, read_rows
 
@@ -150,7 +151,7 @@ def test_report_rebuilds_from_a_stream_and_says_what_is_missing(tmp_path, capsys
 
 
 def untimed(rows):
-    return [{k: v for k, v in r.items() if k not in ("wall_time", "ik_time")} for r in rows]
+    return [{k: v for k, v in r.items() if k not in TIMINGS} for r in rows]
 
 
 @pytest.mark.skipif(

@@ -6,14 +6,30 @@ import argparse
 import sys
 from pathlib import Path
 
+from . import out_dir
+
 HELP = "rebuild report.md, trials.csv and trials.json from a sweep's trials.jsonl"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the command's options."""
-    parser.add_argument("folder", help="the sweep's folder: the --out of bezier-ik trials")
     parser.add_argument(
-        "--out", default=None, help="where to write the report (default: the sweep's folder)"
+        "folder",
+        nargs="?",
+        default="out/trials",
+        help="the sweep's folder: the --out of bezier-ik trials (default: out/trials)",
+    )
+    parser.add_argument(
+        "--out",
+        type=out_dir,
+        default=None,
+        metavar="DIR",
+        help="where to write the report (default: the sweep's folder)",
+    )
+    parser.add_argument(
+        "--no-progress",
+        action="store_true",
+        help="accepted like in every command; this one shows no progress bar (default: none)",
     )
 
 

@@ -90,7 +90,8 @@ def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--resume",
         action="store_true",
-        help="finish the sweep in --out: keep the trials in OUT/trials.jsonl, run the rest",
+        help="finish the sweep in --out: keep the trials in OUT/trials.jsonl, run the rest "
+        "(default: off, a new sweep)",
     )
     parser.add_argument(
         "--executor",
@@ -107,7 +108,8 @@ def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--trajectories",
         action="store_true",
-        help="also stream each trial's recorded trajectory to OUT/trajectories.jsonl",
+        help="also stream each trial's recorded trajectory to OUT/trajectories.jsonl "
+        "(default: off)",
     )
 
 

@@ -332,6 +332,24 @@ def end_margin(checker: PathChecker, start: np.ndarray, goal: np.ndarray, margin
     return min(margin, 0.5 * ends) if ends > 0 else margin
 
 
+def _best_floor(
+    checker: PathChecker, waypoints: Sequence[np.ndarray], margin: float, estimate: float,
+    budget: int,
+) -> float:
+    """The clearance to report as certified: half the sampled one when that certifies too.
+
+    The search certifies what it was asked (``margin``); the path often keeps far more, and
+    a larger certified value is what covers the servos' tracking error (:mod:`servo`).
+    """
+    candidate = 0.5 * estimate
+    if candidate <= margin:
+        return margin
+    segments = zip(waypoints, waypoints[1:], strict=False)
+    if all(checker.certify(a, b, candidate, budget) for a, b in segments):
+        return candidate
+    return margin
+
+
 def _shortcut(
     path: list[np.ndarray],
     checker: PathChecker,
@@ -420,7 +438,7 @@ def plan_path(
     if min(checker.clearance(a), checker.clearance(b)) < margin:
         return straight(-math.inf, f"the start or the goal is closer than {margin:g} to contact")
     if checker.certify(a, b, margin, budget):
-        return straight(margin)
+        return straight(_best_floor(checker, (a, b), margin, direct, budget))
     rng = np.random.default_rng(seed)
     if checker.limits is not None:
         low, high = checker.limits.T
@@ -453,8 +471,9 @@ def plan_path(
                 path = _shortcut(trees.join(grow, new, reached), checker, margin, rng,
                                  shortcuts, budget)  # fmt: skip
                 worst = min(checker.sampled(p, q) for p, q in zip(path, path[1:], strict=False))
+                certified = _best_floor(checker, path, margin, worst, budget)
                 checks = checker.checks - first
-                return JointPath(np.array(path), worst, True, direct, len(trees), margin, checks)
+                return JointPath(np.array(path), worst, True, direct, len(trees), certified, checks)
         grow = other
     spent = "effort budget" if checker.checks >= budget else f"{max_nodes} nodes"
     return straight(-math.inf, f"no certified path within the {spent}")

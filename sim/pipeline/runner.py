@@ -17,6 +17,7 @@ import functools
 import multiprocessing
 import os
 import signal
+import threading
 from collections import deque
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -60,11 +61,24 @@ class ProcessPool:
         self._pool: ProcessPoolExecutor | None = None
 
     def _start(self) -> ProcessPoolExecutor:
-        self._pool = ProcessPoolExecutor(
-            self.processes,
-            mp_context=multiprocessing.get_context("spawn"),
-            initializer=_IGNORE_SIGINT,
-        )
+        # Under "spawn" a worker process is started at a submit that finds none idle: submit
+        # one trivial task per worker at once, with SIGINT ignored here for those few
+        # milliseconds. A started process keeps an ignored signal ignored (and Python leaves
+        # it so), so a Ctrl-C during a worker's imports, before its initializer, prints
+        # nothing there; the parent handles Ctrl-C again as soon as the processes exist.
+        main = threading.current_thread() is threading.main_thread()
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+        try:
+            self._pool = ProcessPoolExecutor(
+                self.processes,
+                mp_context=multiprocessing.get_context("spawn"),
+                initializer=_IGNORE_SIGINT,
+            )
+            for _ in range(self.processes):
+                self._pool.submit(int)
+        finally:
+            if previous is not None:
+                signal.signal(signal.SIGINT, previous)
         return self._pool
 
     def close(self) -> None:

@@ -43,10 +43,15 @@ _TABLE = (
     ("reach error [link units]", "reach_error"), ("settled", "settled"),
     ("settle time [s]", "settle_time"), ("collided", "collided"), ("contacts", "contacts"),
     ("near misses", "near_misses"), ("path", "path"),
-    ("path clearance [link units]", "path_clearance"), ("out of range", "out_of_range"),
-    ("IK time [ms]", "ik_time"), ("error", "error"),
+    ("path clearance [link units]", "path_clearance"),
+    ("certified [link units]", "path_certified"), ("tracking [link units]", "tracking_error"),
+    ("out of range", "out_of_range"), ("IK time [ms]", "ik_time"),
+    ("plan time [ms]", "plan_time"), ("error", "error"),
 )  # fmt: skip
-_ROUND = {"target_x": "g", "target_y": "g", "settle_time": ".3f", "path_clearance": ".3f"}
+_ROUND = {
+    "target_x": "g", "target_y": "g", "settle_time": ".3f", "path_clearance": ".3f",
+    "path_certified": ".3f", "tracking_error": ".4f",
+}  # fmt: skip
 
 
 def _csv_header(key: str) -> str:
@@ -79,7 +84,7 @@ def _cell(row: Mapping[str, Any], key: str) -> str:
         return str(len(value or ()))
     if key == "out_of_range":
         return " ".join(map(str, value or ())) or "-"
-    if key == "ik_time":
+    if key in ("ik_time", "plan_time"):
         return fmt(None if value is None else 1e3 * value, ".3f")
     if isinstance(value, bool):
         return "yes" if value else "no"

@@ -22,6 +22,7 @@ __all__ = [
     "COLUMNS",
     "ERROR",
     "UNITS",
+    "TIMINGS",
     "error_row",
     "result_row",
     "trajectory_row",
@@ -36,9 +37,14 @@ COLUMNS = (
     "id", "name", *FACTORS, "target_x", "target_y", "obstacles", "link_radius", "outcome",
     "status", "error", "reach_error", "ik_error", "settled", "settle_time", "motion_time",
     "collided", "contacts", "near_misses", "out_of_range", "path", "path_clearance",
+    "path_certified", "tracking_error", "plan_checks", "plan_time", "plan_reason",
     "clearance", "ik_time", "ik_solves", "sim_time", "wall_time", "setpoints",
 )  # fmt: skip
 """Every key of a row, in order."""
+
+TIMINGS = ("wall_time", "ik_time", "plan_time")
+"""The row keys that are wall-clock times: the only ones that differ between two runs of the
+same trial (physics and plans are deterministic)."""
 
 UNITS = {
     "target_x": "link units",
@@ -49,6 +55,9 @@ UNITS = {
     "settle_time": "s",
     "motion_time": "s",
     "path_clearance": "link units",
+    "path_certified": "link units",
+    "tracking_error": "link units",
+    "plan_time": "s",
     "clearance": "link units",
     "ik_time": "s",
     "sim_time": "s",
@@ -117,6 +126,11 @@ def trial_row(result: TrialResult, trial: Trial | None = None) -> dict[str, Any]
         "out_of_range": list(result.out_of_range),
         "path": _path(result),
         "path_clearance": result.path_clearance,
+        "path_certified": result.path_certified,
+        "tracking_error": result.tracking_error,
+        "plan_checks": result.plan_checks,
+        "plan_time": result.plan_time,
+        "plan_reason": result.plan_reason,
         "clearance": result.ik.clearance,
         "ik_time": result.ik_time,
         "ik_solves": result.ik_solves,
