@@ -20,4 +20,5 @@ MAX_EPISODE_STEPS = 200
 
 REWARD_THRESHOLD = -200.0
 """Mean return at which the task counts as solved (``EnvSpec.reward_threshold``): over 100 seeded
-episodes ``SolverPolicy("bezier", "plan")`` scores -151 (4 collide), holding still -767."""
+episodes ``SolverPolicy("bezier", "plan", env=env)`` scores -113 (2 collide, where no certified
+path was found), holding still -767."""

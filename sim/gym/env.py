@@ -105,8 +105,8 @@ class PlanarArmReachEnv(PlanarArmBase, utils.EzPickle):
     nothing more. ``horizon`` must be at least the episode length (the ``TimeLimit``'s
     ``max_episode_steps``, 200 by default): a longer episode logs one warning.
     ``reward_threshold`` (registered, ``sim.gym.REWARD_THRESHOLD``) is a mean return that the
-    project's planner (``SolverPolicy("bezier", "plan")``, which collides in 4 of 100 default
-    episodes) beats and holding still does not (README, "The environment").
+    project's planner (``SolverPolicy("bezier", "plan", env=env)``, which collides in 2 of 100
+    default episodes) beats and holding still does not (README, "The environment").
 
     ## Starting State
     ``qpos`` is the home pose (all zeros: the arm straight up) plus
