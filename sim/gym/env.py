@@ -370,11 +370,9 @@ class PlanarArmReachEnv(PlanarArmBase, utils.EzPickle):
         return self._get_obs(info["chain"][-1]), reward, bool(terminated), False, info
 
     def _get_obs(self, tip: np.ndarray | None = None) -> np.ndarray:
-        tip = self.chain()[-1] if tip is None else tip
-        target = self._target
-        return np.concatenate(
-            [self.data.qpos, self.data.qvel, tip, target, tip - target, self._obstacle_obs]
-        )
+        tip, target = self.chain()[-1] if tip is None else tip, self._target
+        data = self.data
+        return np.concatenate([data.qpos, data.qvel, tip, target, tip - target, self._obstacle_obs])
 
     def _state_info(self) -> dict[str, Any]:
         chain = self.chain()

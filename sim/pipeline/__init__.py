@@ -5,8 +5,10 @@ Layers inside, each importing only those below it::
     runner      many trials over worker processes (a pool that survives dying workers)
     trial       solve -> schedule -> simulate -> record
     loop        the control loop: setpoints in stretches, recorded frames, the settle rule
-    plan        collision-free joint-space paths (numpy: the solver library's clearance)
+    plan        certified collision-free joint-space paths: RRT-Connect, budget (numpy)
+    clearance   configurations' gaps and segment certificates (numpy)
     motion      quintic ramps, rest-to-rest schedules, the moving target (numpy)
+    servo       feedforward setpoints: the servos follow the planned motion
     arm         setpoints, stepping, MuJoCo warnings
     stretch     control periods in one mujoco.rollout   sensors    what a trial reads per step
     contacts    contact events

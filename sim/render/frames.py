@@ -1,9 +1,8 @@
 """Frames of trials, rendered off-screen by MuJoCo with the overlays drawn in.
 
 Fast settings (the default) turn shadows, reflections and multisampling off: in software GL they
-cost about ten times the frame time. ``quality=True`` turns them back on. (The scene's floor is a
-wide box rather than an infinite plane, see :mod:`sim.pipeline.scene`: MuJoCo draws an infinite
-plane as 40 000 quads, which cost about 40 % of a fast frame in software GL.)
+cost about ten times the frame time. ``quality=True`` turns them back on. (The floor is a box,
+not an infinite plane: see :mod:`sim.pipeline.scene`.)
 
 A trial's clip holds its final pose for :data:`HOLD_AFTER` seconds after the recording ends (a
 clip that stops as the arm arrives is over before anyone has looked), carries a caption
