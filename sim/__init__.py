@@ -6,6 +6,7 @@ Layers, each importing only those below it (``bezier_ik`` is the numpy-only solv
     reports         write only: ``write(data, out_dir) -> Path``, one form for every report
     studies         measure and return data: bench, compare, paper
     gym    render   the gymnasium env and solver policies | GL backend, frames, overlays, clips
+    external        mink and ikpy behind the solver signature, on the arm's model: baselines
     pipeline        target -> TrialResult: scene, setpoints, arm and contacts, motion, plan, trial
     problems        every seeded target, scene and episode set, in one place
     records _checks machine description and JSON data | argument checks

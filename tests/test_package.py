@@ -27,7 +27,7 @@ ROOT = Path(__file__).resolve().parent.parent
 CONFIG = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
 PROJECT = CONFIG["project"]
 FIRST_PARTY = {"sim", "bezier_ik"}
-OPTIONAL = {"ikpy": "compare", "ray": "ray"}
+OPTIONAL = {"ikpy": "baselines", "mink": "baselines", "qpsolvers": "baselines", "ray": "ray"}
 """Modules that only optional features import, and the extra that installs each."""
 
 

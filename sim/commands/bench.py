@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 
+from ..external import EXTERNAL, EXTRA
 from . import UsageError, add_common_options, positive_int, solver_list
 
 HELP = "kinematic benchmark of every solver (no physics)"
@@ -18,10 +19,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the command's options."""
     parser.add_argument(
         "--solvers",
-        type=solver_list(extra=("ikpy",)),
+        type=solver_list(extra=EXTERNAL),
         default=None,
-        help="comma-separated names from bezier_ik.SOLVERS, or ikpy (default: every "
-        "registered solver, and ikpy when it is installed)",
+        help="comma-separated names from bezier_ik.SOLVERS, or mink, ikpy (default: every "
+        "registered solver, and mink and ikpy when they are installed)",
     )
     parser.add_argument(
         "--n",
@@ -42,10 +43,13 @@ def run(args: argparse.Namespace) -> int:
     from sim.reports.bench import write  # noqa: PLC0415 (loaded on demand)
     from sim.studies.bench import run_bench  # noqa: PLC0415
 
-    if args.solvers == ["ikpy"] and importlib.util.find_spec("ikpy") is None:
-        # ikpy alone is skipped when missing, which would leave nothing to measure.
+    chosen = args.solvers or []
+    if chosen and all(n in EXTERNAL and importlib.util.find_spec(n) is None for n in chosen):
+        # Missing external solvers are skipped, which would leave nothing to measure.
         raise UsageError(
-            "--solvers", "a solver that is installed (ikpy needs the extra 'compare')", "'ikpy'"
+            "--solvers",
+            f"a solver that is installed ({', '.join(chosen)} need the extra '{EXTRA}')",
+            repr(",".join(chosen)),
         )
     report = run_bench(
         args.solvers, n=args.n, seed=args.seed, quick=args.quick, progress=not args.no_progress

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ..external import EXTERNAL
 from . import add_common_options, positive_int, solver_list
 
 HELP = "every solver on the same seeded gymnasium episodes (physics)"
@@ -16,9 +17,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the command's options."""
     parser.add_argument(
         "--solvers",
-        type=solver_list(),
+        type=solver_list(extra=EXTERNAL),
         default=DEFAULT_SOLVERS,
-        help=f"comma-separated names from bezier_ik.SOLVERS (default: {DEFAULT_SOLVERS})",
+        help="comma-separated names from bezier_ik.SOLVERS, or mink, ikpy (skipped with the "
+        f"reason when not installed) (default: {DEFAULT_SOLVERS})",
     )
     parser.add_argument(
         "--episodes",

@@ -13,8 +13,8 @@ import numpy.typing as npt
 from bezier_ik.chain import link_lengths
 from bezier_ik.obstacles import Floor
 from bezier_ik.result import IKResult
-from bezier_ik.solvers import get_solver
 
+from ..external import get_solver
 from ..pipeline.motion import RestToRest
 from ..pipeline.params import joint_ranges
 from ..pipeline.plan import PLAN_MARGIN, JointPath, PathChecker, end_margin, plan_path
@@ -75,7 +75,8 @@ class SolverPolicy:
         """Look the solver up and check the mode.
 
         Args:
-            name: A key of ``bezier_ik.SOLVERS``.
+            name: A key of ``bezier_ik.SOLVERS``, or an external solver of
+                :data:`sim.external.EXTERNAL` (``"mink"``, ``"ikpy"``).
             mode: ``"once"`` or ``"track"``.
             avoid_floor: Pass the scene's floor to the solver as an obstacle.
             max_step: ``"plan"`` mode: how far the setpoints move along the path per call, in
@@ -84,6 +85,7 @@ class SolverPolicy:
 
         Raises:
             bezier_ik.InvalidOptionError: Unknown solver name (lists the valid ones).
+            ImportError: An external solver that is not installed (names the extra).
             ValueError: Unknown mode, or ``max_step`` not > 0.
         """
         if mode not in MODES:

@@ -95,7 +95,7 @@ def format_markdown(report: Mapping[str, Any]) -> str:
         f"Python {m['python']}; numpy {m['numpy']}; bezier-ik {m['bezier_ik']}; {m['date']}.",
         "",
         f"Settings: seed {s['seed']}, {s['n_per_set']} problems per set"
-        f"{' (--quick)' if s['quick'] else ''}; {s['arm']}; solvers at default options. "
+        f"{' (--quick)' if s['quick'] else ''}; {s['arm']}; solvers at {s['solver_options']}. "
         f"Success: tip within {s['tol']:g} of the target, every link within {s['tol']:g} of "
         "its length, no overlap with obstacles; for unreachable targets the status "
         "UNREACHABLE with the tip as close as full stretch allows. Times are wall-clock per "

@@ -1,6 +1,7 @@
 """Kinematic benchmark of every solver on the same seeded problem sets (no physics).
 
-Every solver in :data:`bezier_ik.SOLVERS` (and ikpy, when it is installed) solves the same
+Every solver in :data:`bezier_ik.SOLVERS` (and the external baselines mink and ikpy,
+:mod:`sim.external`, when they are installed: with the arm model's joint ranges) solves the same
 seeded problems on the paper's arm (:func:`sim.problems.bench_sets`), starting from its straight-up
 pose; in the ``moving`` test each solve starts from the previous pose and the largest joint
 jump per step measures temporal coherence.
@@ -9,7 +10,7 @@ Success is measured here, not taken from the solver: tip within :data:`BENCH_TOL
 within it of its length, and, with obstacles, no overlap; for unreachable targets, the honest
 ``UNREACHABLE`` status with the tip as close as full stretch allows. Solvers run with their
 default options. The report is written by :mod:`sim.reports.bench`. This module imports no
-MuJoCo (``bezier-ik bench`` stays light).
+MuJoCo (``bezier-ik bench`` stays light); mink and ikpy load it when they run.
 """
 
 from __future__ import annotations
@@ -24,11 +25,12 @@ import numpy as np
 from tqdm import tqdm
 
 import bezier_ik
-from bezier_ik.chain import forward_kinematics, link_lengths, max_link_error, relative_angles
+from bezier_ik.chain import link_lengths, max_link_error, relative_angles
 from bezier_ik.obstacles import clearance
 from bezier_ik.result import IKResult, Status
 from bezier_ik.scenes import PAPER_JOINTS
 
+from ..external import EXTERNAL, find, solver_names
 from ..problems import (
     BENCH_SET_NOTES,
     BENCH_SETS,
@@ -54,67 +56,24 @@ FULL_STEPS, QUICK_STEPS = 200, 60
 # ---------------------------------------------------------------------------- solvers
 
 
-def _ikpy_solver() -> tuple[Callable[..., IKResult] | None, str]:
-    """An adapter for ikpy's optimiser on the same planar chain, or why there is none."""
-    try:
-        from ikpy.chain import Chain  # noqa: PLC0415 (optional extra `compare`)
-        from ikpy.link import OriginLink, URDFLink  # noqa: PLC0415
-    except ImportError:
-        return None, "not installed (optional extra: pip install 'bezier-ik[compare]')"
-    from bezier_ik.problem import finish, make_problem  # noqa: PLC0415
-
-    def solve(joints: Any, target: Any, *, obstacles: Any = (), link_radius: float = 0.0,
-              tol: float = BENCH_TOL) -> IKResult:  # fmt: skip
-        problem = make_problem(joints, target, obstacles, link_radius)
-        # The paper plane as ikpy's x-y plane, hinges about z, zero angle = straight up (+y).
-        offsets = [0.0, *problem.lengths[:-1]]
-        links = [OriginLink()]
-        for k, offset in enumerate(offsets):
-            links.append(
-                URDFLink(
-                    name=f"joint{k + 1}",
-                    origin_translation=[0.0, float(offset), 0.0],
-                    origin_orientation=[0.0, 0.0, 0.0],
-                    rotation=[0.0, 0.0, 1.0],
-                )
-            )
-        links.append(
-            URDFLink(
-                name="tip",
-                origin_translation=[0.0, float(problem.lengths[-1]), 0.0],
-                origin_orientation=[0.0, 0.0, 0.0],
-                joint_type="fixed",
-            )
-        )
-        mask = [False] + [True] * problem.n_links + [False]
-        chain = Chain(links, active_links_mask=mask)
-        start = [0.0, *relative_angles(problem.joints), 0.0]
-        goal = [*(problem.target - problem.base), 0.0]
-        angles = chain.inverse_kinematics(goal, initial_position=start)
-        pose = forward_kinematics(problem.base, problem.lengths, angles[1:-1])
-        far = problem.distance > problem.total
-        return finish(problem, pose, solver="ikpy", iterations=0, tol=tol, unreachable=far)
-
-    return solve, "installed"
-
-
 def _resolve(names: Sequence[str] | None) -> tuple[dict[str, Callable[..., IKResult]], dict]:
+    """The chosen solvers by name, and the external ones skipped (not installed) with why."""
     registry = dict(bezier_ik.SOLVERS)
-    ikpy, ikpy_note = _ikpy_solver()
     skipped: dict[str, str] = {}
     if names is None:
-        names = list(registry) + ["ikpy"]
+        names = list(solver_names())
     chosen: dict[str, Callable[..., IKResult]] = {}
     for name in names:
         if name in registry:
             chosen[name] = registry[name]
-        elif name == "ikpy":
-            if ikpy is None:
-                skipped["ikpy"] = ikpy_note
+        elif name in EXTERNAL:
+            solver, why = find(name)
+            if solver is None:
+                skipped[name] = why
             else:
-                chosen["ikpy"] = ikpy
+                chosen[name] = solver
         else:
-            valid = ", ".join([*registry, "ikpy"])
+            valid = ", ".join(solver_names())
             raise ValueError(f"unknown solver {name!r}; valid solvers: {valid}")
     if not chosen:
         raise ValueError(f"no solver to benchmark (given {list(names)!r})")
@@ -209,8 +168,8 @@ def run_bench(
     """Run every chosen solver on the same seeded sets and summarise.
 
     Args:
-        solvers: Solver names (from ``bezier_ik.SOLVERS``, or ``"ikpy"``); ``None`` is all of
-            them, with ikpy when it is installed.
+        solvers: Solver names (from ``bezier_ik.SOLVERS``, or ``"mink"``, ``"ikpy"``);
+            ``None`` is all of them, with mink and ikpy when they are installed.
         n: Problems per static set; default 200 (20 with ``quick``).
         seed: Seed of the problem sets.
         quick: Short run: 20 problems per set and 60 moving-target steps (200 otherwise).
@@ -270,7 +229,8 @@ def run_bench(
             "n_per_set": n,
             "tol": BENCH_TOL,
             "arm": "paper arm: 5 unit links, start straight up from (0, 0)",
-            "solver_options": "defaults",
+            "solver_options": "default options (mink and ikpy: within the arm model's joint "
+            "ranges, base +-100 deg, others +-170 deg; the library's solvers: no limits)",
             "sets": {k: BENCH_SET_NOTES[k] for k in BENCH_SETS},
             "moving": {
                 "center": list(MOVING_CENTER),

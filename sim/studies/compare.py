@@ -23,6 +23,7 @@ from tqdm import tqdm
 from bezier_ik.obstacles import Capsule
 from bezier_ik.solvers import SOLVERS
 
+from ..external import EXTERNAL, find, solver_names
 from ..gym import ENV_ID
 from ..gym.policy import MODES, SolverPolicy
 from ..records import jsonable
@@ -245,6 +246,14 @@ def _summarise(results: Sequence[EpisodeResult]) -> Summary:
     )
 
 
+def _unavailable(name: str) -> str:
+    """Why a solver outside ``bezier_ik.SOLVERS`` cannot run here ("" when it can)."""
+    if name in EXTERNAL:
+        solver, why = find(name)
+        return "" if solver is not None else why
+    return f"not in bezier_ik.SOLVERS nor external (available: {', '.join(solver_names())})"
+
+
 def machine_info() -> dict[str, Any]:
     """Platform, CPU model and count, Python, numpy, MuJoCo and gymnasium versions."""
     return _machine_info(mujoco=mujoco.__version__, gymnasium=gymnasium.__version__)
@@ -264,7 +273,9 @@ def run_comparison(
     """Run every solver on the same seeded episodes, with and without obstacles.
 
     Args:
-        solvers: Names; those missing from ``bezier_ik.SOLVERS`` are skipped, with the reason.
+        solvers: Names from ``bezier_ik.SOLVERS`` or :data:`sim.external.EXTERNAL` (mink and ikpy,
+            with the arm model's joint ranges); unknown or uninstalled ones are skipped, with the
+            reason.
         episodes: Episodes per scenario.
         seed: Seed of episode 0 (episode ``i`` uses ``seed + i``).
         obstacles: Obstacle slots K; each ``obstacles`` episode has 1..K obstacles.
@@ -284,11 +295,8 @@ def run_comparison(
     if max_steps < 1:
         raise ValueError(f"max_steps: expected an integer >= 1, got {max_steps}")
     names = list(dict.fromkeys(solvers))
-    skipped = {
-        name: f"not in bezier_ik.SOLVERS (available: {', '.join(SOLVERS) or 'none'})"
-        for name in names
-        if name not in SOLVERS
-    }
+    skipped = {name: _unavailable(name) for name in names if name not in SOLVERS}
+    skipped = {name: why for name, why in skipped.items() if why}
     runnable = [name for name in names if name not in skipped]
     env_kwargs = dict(env_kwargs or {})
     drawn = draw_episodes(episodes, seed, obstacles, env_kwargs)
