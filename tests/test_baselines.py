@@ -88,6 +88,8 @@ def test_a_target_that_needs_the_base_beyond_its_range_is_not_reached_out_of_ran
     free = solve(name, BEYOND_BASE_RANGE, joint_limits=None)
     assert free.status is Status.REACHED
     assert abs(sim.joint_angles(free.joints)[0]) > ARM5_RANGES[0, 1] + 0.1
+    # Solving without limits left the cached model of the arm as it was.
+    assert solve(name, BEYOND_BASE_RANGE).status is Status.NOT_CONVERGED
 
 
 @pytest.mark.parametrize("name", BASELINES)
@@ -106,6 +108,38 @@ def test_a_pose_outside_the_limits_is_not_reached_even_on_target():
     assert result.error <= TOL and result.status is Status.NOT_CONVERGED
     assert result.info["within_limits"] is False
     assert verdict(problem, straight, None, solver="t", iterations=1, tol=TOL, info={}).reached
+
+
+@pytest.mark.skipif(not installed["mink"], reason="mink is not installed")
+def test_mink_keeps_joints_inside_their_ranges_beyond_the_qp_tolerance():
+    # Unclipped, daqp's 1e-6 primal tolerance left this pose 1.9e-7 rad past a range.
+    result = solve("mink", (0.3432478057084485, -1.976051340378242), lm_damping=0.0)
+    assert result.status is Status.REACHED and result.info["within_limits"]
+    assert within(sim.joint_angles(result.joints), ARM5_RANGES)
+
+
+@pytest.mark.skipif(not installed["mink"], reason="mink is not installed")
+@pytest.mark.parametrize("failure", ["no solution", "non-finite step"])
+def test_a_failed_qp_ends_the_mink_solve_as_not_converged(monkeypatch, failure):
+    import mink
+
+    def broken(*args, **kwargs):
+        if failure == "no solution":
+            raise mink.NoSolutionFound("daqp")
+        return np.full(5, np.nan)
+
+    monkeypatch.setattr(mink, "solve_ik", broken)
+    result = solve("mink", (2.0, 2.0))
+    assert result.status is Status.NOT_CONVERGED and result.info["qp_failed"]
+    np.testing.assert_allclose(result.joints, PAPER_JOINTS, atol=1e-12)  # the start, not NaN
+
+
+@pytest.mark.skipif(not installed["mink"], reason="mink is not installed")
+def test_mink_holds_a_joint_whose_range_is_a_single_angle():
+    ranges = [tuple(r) for r in ARM5_RANGES[:4]] + [(0.0, 0.0)]
+    result = solve("mink", (2.0, 2.0), joint_limits=ranges)
+    assert result.status is Status.REACHED and "qp_failed" not in result.info
+    assert abs(sim.joint_angles(result.joints)[4]) <= 1e-9
 
 
 def test_default_limits_are_the_models_joint_ranges():

@@ -5,19 +5,27 @@ cost 1 and orientation cost 0 (the planar chain has no orientation to hold; the 
 SE(3) log, whose translation part vanishes exactly when the tip is on the target), a
 :class:`mink.ConfigurationLimit` from the model's joint ranges, and one QP per step
 (:func:`mink.solve_ik`), integrated with ``dt = 1`` (the QP's unknown is the joint change
-itself; no velocity limit is set, so ``dt`` only scales it back and forth). The loop stops when
+itself; no velocity limit is set, so ``dt`` only scales it back and forth). The new angles are
+clipped into the ranges: the QP meets its constraints only to the backend's tolerance (1e-6
+for daqp), which left 3 of 200 random targets up to 9e-7 rad past a range (``lm_damping=0``),
+and a range of a single angle (a fixed joint) would never hold. The loop stops when
 the tip is within ``tol``, after ``max_iter`` steps, or when a step changes no joint by more
 than :data:`STALL_ANGLE` (a fixed point: a joint range or full stretch holds the tip).
 
-Settings, measured on the paper's arm (100 targets per set, ``scripts``-free: see README):
+Settings, measured on the paper's arm from its straight start pose, joint ranges on, 500 steps:
 
-- ``lm_damping=1`` on the task (mink's examples use 1): its Levenberg-Marquardt term scales
-  with the squared error, so it damps far from the target and vanishes on it. Without it
-  (mink's default 0) the steps near singular poses are wild and 7-8 % of random targets are
-  still off after 500 steps; with it all are reached, in a median of ~10 steps.
-- QP backend ``daqp`` (qpsolvers' dual active-set solver, installed by mink itself): as fast
-  as quadprog here (median ~0.45 ms a solve, same success), while proxqp, OSQP and Clarabel
-  were 2-30x slower and OSQP/Clarabel less accurate (first-order / interior-point tolerances).
+- ``lm_damping=1`` on the tip task (the value mink's examples use): its Levenberg-Marquardt
+  term scales with the squared error, so it damps far from the target and vanishes on it.
+  With mink's default 0 the steps near singular poses are wild: 179 of 200 random targets
+  (90 %) reached, median 0.7 ms, p95 38 ms (the issue measured 93 %, 1.5 ms, 77 ms); with 1,
+  200 of 200 in a median of 10 steps, 1.0 ms, p95 5.3 ms. The price: toward a target beyond
+  reach the damping stays large and the arm crawls to full stretch (within 0.01 of it after
+  500 steps, median).
+- QP backend ``daqp`` (qpsolvers' dual active-set solver, the one mink itself depends on).
+  100 random targets, ``lm_damping=0``: daqp 92 % reached, median 0.4-0.6 ms; quadprog 93 %,
+  0.45 ms; proxqp 91 %, 0.75 ms; OSQP 90 %, 12 ms; Clarabel 72 %, 9.4 ms (their first-order
+  and interior-point tolerances are looser than 1e-6 steps need). daqp is as good as the best
+  and needs no further package.
 """
 
 from __future__ import annotations
@@ -125,6 +133,7 @@ def mink_solve(
     configuration, task, mink_limits, tip = _setup(chain_key(problem), limits)
     task.lm_damping = lm_damping
     q, clipped = start_angles(problem, limits)
+    low, high = (-np.inf, np.inf) if limits is None else np.asarray(limits).T
     configuration.update(q)
     goal = to_world(problem.target)
     task.set_target(mink.SE3.from_translation(goal))
@@ -140,7 +149,11 @@ def mink_solve(
         except mink.NoSolutionFound as exc:  # a failed QP ends the solve with the pose so far
             failed = str(exc)
             break
-        configuration.integrate_inplace(velocity, 1.0)
+        if not np.all(np.isfinite(velocity)):
+            failed = f"{qp_solver} returned a non-finite step"
+            break
+        # Every joint is a hinge: integrating is adding (mj_integratePos), then the ranges.
+        configuration.update(np.clip(configuration.q + velocity, low, high))
         steps += 1
         stalled = float(np.abs(velocity).max()) < STALL_ANGLE
     info: dict[str, Any] = {"stalled": stalled, "qp_solver": qp_solver, "start_clipped": clipped}
