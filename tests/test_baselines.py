@@ -20,6 +20,7 @@ from bezier_ik.chain import link_lengths, relative_angles
 from bezier_ik.problem import make_problem
 from bezier_ik.scenes import PAPER_JOINTS
 from sim import external
+from sim.cli import main
 from sim.commands import bench as bench_command
 from sim.commands import compare as compare_command
 from sim.external.common import as_limits, verdict
@@ -280,6 +281,15 @@ def without_mink(monkeypatch):
     """mink as if it were not installed: importing it fails."""
     monkeypatch.setitem(sys.modules, "mink", None)
     monkeypatch.delitem(sys.modules, "sim.external.mink_ik", raising=False)
+
+
+def test_bench_with_only_missing_baselines_is_a_usage_error(monkeypatch, tmp_path, capsys):
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda n, *a: None if n == "mink" else real(n))
+    assert main(["bench", "--solvers", "mink", "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "--solvers" in err and "'baselines'" in err and "\n" not in err
+    assert not (tmp_path / "out").exists()
 
 
 def test_a_missing_baseline_is_skipped_with_a_one_line_reason(without_mink, small_bench):

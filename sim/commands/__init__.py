@@ -91,7 +91,8 @@ def solver_list(extra: Sequence[str] = ()) -> Any:
     """An argparse type for comma-separated solver names (blanks dropped, duplicates kept once).
 
     Args:
-        extra: Names accepted beside :data:`bezier_ik.SOLVERS` (``bench`` takes ``ikpy``).
+        extra: Names accepted beside :data:`bezier_ik.SOLVERS` (``bench`` and ``compare`` take
+            :data:`sim.external.EXTERNAL`).
 
     Returns:
         The type: ``text -> list[str]``, raising ``argparse.ArgumentTypeError`` for an unknown

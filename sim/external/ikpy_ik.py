@@ -83,6 +83,8 @@ def ikpy_solve(
 ) -> IKResult:
     """Solve with ikpy from ``joints`` toward ``target`` (see the module docstring).
 
+    Not thread-safe: one ikpy chain (with its evaluation counter) is kept per chain.
+
     Args:
         joints: Start pose (m, 2) [link units]; row 0 is the fixed base.
         target: Target (2,) [link units].
