@@ -69,7 +69,9 @@ def arc_candidate(problem: Problem, side: int, max_iter: int) -> Candidate:
     least as far as the longest link, the unknown is ``theta`` itself, over ``(0, 2 pi)``: minor
     arcs, the semicircle, then major arcs, one continuous family with
     ``R = D / (2 sin(theta / 2))``. Closer targets leave a gap of radii that the longest link
-    cannot span; there the unknown is ``x = 1 / 2R`` on the major arcs.
+    cannot span; there the unknown is ``y = asin(d_max / 2R)`` on the major arcs, up to the
+    longest link as a diameter (``y = pi / 2``, the target at ``D_af`` of
+    :mod:`bezier_ik.bridge`).
     """
     f = frame(problem, side)
     dist = f.dist
@@ -99,23 +101,30 @@ def arc_candidate(problem: Problem, side: int, max_iter: int) -> Candidate:
         steps = [2.0 * asin(min(1.0, r * half_sin)) for r in ratios]
         radius = dist / (2.0 * half_sin)
     else:
+        # Major arcs, unknown y = asin(d_max / 2R): half the longest link's chord angle, in
+        # (0, pi / 2]. In y the chord equation stays well conditioned up to y = pi / 2 (that
+        # link a diameter), where asin(d_max x) in x = 1 / 2R would be vertical.
+        k = lengths.index(d_max)
+        others = [d / d_max for i, d in enumerate(lengths) if i != k]
+        ratio = dist / d_max
 
-        def major(x: float) -> float:
+        def major(y: float) -> float:
             nonlocal count
             count += 1
-            acc = asin(min(1.0, dist * x))
-            for d in lengths:
-                acc += asin(min(1.0, d * x))
+            sin_y = math.sin(y)
+            acc = y + asin(min(1.0, ratio * sin_y))
+            for r in others:
+                acc += asin(min(1.0, r * sin_y))
             return 2.0 * acc - two_pi
 
-        x_max = 1.0 / d_max
-        g_top = major(x_max)
+        g_top = major(0.5 * math.pi)
         if g_top < 0.0:
             return Candidate(None, "arc", evaluations=count)
-        x, _, _, ok = _brent(major, 0.0, x_max, -two_pi, g_top, 1e-18, max_iter)
-        if x <= 0.0:
+        y, _, _, ok = _brent(major, 0.0, 0.5 * math.pi, -two_pi, g_top, 1e-16, max_iter)
+        if y <= 0.0:
             return Candidate(None, "arc", evaluations=count, converged=False)
-        steps = [2.0 * asin(min(1.0, d * x)) for d in lengths]
+        x = math.sin(y) / d_max
+        steps = [2.0 * y if i == k else 2.0 * asin(min(1.0, d * x)) for i, d in enumerate(lengths)]
         radius = 0.5 / x
         theta = two_pi - 2.0 * asin(min(1.0, dist * x))
     half = 0.5 * dist

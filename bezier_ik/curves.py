@@ -6,7 +6,13 @@ The paper's curve is the polynomial quadratic Bezier
 
 which is the rational quadratic Bezier with weights (1, w, 1) at w = 1. Other weights give the
 other conics through P0 and P2 tangent to the control polygon: w = cos(theta / 2) is the circular
-arc of central angle theta, and a negative w the complementary (major) arc.
+arc of central angle theta, and a negative w the complementary (major) arc. In homogeneous form,
+with the numerator control q = w P1,
+
+    C(t) = [(1 - t)^2 P0 + 2 t (1 - t) q + t^2 P2] / [(1 - t)^2 + 2 t (1 - t) w + t^2],
+
+the same curves stay defined through w = 0 (the semicircle, P1 at infinity): the exact solver's
+blend (``IKResult.curve == "blend"``) records its curve so, in ``info["conic"]``.
 """
 
 from __future__ import annotations
@@ -19,6 +25,7 @@ import numpy.typing as npt
 
 __all__ = [
     "arc_points",
+    "homogeneous_quadratic_bezier",
     "quadratic_bezier",
     "rational_quadratic_bezier",
     "sample_curve",
@@ -57,6 +64,28 @@ def rational_quadratic_bezier(
     return (b0 * p[0] + b1 * p[1] + b2 * p[2]) / (b0 + b1 + b2)
 
 
+def homogeneous_quadratic_bezier(
+    p0: npt.ArrayLike, q: npt.ArrayLike, p2: npt.ArrayLike, weight: float, t: npt.ArrayLike
+) -> np.ndarray:
+    """Points of the rational quadratic Bezier in homogeneous form (numerator control ``q``).
+
+    Args:
+        p0: Start point, shape (2,).
+        q: Numerator control ``weight * P1``, shape (2,); finite for every weight.
+        p2: End point, shape (2,).
+        weight: Weight of P1; ``weight > -1`` keeps the denominator positive on [0, 1].
+        t: Curve parameters, any shape.
+
+    Returns:
+        Points, shape ``t.shape + (2,)``.
+    """
+    t = np.asarray(t, dtype=float)[..., None]
+    b0, b1, b2 = (1 - t) ** 2, 2 * t * (1 - t), t**2
+    num = b0 * np.asarray(p0, dtype=float) + b1 * np.asarray(q, dtype=float)
+    num = num + b2 * np.asarray(p2, dtype=float)
+    return num / (b0 + b1 * weight + b2)
+
+
 def arc_points(
     center: npt.ArrayLike, radius: float, start: float, sweep: float, n: int
 ) -> np.ndarray:
@@ -73,7 +102,8 @@ def sample_curve(
     """Sample the curve a Bezier solver placed the joints on, for drawing.
 
     Args:
-        info: The result's ``info`` mapping (``weights``, and ``arc`` for circular arcs).
+        info: The result's ``info`` mapping (``weights``; ``arc`` for circular arcs, ``conic``
+            for blends).
         control_points: The result's control points, or ``None``.
         n: Number of samples.
 
@@ -85,6 +115,11 @@ def sample_curve(
         return arc_points(arc["center"], arc["radius"], arc["start"], arc["sweep"], n)
     if control_points is None:
         return None
+    conic = info.get("conic")
+    if conic is not None:
+        t = np.linspace(0.0, 1.0, n)
+        p = np.asarray(control_points, dtype=float)
+        return homogeneous_quadratic_bezier(p[0], conic["q"], p[2], float(conic["weight"]), t)
     weight = float(info.get("weights", (1.0, 1.0, 1.0))[1])
     t = np.linspace(0.0, 1.0, n)
     if weight == 1.0:

@@ -65,6 +65,16 @@ class Frame:
         """Local coordinates to world coordinates."""
         return (self.ox + x * self.ux + y * self.nx, self.oy + x * self.uy + y * self.ny)
 
+    def homogeneous(self, qx: float, qy: float, w: float) -> np.ndarray:
+        """World numerator control ``w * P1`` of a rational quadratic whose local one is ``q``.
+
+        ``w * P1_world = w * origin + qx u + qy n``: defined for every weight, ``w = 0``
+        included, where P1 itself is at infinity.
+        """
+        return np.array(
+            [w * self.ox + qx * self.ux + qy * self.nx, w * self.oy + qx * self.uy + qy * self.ny]
+        )
+
     def points(self, local: Iterable[tuple[float, float]]) -> np.ndarray:
         """Local points to a world (k, 2) array."""
         return np.array([self.world(x, y) for x, y in local])

@@ -10,7 +10,13 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from bezier_ik import solve
-from bezier_ik.curves import arc_points, quadratic_bezier, rational_quadratic_bezier, sample_curve
+from bezier_ik.curves import (
+    arc_points,
+    homogeneous_quadratic_bezier,
+    quadratic_bezier,
+    rational_quadratic_bezier,
+    sample_curve,
+)
 from bezier_ik.scenes import PAPER_JOINTS
 
 CONTROL = np.array([(0.0, 0.0), (1.0, 2.0), (3.0, 0.0)])
@@ -113,3 +119,22 @@ def test_sample_curve_is_none_for_a_pose_on_no_curve():
     fold = solve(PAPER_JOINTS, (1.0, 0.5), curve="fold")
     assert fold.curve == "fold" and fold.control_points is None
     assert sample_curve(fold.info, fold.control_points) is None
+
+
+@given(st.floats(-0.9, 3.0).filter(lambda w: abs(w) > 1e-3), st.floats(0.0, 1.0))
+def test_homogeneous_form_with_q_equal_to_w_p1_is_the_rational_bezier(weight, t):
+    q = weight * CONTROL[1]
+    np.testing.assert_allclose(
+        homogeneous_quadratic_bezier(CONTROL[0], q, CONTROL[2], weight, t),
+        rational_quadratic_bezier(CONTROL, weight, t),
+        atol=1e-9,
+    )
+
+
+def test_homogeneous_form_at_zero_weight_is_the_semicircle_with_p1_at_infinity():
+    # Chord (0, 0)-(2, 0); q = (D/2)(cos 90, sin 90) = (0, 1), w = cos 90 = 0.
+    points = homogeneous_quadratic_bezier((0.0, 0.0), (0.0, 1.0), (2.0, 0.0), 0.0, T)
+    np.testing.assert_allclose(np.hypot(points[:, 0] - 1.0, points[:, 1]), 1.0, atol=1e-12)
+    assert np.all(points[:, 1] >= 0.0)
+    np.testing.assert_allclose(points[50], (1.0, 1.0), atol=1e-12)
+

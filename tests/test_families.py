@@ -7,9 +7,18 @@ import math
 import numpy as np
 import pytest
 from hypothesis import assume, given
+from hypothesis import strategies as st
 from strategies import cross, reachable
 
 from bezier_ik.chain import link_lengths
+from bezier_ik.conic import (
+    _coefficients,
+    _cubic_min,
+    _step,
+    conic_point,
+    conic_walk,
+    walk_margin,
+)
 from bezier_ik.curves import quadratic_bezier, rational_quadratic_bezier
 from bezier_ik.families import (
     arc_candidate,
@@ -22,6 +31,7 @@ from bezier_ik.families import (
     straight_candidate,
 )
 from bezier_ik.problem import make_problem
+from bezier_ik.quadratic import _chord_walk
 from bezier_ik.scenes import PAPER_JOINTS
 
 REL = 1e-12
@@ -134,6 +144,93 @@ def test_quadratic_respects_its_evaluation_budget():
     assert cand.evaluations <= 3
 
 
+# --------------------------------------------------------------------------- conic walk
+
+CONIC = st.tuples(
+    st.floats(0.2, 5.0),  # D
+    st.floats(-0.95, 1.0),  # w: -1 < w <= 1 keeps W > 0 on the whole extended curve
+    st.floats(0.05, 3.0),  # mid-height / D
+)
+
+
+def _local_conic(dist, w, rel_mid):
+    m = rel_mid * dist
+    return 0.5 * w * dist, m * (1.0 + w), w
+
+
+@given(
+    st.floats(0.5, 5.0),
+    st.floats(0.01, 4.0),
+    st.lists(st.floats(0.1, 3.0), min_size=2, max_size=8),
+)
+def test_conic_walk_with_unit_weight_is_the_papers_parabola_walk(dist, rel_h, lengths):
+    h = rel_h * dist
+    t_tip, _, valid, ts = _chord_walk(0.5 * dist, h, dist, lengths, [0.0] * len(lengths))
+    walk = conic_walk(0.5 * dist, h, 1.0, dist, lengths)
+    assert walk.valid == valid
+    if valid:  # the paper's walk is only defined up to its first invalid crossing
+        np.testing.assert_allclose(walk.ts, ts, rtol=1e-12, atol=1e-12)
+        assert walk.t_tip == pytest.approx(t_tip, rel=1e-12)
+
+
+@pytest.mark.parametrize("target", [(0.3, 0.1), (1.0, 0.0), (2.0, 2.0), (4.0, 1.0)])
+def test_conic_walk_on_the_circle_weight_places_the_arcs_joints(target):
+    problem = make_problem(PAPER_JOINTS, target)
+    arc = arc_candidate(problem, 1, 100)
+    dist, half = problem.distance, 0.5 * arc.info["arc_angle"]
+    q = (0.5 * dist * math.cos(half), 0.5 * dist * math.sin(half))
+    walk = conic_walk(*q, math.cos(half), dist, problem.lengths.tolist())
+    assert walk.valid and walk.t_tip == pytest.approx(1.0, abs=1e-9)
+    f = frame(problem, 1)
+    joints = f.points(conic_point(*q, math.cos(half), dist, t) for t in walk.ts)
+    np.testing.assert_allclose(joints, arc.joints, atol=1e-9)
+
+
+@given(CONIC, st.floats(0.0, 1.0), st.floats(0.01, 1.5))
+def test_validity_cubic_says_exactly_where_the_distance_along_the_conic_grows(conic, t, s):
+    # P > 0 on (0, s] <=> |C(t + x) - C(t)| strictly increases for x in (0, s] (dense check).
+    dist, w, rel_mid = conic
+    qx, qy, w = _local_conic(dist, w, rel_mid)
+    step = _step(t, _coefficients(qx, qy, w, dist))
+    low = _cubic_min(step.p, s)
+    xs = np.linspace(0.0, s, 4001)
+    points = np.array([conic_point(qx, qy, w, dist, t + x) for x in xs])
+    gaps = np.hypot(*(points - points[0]).T)
+    rises = np.diff(gaps)
+    scale = float(np.max(np.abs(rises))) + 1e-300
+    assume(abs(low) > 1e-6 * step.p[0])  # away from a tangency, where sampling cannot tell
+    if low > 0:
+        assert np.all(rises > -1e-9 * scale)
+    else:
+        assert np.any(rises < 0)
+
+
+def test_walk_margin_on_the_parabola_is_the_papers_distance_growth_quadratic():
+    dist, h, lengths = 2.0, 2.6, [1.0] * 5
+    walk = conic_walk(0.5 * dist, h, 1.0, dist, lengths)
+    bx, by = 0.0, -2.0 * h  # B = P0 - 2 P1 + P2
+    expected = 1.0
+    for t, t_next in zip(walk.ts[:-1], walk.ts[1:], strict=True):
+        vx, vy = 2.0 * (0.5 * dist + t * bx), 2.0 * (h + t * by)
+        vv, vb, bb = vx * vx + vy * vy, vx * bx + vy * by, bx * bx + by * by
+        xs = [0.0, t_next - t, -3.0 * vb / (4.0 * bb)]
+        expected = min(
+            expected,
+            *((2 * bb * x * x + 3 * vb * x + vv) / vv for x in xs if 0 <= x <= t_next - t),
+        )
+    assert walk.margin == pytest.approx(expected, rel=1e-9)
+    assert walk_margin(0.5 * dist, h, 1.0, dist, walk.ts) == pytest.approx(walk.margin)
+
+
+def test_a_crossing_past_a_turn_of_the_distance_makes_the_walk_invalid():
+    # A narrow, tall parabola: the third joint's circle meets the far branch only after the
+    # distance has turned back, the paper's "safe zone" fold.
+    walk = conic_walk(0.75, 5.5, 1.0, 1.5, [1.0] * 5)
+    assert not walk.valid and walk.margin == 0.0
+    assert not _chord_walk(0.75, 5.5, 1.5, [1.0] * 5, [0.0] * 5)[2]  # the paper walk agrees
+    assert conic_walk(0.75, 1.2, 1.0, 1.5, [1.0] * 5).margin > 0.0
+
+
 # --------------------------------------------------------------------------- arc
 
 
@@ -167,6 +264,23 @@ def test_arc_is_a_major_arc_with_negative_weight_close_to_the_base():
     problem = make_problem(PAPER_JOINTS, (0.3, 0.0))
     cand = arc_candidate(problem, 1, 100)
     assert cand.info["arc_angle"] > math.pi and cand.weight < 0
+
+
+@pytest.mark.parametrize(
+    "lengths", [(2.2636, 1.1595), (0.5, 2.5, 0.6, 0.4), (3.0, 1.0, 1.0), (1.0, 0.6, 0.6)]
+)
+def test_arc_holds_the_chain_exactly_down_to_the_arc_fold_distance_and_no_further(lengths):
+    start = np.column_stack([np.zeros(len(lengths) + 1), np.concatenate([[0], np.cumsum(lengths)])])
+    # The longest link a diameter: 2 asin(D / d_max) + pi + sum_others 2 asin(d_i / d_max) = 2 pi.
+    d_max = max(lengths)
+    d_af = d_max * math.cos(sum(math.asin(d / d_max) for d in lengths) - 0.5 * math.pi)
+    for excess in (0.0, 1e-14, 1e-10, 1e-7, 1e-4, 1e-2):
+        problem = make_problem(start, (d_af * (1 + excess), 0.0))
+        cand = arc_candidate(problem, 1, 100)
+        assert cand.joints is not None and cand.converged
+        _exact(problem, cand.joints)
+    below = make_problem(start, (d_af * (1 - 1e-9), 0.0))
+    assert arc_candidate(below, 1, 100).joints is None
 
 
 # ------------------------------------------------------------------------- fold and boundary poses
