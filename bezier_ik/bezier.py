@@ -17,7 +17,7 @@ fits), made exact, frame-invariant and whole-workspace:
 * **Exact joints.** Each joint is the first crossing of the curve with the circle of radius
   ``d_i`` around the previous joint, solved by safeguarded Newton on the continuous curve; the
   end effector is placed the same way and the residual is ``t_tip - 1``.
-* **Continuity.** Along the extended parabola the distance from a curve point ``C(t)`` to a
+* **Valid walks.** Along the extended parabola the distance from a curve point ``C(t)`` to a
   later point ``C(t + s)`` grows while ``2|B|^2 s^2 + 3(v.B) s + |v|^2 > 0`` (``v`` the tangent
   at ``t``, ``B = P0 - 2 P1 + P2``). A walk is *valid* when every joint's crossing lies before
   the first root of that quadratic: then each crossing is the unique first one and moves
@@ -28,15 +28,63 @@ fits), made exact, frame-invariant and whole-workspace:
   bracket, started where the parabola's arc length equals the chain's length; an invalid walk
   ends the search in this family instead of letting a root finder converge onto a jump.
 * **Whole workspace.** Near the base the paper's parabola cannot hold the chain with valid walks
-  (its "safe zone" fold). The solver then uses the circular arc through P0 and P2 - the
+  (its "safe zone" fold). There the solver uses the circular arc through P0 and P2 - the
   rational quadratic Bezier on the same three control points with weight ``w = cos(theta/2)``,
-  negative for a major arc - whose chord equation ``sum 2 asin(d_i / 2R) = theta`` is smooth
-  in the arc angle ``theta`` (Brent's method). Chains that fit neither (a dominant link close
-  to its inner unreachable disc) are placed by an exact fold: each joint at a circle-circle
-  intersection that keeps the rest of the chain able to reach the target. ``IKResult.curve``
-  records ``"quadratic"``, ``"arc"`` or ``"fold"`` (``"straight"`` and ``"folded"`` on the
-  workspace's outer and inner boundaries). Switching family is a jump in the pose: a target
-  moving across the switch sees the arm change shape at once.
+  negative for a major arc (:mod:`bezier_ik.arc`). Chains that no arc holds (a long link
+  close to the base: ``D < D_af``, in closed form) are placed by an exact fold, each joint at
+  a circle-circle intersection that keeps the rest of the chain able to reach the target.
+  ``IKResult.curve`` records the family: ``"quadratic"``, ``"blend"``, ``"arc"``,
+  ``"bridge"`` (and ``"fold"`` when forced or with ``p1_along != 0.5``; ``"straight"`` and
+  ``"folded"`` on the workspace's outer and inner boundaries).
+* **Continuity** (P1 centred, the default; a fixed bend side). The families meet without a
+  jump (:mod:`bezier_ik.continuous`): the pose is a continuous function of the target over the
+  whole reachable workspace. All curves are symmetric rational quadratics through base and
+  target (:mod:`bezier_ik.conic`: homogeneous form ``q = w P1``, regular for ``w > -1``, with
+  an exact, closed-form validity test and walk *margin*, 0 at a tangent crossing). The
+  argument, step by step:
+
+  1. *Parabola.* Its solution ``h*`` is the sign change of ``t_tip(h) - 1`` for the walk with
+     every joint at its first crossing; on valid walks that residual is smooth in ``(h, D)``.
+     For ``h`` below the height where the parabola is as long as the chain it is positive
+     (a chord is shorter than its arc). It changes sign once (measured: every one of 1500
+     random chains and targets), so a valid solution is unique, and a simple root (implicit
+     function theorem) moves continuously with the target; it can only vanish by its walk
+     losing validity, where the margin (continuous in ``(h, D)``) reaches 0, or by leaving
+     the searched heights ``h <= 3 D``.
+  2. *Strength.* ``lam = max(S(margin), S(h / 2D))`` (:func:`~bezier_ik.blend.blend_strength`,
+     smoothsteps) is therefore continuous where the parabola holds, and reaches 1 (margin
+     ``<= BLEND_FULL`` or ``h >= 3 D``) before the solution vanishes; ``lam = 1`` where it
+     does not hold. ``lam = 0`` (margin ``>= BLEND_START`` and ``h <= 2 D``) returns the
+     paper's pose unchanged.
+  3. *Arc.* For ``D >= d_max`` the chord equation ``sum 2 asin(d_i sin(theta/2) / D) = theta``
+     has one root in ``(0, 2 pi)``: ``asin(r sin x)`` is concave in ``x`` on ``(0, pi)`` for
+     ``r <= 1``, so the excess is concave, 0 at 0 with positive slope. For ``D < d_max`` it is
+     strictly increasing in ``y = asin(d_max / 2R)``. So the arc's solution is unique and
+     simple, and moves continuously; it exists exactly for ``D >= D_af``.
+  4. *Blend.* Its conic runs from the parabola (``lam = 0``) to the circle (``lam = 1``), so its
+     solution, the mid-height found between theirs, is theirs at the ends and, on valid walks,
+     moves continuously with ``(lam, D)`` (same implicit-function argument; validity is checked
+     at every solution, and a solution that is not valid is refused, not used).
+  5. *Bridge.* Below ``D_af`` a fold with the arc's fold angles at ``D_af``, clamped into the
+     feasible intervals (:mod:`bezier_ik.bridge`): continuous, and equal to the arc's pose at
+     ``D_af``.
+  6. *Boundaries.* Every exact pose tends to the straight one as ``D -> L``
+     (``L - D = sum d_i (1 - cos phi_i)`` for the link directions ``phi_i`` from the target's)
+     and, for a dominant link, to the one flat pose as ``D -> r_min``.
+
+  **What is not removed, and why.** (a) Near the workspace's edges the pose is continuous but
+  not Lipschitz: ``L - D = sum d_i (1 - cos phi_i) <= (L / 2) max phi_i^2``, so *any* exact
+  solver turns some link by at least ``sqrt(2 (L - D) / L)`` on the last step ``L - D`` into
+  the straight pose (2.6 deg for 0.005 on the paper's arm; the symmetric parabola turns its base
+  joint by 3.6 deg there), and likewise at a dominant chain's inner
+  radius and everywhere near the edges of two-link chains, which have one pose per side.
+  (b) The single sign change of step 1 is measured, not proven; so is that the blend's
+  solution lies between the parabola's and the circle's. Where either fails, or a search runs
+  out of its budget, the solver falls back to the nearer family (a seam, reported in
+  ``info["families_tried"]``): none was met in the tests and benchmarks (random chains of 2-10
+  links, radial sweeps at 0.005). (c) ``p1_along != 0.5`` (the obstacle search) and forced
+  families keep the paper's order ``quadratic -> arc -> fold`` and its seams; so does a change
+  of bend side with ``side="auto"``. ``scripts/bench_continuity.py`` measures all of this.
 """
 
 from __future__ import annotations

@@ -15,6 +15,7 @@ import numpy as np
 
 from .arc import arc_candidate
 from .chain import stretched_pose
+from .continuous import continuous_candidate
 from .frame import Candidate, Frame, bend_side, frame
 from .problem import Problem, finish
 from .quadratic import quadratic_candidate
@@ -112,7 +113,14 @@ def exact_candidates(
 ) -> tuple[Candidate, list[Candidate]]:
     """The default exact pose for one side and P1 position, and the families tried before it."""
     tried: list[Candidate] = []
-    families = ("quadratic", "arc", "fold") if curve == "auto" else (curve,)
+    if curve == "auto" and along == 0.5:
+        cand, tried = continuous_candidate(problem, side, max_iter)
+        if cand.joints is not None and cand.converged:
+            return cand, tried
+        tried.append(cand)
+        families: tuple[str, ...] = ("fold",)
+    else:
+        families = ("quadratic", "arc", "fold") if curve == "auto" else (curve,)
     for family in families:
         if family == "quadratic":
             cand = quadratic_candidate(problem, side, along, max_iter)

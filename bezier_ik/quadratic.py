@@ -1,179 +1,126 @@
-"""The paper's curve, made exact: the polynomial quadratic Bezier and its chord walk.
+"""The paper's curve, made exact: P1's height solved so that the chain's chord walk ends on P2.
 
-Joints are placed by walking the chain along the parabola, each at the first crossing of the
-curve with a circle of link-length radius; P1's height is found by safeguarded Newton on the
-tip's curve parameter, its derivative coming out of the same walk. See :mod:`bezier_ik.bezier`
-for why the walk's validity test keeps the residual continuous.
+Joints are placed by walking the chain along the parabola (:mod:`bezier_ik.parabola`), each at
+the first crossing of the curve with a circle of link-length radius; P1's height is found by
+safeguarded Newton on the tip's curve parameter, its derivative coming out of the same walk.
+See :mod:`bezier_ik.bezier` for why the walk's validity test keeps the residual continuous.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from typing import Any
 
+from .conic import conic_walk, walk_margin
 from .frame import EPS as _EPS
-from .frame import Candidate, control_polygon, frame
+from .frame import Candidate, Frame, control_polygon, frame
+from .parabola import chord_walk, height_for_length, valid_height_interval
 from .problem import Problem
 
 __all__ = ["quadratic_candidate"]
 
 
-def _quadratic_h_interval(a: float) -> tuple[float, float] | None:
-    """Heights ``h / D`` for which every chord crossing on the parabola is unique.
+_DETOURS = 4
+"""Invalid walks a robust search steps over (by the first-crossing walk's sign) before it gives
+up: a valid root beyond them is found, a jump of the first crossings is not chased down."""
 
-    With ``x = (h / D)^2`` the condition at ``t = 0`` reads
-    ``4 x^2 - (8 + 4a - 8a^2) x + a^2 (1 - 2a)^2 < 0`` (or ``v.B >= 0``).
+
+class _Walks:
+    """The residual ``t_tip(h) - 1`` of the parabola walks at P1 ``(px, h)``, counted.
+
+    ``robust``: an invalid walk is redone with every joint at its first crossing
+    (:func:`bezier_ik.conic.conic_walk`), so that its sign still tells the side of the root.
     """
-    b = 8.0 + 4.0 * a - 8.0 * a * a
-    c = a * a * (1.0 - 2.0 * a) ** 2
-    disc = b * b - 16.0 * c
-    if disc <= 0:
+
+    def __init__(self, px: float, dist: float, lengths: list[float], guesses: list[float]):
+        self.px, self.dist, self.lengths, self.guesses = px, dist, lengths, guesses
+        self.count = 0
+        self.height: float | None = None  # the last valid walk: its height and joint parameters
+        self.ts: list[float] = []
+
+    def __call__(self, h: float) -> tuple[float, float, bool]:
+        """``(t_tip - 1, d t_tip / dh, valid)`` at height ``h``."""
+        self.count += 1
+        t_tip, dt, ok, ts = chord_walk(self.px, h, self.dist, self.lengths, self.guesses)
+        if ok:
+            self.height, self.ts = h, ts
+        return t_tip - 1.0, dt, ok
+
+    def first_crossings(self, h: float) -> float:
+        """``t_tip - 1`` of the walk that puts every joint at its first crossing."""
+        self.count += 1
+        t_tip = conic_walk(self.px, h, 1.0, self.dist, self.lengths)[0]
+        return 1.0 if t_tip == math.inf else t_tip - 1.0
+
+
+def _search_bounds(
+    problem: Problem, dist: float, along: float, h_bounds: tuple[float, float] | None
+) -> tuple[float, float] | None:
+    """The interval ``(lo, cap)`` of P1 heights to search [link units], or ``None``."""
+    if dist <= 1e-9 * problem.total:
         return None
-    root = math.sqrt(disc)
-    x_hi = (b + root) / 8.0
-    x_lo = max(0.0, (b - root) / 8.0)
-    if 0.0 <= a <= 0.5:
-        x_lo = 0.0  # there v.B >= 0 for small h as well: the whole [0, x_hi) is safe
-    margin = 1e-9
-    return math.sqrt(x_lo) * (1.0 + margin), math.sqrt(x_hi) * (1.0 - margin)
+    interval = valid_height_interval(along)
+    if interval is None:
+        return None
+    lo = interval[0] * dist
+    # At h = 2L the parabola is longer than 2L: a valid walk ends before the target.
+    cap = 2.0 * problem.total
+    if h_bounds is not None:
+        lo, cap = max(lo, h_bounds[0] * dist), min(cap, h_bounds[1] * dist)
+        if lo >= cap:
+            return None
+    return lo, cap
 
 
-def _chord_walk(
-    px: float, py: float, tx: float, lengths: Sequence[float], guesses: list[float]
-) -> tuple[float, float, bool, list[float]]:
-    """Walk the chain along the local-frame parabola P0=(0,0), P1=(px,py), P2=(tx,0).
+def _start_height(
+    problem: Problem, px: float, dist: float, lo: float, cap: float, warm: dict[str, Any] | None
+) -> float:
+    """Newton's first height: the warm prediction, else where the arc length is the chain's."""
+    if warm:
+        h = min(max(warm["next"], lo), cap)
+    else:
+        h = min(max(height_for_length(px, dist, problem.total, cap), lo), cap)
+    return lo + 0.5 * (cap - lo) if h <= lo else h
 
-    Each step solves ``|C(t + s) - C(t)| = d`` for ``s > 0`` by Newton on the distance, kept
-    inside a bracket; ``guesses`` holds the previous call's steps (warm start) and is updated.
 
-    Returns:
-        ``(t_tip, dt_tip/dpy, valid, ts)``: the tip's curve parameter, its derivative with
-        respect to P1's height (implicit differentiation along the walk), whether every
-        crossing was the first one on a strictly increasing stretch of distance (so that the
-        walk is continuous in ``py``), and the joint parameters (m values, first 0).
+def _solve_height(
+    walks: _Walks, lo: float, cap: float, h: float, max_iter: int, robust: bool
+) -> tuple[float, bool]:
+    """Safeguarded Newton on ``t_tip(h) - 1`` in ``(lo, cap)``: ``(h, converged)``.
+
+    An invalid walk ends the search (the residual is continuous only on valid walks), unless
+    ``robust``: then the first-crossing walk's sign moves the bracket and the step bisects.
     """
-    bx, by = tx - 2.0 * px, -2.0 * py  # B = P0 - 2 P1 + P2 (P0 at the origin)
-    bb = bx * bx + by * by
-    sqrt = math.sqrt
-    t = 0.0
-    tau = 0.0  # dt/dpy
-    valid = True
-    ts = [0.0]
-    for i, d in enumerate(lengths):
-        # Tangent C'(t) = 2 P1 + 2 t B.
-        vx, vy = 2.0 * (px + t * bx), 2.0 * (py + t * by)
-        vv = vx * vx + vy * vy
-        vb = vx * bx + vy * by
-        s = guesses[i]
-        if s <= 0.0:
-            if vv > 0.0:
-                s = d / sqrt(vv)
-                s *= max(0.5, 1.0 - s * vb / vv)  # second order: |s v + s^2 B| ~ d
-            else:
-                s = sqrt(d / sqrt(bb))
-        lo, hi = 0.0, math.inf
-        for _ in range(60):
-            # w = s v + s^2 B; |w|^2 = s^2 vv + 2 s^3 vb + s^4 bb
-            s2 = s * s
-            dist = sqrt(s2 * (vv + 2.0 * s * vb + s2 * bb))
-            g = dist - d
-            if g < 0.0:
-                lo = s
-            elif g > 0.0:
-                hi = s
-            else:
-                break
-            slope = s * (vv + 3.0 * s * vb + 2.0 * s2 * bb) / dist if dist > 0.0 else 0.0
-            if slope > 0.0:
-                step = g / slope
-                if abs(step) <= 4.0 * _EPS * s:
-                    break  # converged: the correction is below rounding
-                new = s - step
-            else:
-                new = -1.0
-            if not (lo < new < hi):
-                new = 0.5 * (lo + hi) if hi < math.inf else 2.0 * max(s, lo)
-            s = new
-        guesses[i] = s
-        # Distance from C(t) grows along the curve while 2 bb s^2 + 3 vb s + vv > 0.
-        if vb < 0.0 and bb > 0.0:
-            disc = 9.0 * vb * vb - 8.0 * bb * vv
-            if disc >= 0.0 and s >= (-3.0 * vb - math.sqrt(disc)) / (4.0 * bb):
-                valid = False
-        # Implicit derivative of the crossing with respect to py (F = |w|^2 - d^2 = 0).
-        t2 = t + s
-        wx, wy = s * vx + s * s * bx, s * vy + s * s * by
-        v2x, v2y = vx + 2.0 * s * bx, vy + 2.0 * s * by  # C'(t + s)
-        f_s = wx * v2x + wy * v2y
-        f_t = wx * (v2x - vx) + wy * (v2y - vy)
-        f_h = wy * (2.0 * t2 * (1.0 - t2) - 2.0 * t * (1.0 - t))
-        if f_s <= 0.0:
-            valid = False
-            f_s = max(f_s, 1e-300)
-        tau += -(f_t * tau + f_h) / f_s
-        t = t2
-        ts.append(t)
-    return t, tau, valid, ts
-
-
-def _parabola_length(px: float, py: float, tx: float) -> float:
-    """Closed-form arc length of the local-frame parabola P0=(0,0), P1=(px,py), P2=(tx,0)."""
-    ax, ay = px, py  # A = P1 - P0
-    bx, by = tx - 2.0 * px, -2.0 * py  # B = P0 - 2 P1 + P2
-    b2 = bx * bx + by * by
-    a2 = ax * ax + ay * ay
-    if b2 <= 1e-300:
-        return 2.0 * math.sqrt(a2)
-    ab = ax * bx + ay * by
-    m = max(0.0, a2 / b2 - (ab / b2) ** 2)
-
-    def primitive(w: float) -> float:
-        # 2 * integral of sqrt(w^2 + m) dw, with asinh in place of log(w + root): stable for
-        # negative w and equal up to a constant that cancels in the difference below.
-        if m <= 0.0:
-            return w * abs(w)
-        return w * math.sqrt(w * w + m) + m * math.asinh(w / math.sqrt(m))
-
-    u0 = ab / b2
-    return math.sqrt(b2) * (primitive(1.0 + u0) - primitive(u0))
-
-
-def _height_for_length(px: float, tx: float, length: float, cap: float) -> float:
-    """P1 height at which the parabola's arc length is about ``length`` (a starting guess).
-
-    The two-chord polyline P0 -> C(1/2) -> P2 is shorter than the arc, so the height at which
-    it has the wanted length (a point on an ellipse with foci P0 and P2, in closed form) is an
-    upper bound; a few regula falsi steps on the closed-form arc length refine it to 1e-3.
-    """
-    cx = 0.5 * px + 0.25 * tx  # C(1/2) = P1 / 2 + P2 / 4 along the line
-    half_minor = math.sqrt(max(0.0, 0.25 * (length * length - tx * tx)))
-    r = (cx - 0.5 * tx) / (0.5 * length)
-    hi = min(cap, 2.0 * half_minor * math.sqrt(max(0.0, 1.0 - r * r)))
-    f_hi = _parabola_length(px, hi, tx) - length
-    if f_hi <= 0.0:
-        return hi
-    lo, f_lo = 0.0, _parabola_length(px, 0.0, tx) - length
-    if f_lo >= 0.0:
-        return 0.0
-    side = 0
-    h = hi
-    for _ in range(40):
-        h = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
-        f = _parabola_length(px, h, tx) - length
-        if abs(f) <= 1e-3 * length:  # a starting guess: Newton does the rest
-            break
+    hi = math.inf
+    detours = _DETOURS if robust else 0
+    while walks.count < max_iter:
+        f, df, ok = walks(h)
+        if not ok:
+            if detours == 0:
+                return h, False  # outside the continuous region: leave this family
+            detours -= 1
+            f, df = walks.first_crossings(h), math.nan
+            if f > 0.0:
+                return h, False  # the root, if any, lies past invalid walks (an island)
+        if f == 0.0:
+            return h, ok
         if f > 0.0:
-            hi, f_hi = h, f
-            if side == 1:
-                f_lo *= 0.5
-            side = 1
+            lo = h
         else:
-            lo, f_lo = h, f
-            if side == -1:
-                f_hi *= 0.5
-            side = -1
-    return h
+            hi = h
+        new = h - f / df if df < 0.0 else math.nan
+        if not lo < new < min(hi, cap):
+            if hi < math.inf:
+                new = 0.5 * (lo + hi)
+            elif h >= cap:
+                return h, False  # still too short at the cap
+            else:
+                new = min(2.0 * h, cap)
+        if abs(new - h) <= 4.0 * _EPS * abs(new) or (hi < math.inf and hi - lo <= 4.0 * _EPS * hi):
+            # A collapsed bracket with a large residual is a jump, not a root.
+            return h, ok and abs(f) <= 1e-12
+        h = new
+    return h, False
 
 
 def quadratic_candidate(
@@ -183,6 +130,8 @@ def quadratic_candidate(
     max_iter: int,
     h_bounds: tuple[float, float] | None = None,
     warm: dict[str, Any] | None = None,
+    *,
+    robust: bool = False,
 ) -> Candidate:
     """Exact pose on the paper's quadratic Bezier with P1 at ``along * D`` on the line.
 
@@ -200,93 +149,62 @@ def quadratic_candidate(
         h_bounds: Optional interval of P1 heights ``h / D`` to search within (obstacle search).
         warm: Optional state shared by a sequence of nearby solves (the obstacle search): the
             last solution's P1 height and chord steps start the next solve.
+        robust: Step over invalid walks by the first-crossing walk's sign instead of giving up
+            (the continuous default pose: the sign changes once along ``h``, see
+            :mod:`bezier_ik.bezier`), so that a valid solution beyond them is found too.
+
+    Returns:
+        The candidate; ``info["margin"]`` is its walk's margin (:func:`~bezier_ik.conic.
+        walk_margin`).
     """
     fr = frame(problem, side)
     dist = fr.dist
-    if dist <= 1e-9 * problem.total:
+    bounds = _search_bounds(problem, dist, along, h_bounds)
+    if bounds is None:
         return Candidate(None, "quadratic")
-    interval = _quadratic_h_interval(along)
-    if interval is None:
-        return Candidate(None, "quadratic")
-    lo = interval[0] * dist
-    # At h = 2L the parabola is longer than 2L: a valid walk ends before the target.
-    cap = 2.0 * problem.total
-    if h_bounds is not None:
-        lo, cap = max(lo, h_bounds[0] * dist), min(cap, h_bounds[1] * dist)
-        if lo >= cap:
-            return Candidate(None, "quadratic")
-    lengths = problem.lengths.tolist()
-    guesses = list(warm["steps"]) if warm else [0.0] * len(lengths)
+    lo, cap = bounds
     px = along * dist
-    count = 0
-
-    last: list[Any] = [None, None]  # the last walk: its height and joint parameters
-
-    def residual(h: float) -> tuple[float, float, bool]:
-        nonlocal count
-        count += 1
-        t_tip, dt, ok, ts = _chord_walk(px, h, dist, lengths, guesses)
-        last[0], last[1] = h, ts
-        return t_tip - 1.0, dt, ok
-
+    walks = _Walks(px, dist, problem.lengths.tolist(), list(warm["steps"]) if warm else [])
+    if not walks.guesses:
+        walks.guesses = [0.0] * problem.n_links
     if lo > 0.0 or not 0.0 <= along <= 0.5:
-        f_lo, _, ok_lo = residual(lo)
+        f_lo, _, ok_lo = walks(lo)
         if not (ok_lo and f_lo > 0.0):
-            return Candidate(None, "quadratic", evaluations=count)
+            return Candidate(None, "quadratic", evaluations=walks.count)
     # else: at h = 0 the curve is the segment itself, traversed forward: the chain, longer
     # than D, walks past the target, so t_tip - 1 > 0 there.
-    hi = math.inf
-    if warm:
-        h = min(max(warm["next"], lo), cap)
-    else:
-        h = min(max(_height_for_length(px, dist, problem.total, cap), lo), cap)
-    if h <= lo:
-        h = lo + 0.5 * (cap - lo)
-    converged = False
-    while count < max_iter:
-        f, df, ok = residual(h)
-        if not ok:
-            break  # outside the continuous region: leave this family
-        if f == 0.0:
-            converged = True
-            break
-        if f > 0.0:
-            lo = h
-        else:
-            hi = h
-        new = h - f / df if df < 0.0 else math.nan
-        if not lo < new < min(hi, cap):
-            if hi < math.inf:
-                new = 0.5 * (lo + hi)
-            elif h >= cap:
-                break  # still too short at the cap
-            else:
-                new = min(2.0 * h, cap)
-        if abs(new - h) <= 4.0 * _EPS * abs(new) or (hi < math.inf and hi - lo <= 4.0 * _EPS * hi):
-            # A collapsed bracket with a large residual is a jump, not a root.
-            converged = abs(f) <= 1e-12
-            break
-        h = new
+    h = _start_height(problem, px, dist, lo, cap, warm)
+    h, converged = _solve_height(walks, lo, cap, h, max_iter, robust)
     if not converged:
-        return Candidate(None, "quadratic", evaluations=count, converged=False)
-    if last[0] == h:
-        ts, valid = last[1], True  # the search ended on a valid walk at this very height
-    else:
-        _, _, valid, ts = _chord_walk(px, h, dist, lengths, guesses)
-        count += 1
+        return Candidate(None, "quadratic", evaluations=walks.count, converged=False)
+    if walks.height != h and not walks(h)[2]:
+        return Candidate(None, "quadratic", evaluations=walks.count, converged=False)
     if warm is not None:
         # Predict the next solve's height from the last two (the search moves P1 steadily).
         previous = warm.get("height")
         warm["next"] = 2.0 * h - previous if previous is not None else h
-        warm["height"], warm["steps"] = h, list(guesses)
-    py = h
+        warm["height"], warm["steps"] = h, list(walks.guesses)
+    return _quadratic_pose(problem, fr, px, h, walks.ts, walks.count, along, side)
+
+
+def _quadratic_pose(
+    problem: Problem,
+    fr: Frame,
+    px: float,
+    py: float,
+    ts: list[float],
+    count: int,
+    along: float,
+    side: int,
+) -> Candidate:
+    """The candidate for the walk ``ts`` on the parabola with P1 at local ``(px, py)``."""
+    dist = fr.dist
     joints = fr.points((2 * t * (1 - t) * px + t * t * dist, 2 * t * (1 - t) * py) for t in ts)
-    return Candidate(
-        joints,
-        "quadratic",
-        control_polygon(problem, fr, px, py),
-        1.0,
-        count,
-        valid,
-        {"p1_along": along, "p1_height": py, "side": side},
-    )
+    info = {
+        "p1_along": along,
+        "p1_height": py,
+        "side": side,
+        "margin": walk_margin(px, py, 1.0, dist, ts),
+    }
+    control = control_polygon(problem, fr, px, py)
+    return Candidate(joints, "quadratic", control, 1.0, count, True, info)

@@ -11,13 +11,15 @@ from collections.abc import Mapping
 
 import numpy as np
 import pytest
-from hypothesis import assume, example, given
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 from strategies import at_distance, chains, cross, reachable, rotation
 
 import bezier_ik
 from bezier_ik import SOLVERS, Capsule, Status, solve
-from bezier_ik.chain import forward_kinematics, link_lengths, reach_limits
+from bezier_ik.blend import blend_strength
+from bezier_ik.chain import forward_kinematics, link_lengths, reach_limits, relative_angles
+from bezier_ik.families import bend_side, quadratic_candidate
 from bezier_ik.problem import make_problem
 from bezier_ik.scenes import PAPER_JOINTS, PAPER_TARGETS
 
@@ -54,8 +56,13 @@ def test_paper_targets_are_reached_exactly_with_the_base_unchanged(target):
     assert result.solver == "bezier"
 
 
-@pytest.mark.parametrize("target", PAPER_TARGETS.tolist(), ids=str)
-def test_paper_targets_inside_the_boundary_use_the_papers_quadratic(target):
+# (2, 0) is where the paper's parabola is about to lose its walk (margin 0.02): the continuous
+# solver has handed over to the arc there (see bezier.py, "Continuity").
+HELD = [t for t in PAPER_TARGETS.tolist() if t != [2.0, 0.0]]
+
+
+@pytest.mark.parametrize("target", HELD, ids=str)
+def test_paper_targets_that_the_parabola_holds_with_margin_use_the_papers_quadratic(target):
     problem = make_problem(PAPER_JOINTS, target)
     if problem.distance >= problem.total:
         pytest.skip("on the outer boundary the pose is the straight arm")
@@ -66,6 +73,14 @@ def test_paper_targets_inside_the_boundary_use_the_papers_quadratic(target):
     assert cp.shape == (3, 2)
     np.testing.assert_array_equal(cp[0], PAPER_JOINTS[0])
     np.testing.assert_array_equal(cp[2], target)
+
+
+def test_the_papers_target_at_the_edge_of_its_parabola_is_reached_on_the_arc():
+    # The paper's own curve still holds (2, 0), but its walk is about to turn invalid.
+    result = solve(PAPER_JOINTS, (2.0, 0.0))
+    assert_exact(PAPER_JOINTS, (2.0, 0.0), result)
+    assert result.curve == "arc"
+    assert result.info["families_tried"] == ("quadratic",)
 
 
 def test_solve_is_the_registered_bezier_solver():
@@ -219,18 +234,18 @@ def near_base(draw):
 
 
 @given(near_base())
-def test_near_base_targets_are_reached_exactly_on_an_arc_or_a_fold(case):
+def test_near_base_targets_are_reached_exactly_on_an_arc_or_the_bridge_fold(case):
     start, target, _ = case
     result = solve(start, target)
     assert_exact(start, target, result)
-    assert result.curve in ("arc", "fold")
+    assert result.curve in ("arc", "bridge")
 
 
 @pytest.mark.parametrize("target", [(0.0, 0.0), (1e-12, 0.0), (0.01, 0.0), (0.0, -0.2), (0.2, 0.1)])
 def test_paper_arm_reaches_targets_at_and_near_its_base(target):
     result = solve(PAPER_JOINTS, target)
     assert_exact(PAPER_JOINTS, target, result)
-    assert result.curve in ("arc", "fold")
+    assert result.curve in ("arc", "bridge")
 
 
 @given(chains(), st.floats(0.999, 1.0), st.floats(-math.pi, math.pi))
@@ -336,6 +351,85 @@ def test_dominant_link_chains_just_outside_their_inner_disc_are_reached(start, e
 def test_dominant_link_chain_on_and_just_outside_its_inner_disc_is_reached(target):
     start = [(0.0, 0.0), (0.0, 3.0), (0.0, 4.0), (0.0, 5.0)]
     assert_exact(np.asarray(start, dtype=float), target, solve(start, target))
+
+
+# --------------------------------------------------------------------------- continuity
+
+
+def _angles(joints) -> np.ndarray:
+    return relative_angles(joints)
+
+
+def _turn(a: np.ndarray, b: np.ndarray) -> float:
+    """Largest change of a relative joint angle between two poses, modulo a full turn [rad]."""
+    delta = (_angles(b) - _angles(a) + math.pi) % (2.0 * math.pi) - math.pi
+    return float(np.max(np.abs(delta)))
+
+
+def _sweep(start, phi, radii):
+    u = np.array([math.cos(phi), math.sin(phi)])
+    return [solve(start, start[0] + r * u, side="left") for r in radii]
+
+
+LIPSCHITZ = 100.0
+"""Bound on a joint's turn per relative step of the target, ``dangle <= K dD / L`` [rad]: the
+old family seams turned joints by 0.8-1.3 rad over 0.001 L (800-1300)."""
+
+
+@settings(max_examples=25)
+@given(chains(max_links=8), st.floats(-math.pi, math.pi))
+def test_the_pose_moves_continuously_with_the_target_across_every_family_change(start, phi):
+    # A coarse radial sweep finds where the family changes; a fine sweep across each change
+    # bounds every joint's turn by a Lipschitz-like constant times the step, and every frame
+    # is exact. The workspace's edges (square-root singularities, see bezier.py) are left out.
+    total = float(link_lengths(start).sum())
+    r_min = reach_limits(link_lengths(start))[0]
+    span = total - r_min
+    coarse = np.linspace(r_min + 0.03 * span, total - 0.03 * span, 31)
+    results = _sweep(start, phi, coarse)
+    step = 0.002 * total
+    for i in range(len(coarse) - 1):
+        if results[i].curve == results[i + 1].curve:
+            continue
+        radii = np.arange(coarse[i] - 2 * step, coarse[i + 1] + 2 * step, step)
+        fine = _sweep(start, phi, radii)
+        for a, b, r in zip(fine[:-1], fine[1:], radii[1:], strict=True):
+            assert b.status is Status.REACHED, (r, b.status)
+            assert max(b.error, b.link_error) <= REL * total
+            assert _turn(a.joints, b.joints) <= LIPSCHITZ * step / total, (r, a.curve, b.curve)
+
+
+@pytest.mark.parametrize(
+    "lengths",
+    [(1.0,) * 5, (0.5, 2.5, 0.6, 0.4), (1.2, 1.0, 0.8)],
+    ids=["paper", "dominant", "3-links"],
+)
+def test_a_radial_sweep_turns_no_joint_more_than_5_degrees_per_0005_step(lengths):
+    # The issue's target, on the benchmark's chains, from one step outside the inner disc to one
+    # step short of full reach (the last step into the straight pose is the edge singularity).
+    start = np.column_stack([np.zeros(len(lengths) + 1), np.concatenate([[0], np.cumsum(lengths)])])
+    r_min, total = reach_limits(lengths)
+    radii = np.arange(r_min + 0.005, total - 0.004, 0.005)
+    results = _sweep(start, 0.3, radii)
+    turns = [_turn(a.joints, b.joints) for a, b in zip(results[:-1], results[1:], strict=True)]
+    assert math.degrees(max(turns)) <= 5.0
+    assert all(r.status is Status.REACHED for r in results)
+
+
+@given(reachable())
+def test_the_pose_is_the_papers_quadratic_pose_where_the_blend_is_off(case):
+    start, target, problem = case
+    assume(problem.distance < problem.total * (1 - 1e-9))
+    paper = quadratic_candidate(problem, bend_side(problem), 0.5, 100)  # the paper's search
+    result = solve(start, target)
+    total = problem.total
+    if result.curve == "quadratic":
+        assert paper.converged and paper.joints is not None
+        np.testing.assert_allclose(result.joints, paper.joints, atol=REL * total, rtol=0)
+    if paper.joints is not None and paper.converged:
+        aspect = 0.5 * paper.info["p1_height"] / problem.distance
+        if blend_strength(paper.info["margin"], aspect) == 0.0:
+            assert result.curve == "quadratic"
 
 
 # --------------------------------------------------------------------------- the side rule

@@ -138,3 +138,13 @@ def test_homogeneous_form_at_zero_weight_is_the_semicircle_with_p1_at_infinity()
     assert np.all(points[:, 1] >= 0.0)
     np.testing.assert_allclose(points[50], (1.0, 1.0), atol=1e-12)
 
+
+def test_sample_curve_of_a_blend_result_runs_through_its_joints():
+    result = solve(PAPER_JOINTS, (2.4, 0.0))
+    assert result.curve == "blend"
+    points = sample_curve(result.info, result.control_points, n=4001)
+    np.testing.assert_allclose(points[0], PAPER_JOINTS[0], atol=1e-12)
+    np.testing.assert_allclose(points[-1], (2.4, 0.0), atol=1e-12)
+    spacing = float(np.max(np.hypot(*np.diff(points, axis=0).T)))
+    for joint in result.joints:
+        assert float(np.min(np.hypot(*(points - joint).T))) <= spacing

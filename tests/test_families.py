@@ -8,8 +8,20 @@ import numpy as np
 import pytest
 from hypothesis import assume, given
 from hypothesis import strategies as st
-from strategies import cross, reachable
+from strategies import chains, cross, reachable
 
+from bezier_ik import blend as blend_module
+from bezier_ik.blend import (
+    BLEND_FULL,
+    BLEND_START,
+    TALL_FULL,
+    TALL_START,
+    blend_conic,
+    blend_conic_slope,
+    blend_strength,
+    circle_weight,
+)
+from bezier_ik.bridge import arc_boundary_angles, arc_fold_distance, bridge_candidate
 from bezier_ik.chain import link_lengths
 from bezier_ik.conic import (
     _coefficients,
@@ -30,8 +42,8 @@ from bezier_ik.families import (
     quadratic_candidate,
     straight_candidate,
 )
+from bezier_ik.parabola import chord_walk as _chord_walk
 from bezier_ik.problem import make_problem
-from bezier_ik.quadratic import _chord_walk
 from bezier_ik.scenes import PAPER_JOINTS
 
 REL = 1e-12
@@ -231,6 +243,88 @@ def test_a_crossing_past_a_turn_of_the_distance_makes_the_walk_invalid():
     assert conic_walk(0.75, 1.2, 1.0, 1.5, [1.0] * 5).margin > 0.0
 
 
+@given(CONIC, st.lists(st.floats(0.1, 2.0), min_size=2, max_size=6))
+def test_conic_walk_slope_is_the_derivative_of_the_tip_along_the_blend(conic, lengths):
+    dist, _, rel_mid = conic
+    lam = 0.6
+    m, dm = rel_mid * dist, 1e-6 * dist
+    walk = conic_walk(*blend_conic(m, dist, lam), dist, lengths, dq=blend_conic_slope(m, dist, lam))
+    plus = conic_walk(*blend_conic(m + dm, dist, lam), dist, lengths)
+    minus = conic_walk(*blend_conic(m - dm, dist, lam), dist, lengths)
+    assume(walk.valid and plus.valid and minus.valid and walk.margin > 1e-3)
+    assume(math.isfinite(plus.t_tip) and math.isfinite(minus.t_tip))
+    numeric = (plus.t_tip - minus.t_tip) / (2 * dm)
+    assert walk.slope == pytest.approx(numeric, rel=1e-4, abs=1e-6 / dist)
+
+
+# --------------------------------------------------------------------------- blend
+
+
+@pytest.mark.parametrize("rel_mid", [0.1, 0.3, 0.5, 0.8, 2.0])
+def test_blend_is_the_parabola_at_zero_strength_and_the_circle_at_full(rel_mid):
+    dist = 2.0
+    m = rel_mid * dist
+    assert blend_conic(m, dist, 0.0) == pytest.approx((0.5 * dist, 2.0 * m, 1.0))
+    qx, qy, w = blend_conic(m, dist, 1.0)
+    # The circle through (0, 0) and (D, 0) with mid-height m: centre (D/2, c), radius R.
+    radius = (0.25 * dist * dist + m * m) / (2.0 * m)
+    centre = (0.5 * dist, m - radius)
+    points = np.array([conic_point(qx, qy, w, dist, t) for t in np.linspace(0, 1, 33)])
+    np.testing.assert_allclose(np.hypot(*(points - centre).T), radius, rtol=1e-12)
+    assert conic_point(qx, qy, w, dist, 0.5) == pytest.approx((0.5 * dist, m))
+
+
+def test_circle_weight_is_the_cosine_of_half_the_arc_angle():
+    dist = 2.0
+    assert circle_weight(0.5 * dist, dist) == pytest.approx(0.0, abs=1e-15)  # the semicircle
+    for theta in (0.5, 2.0, math.pi, 4.0, 6.0):
+        m = 0.5 * dist * math.tan(0.25 * theta)
+        assert circle_weight(m, dist) == pytest.approx(math.cos(0.5 * theta), abs=1e-12)
+
+
+def test_blend_strength_is_off_with_margin_full_at_the_parabolas_end_and_monotone():
+    assert blend_strength(BLEND_START, TALL_START) == 0.0
+    assert blend_strength(1.0, 0.0) == 0.0
+    assert blend_strength(BLEND_FULL, 0.0) == 1.0
+    assert blend_strength(0.0, 0.0) == 1.0
+    assert blend_strength(1.0, TALL_FULL) == 1.0
+    margins = np.linspace(0.0, 1.0, 2001)
+    by_margin = np.array([blend_strength(x, 0.0) for x in margins])
+    assert np.all(np.diff(by_margin) <= 0.0)
+    assert np.max(np.abs(np.diff(by_margin))) < 0.01  # continuous: no step in the ramp
+    aspects = np.linspace(0.0, 3.0, 2001)
+    by_aspect = np.array([blend_strength(1.0, x) for x in aspects])
+    assert np.all(np.diff(by_aspect) >= 0.0) and np.max(np.abs(np.diff(by_aspect))) < 0.01
+
+
+def test_blend_candidate_is_exact_between_the_parabolas_and_the_arcs_solutions():
+    problem = make_problem(PAPER_JOINTS, (2.4, 0.0))
+    quad = quadratic_candidate(problem, 1, 0.5, 100)
+    arc = arc_candidate(problem, 1, 100)
+    m_c = 0.5 * problem.distance * math.tan(0.25 * arc.info["arc_angle"])
+    m_p = 0.5 * quad.info["p1_height"]
+    for lam in (0.1, 0.5, 0.9):
+        cand = blend_module.blend_candidate(problem, 1, lam, (m_c, m_p), 100)
+        assert cand.curve == "blend" and cand.converged
+        _exact(problem, cand.joints)
+        assert min(m_c, m_p) < cand.info["mid_height"] < max(m_c, m_p)
+        q, w = cand.info["conic"]["q"], cand.info["conic"]["weight"]
+        np.testing.assert_allclose(q, w * cand.control_points[1], atol=1e-12)
+
+
+def test_blend_refuses_a_tip_fit_on_walks_whose_crossings_are_not_valid():
+    # At D = 1.9 the paper arm's near-parabola ends on the target only with a joint past a
+    # turn of the distance (the safe-zone fold): a root of the residual, but not continuous.
+    problem = make_problem(PAPER_JOINTS, (1.9, 0.0))
+    before = conic_walk(*blend_conic(2.68, 1.9, 1e-3), 1.9, [1.0] * 5)
+    after = conic_walk(*blend_conic(2.72, 1.9, 1e-3), 1.9, [1.0] * 5)
+    assert not before.valid and not after.valid and before.t_tip > 1.0 > after.t_tip
+    arc = arc_candidate(problem, 1, 100)
+    m_c = 0.5 * problem.distance * math.tan(0.25 * arc.info["arc_angle"])
+    cand = blend_module.blend_candidate(problem, 1, 1e-3, (m_c, 3.0), 100)
+    assert cand.joints is None and not cand.converged
+
+
 # --------------------------------------------------------------------------- arc
 
 
@@ -283,6 +377,60 @@ def test_arc_holds_the_chain_exactly_down_to_the_arc_fold_distance_and_no_furthe
     assert arc_candidate(below, 1, 100).joints is None
 
 
+# --------------------------------------------------------------------------- bridge
+
+
+@pytest.mark.parametrize("lengths", [(2.2636, 1.1595), (0.5, 2.5, 0.6, 0.4), (3.0, 1.0, 1.0)])
+def test_arc_fold_distance_is_where_the_longest_link_becomes_a_diameter(lengths):
+    start = np.column_stack([np.zeros(len(lengths) + 1), np.concatenate([[0], np.cumsum(lengths)])])
+    d_af = arc_fold_distance(lengths)
+    arc = arc_candidate(make_problem(start, (d_af, 0.0)), 1, 100)
+    k = int(np.argmax(lengths))
+    assert arc.info["arc"]["radius"] == pytest.approx(0.5 * lengths[k], rel=1e-9)
+    chord = np.hypot(*(arc.joints[k + 1] - arc.joints[k]))
+    assert chord == pytest.approx(2.0 * arc.info["arc"]["radius"], rel=1e-9)
+
+
+def test_arc_fold_distance_is_none_when_an_arc_holds_every_distance():
+    assert arc_fold_distance([1.0] * 5) is None
+    assert arc_fold_distance([1.0, 1.0]) is None  # a tie for the longest: S >= pi / 2
+
+
+@pytest.mark.parametrize("lengths", [(0.5, 2.5, 0.6, 0.4), (3.0, 1.0, 1.0), (1.0, 0.6, 0.6)])
+def test_bridge_at_the_arc_fold_distance_is_the_arcs_last_pose(lengths):
+    start = np.column_stack([np.zeros(len(lengths) + 1), np.concatenate([[0], np.cumsum(lengths)])])
+    d_af = arc_fold_distance(lengths)
+    arc = arc_candidate(make_problem(start, (d_af, 0.0)), 1, 100)
+    bridge = bridge_candidate(make_problem(start, (d_af, 0.0)), 1, d_af)
+    np.testing.assert_allclose(bridge.joints, arc.joints, atol=1e-9)
+    assert len(arc_boundary_angles(list(lengths), d_af)) == len(lengths) - 2
+
+
+@st.composite
+def below_arc_fold(draw):
+    start = draw(chains(min_links=3))
+    problem = make_problem(start, (0.0, 0.0))
+    d_af = arc_fold_distance(problem.lengths.tolist())
+    assume(d_af is not None and d_af > problem.r_min)
+    radius = draw(st.floats(problem.r_min, d_af))
+    phi = draw(st.floats(-math.pi, math.pi))
+    target = start[0] + radius * np.array([math.cos(phi), math.sin(phi)])
+    problem = make_problem(start, target)
+    assume(problem.r_min <= problem.distance <= d_af)
+    return problem, d_af
+
+
+@given(below_arc_fold(), st.sampled_from([1, -1]))
+def test_bridge_is_exact_for_every_target_below_the_arc_fold_distance(case, side):
+    problem, d_af = case
+    cand = bridge_candidate(problem, side, d_af)
+    np.testing.assert_array_equal(cand.joints[0], problem.base)
+    _exact(problem, cand.joints)
+    if problem.distance > 1e-6 * problem.total:
+        u = (problem.target - problem.base) / problem.distance
+        assert side * cross(u, cand.joints[1] - problem.base) >= -1e-12 * problem.total
+
+
 # ------------------------------------------------------------------------- fold and boundary poses
 
 
@@ -322,15 +470,25 @@ def test_folded_candidate_reaches_the_inner_radius_toward_the_target():
 # --------------------------------------------------------------------------- selection
 
 
-def test_exact_candidates_prefer_the_quadratic_then_the_arc_then_the_fold():
+def test_exact_candidates_prefer_the_quadratic_then_the_blend_the_arc_and_the_bridge():
     far = make_problem(PAPER_JOINTS, (3.0, 2.0))
     cand, tried = exact_candidates(far, side=1, along=0.5, curve="auto", max_iter=100)
     assert cand.curve == "quadratic" and tried == []
+    edge = make_problem(PAPER_JOINTS, (2.4, 0.0))  # the parabola holds, with a thin margin
+    cand, tried = exact_candidates(edge, side=1, along=0.5, curve="auto", max_iter=100)
+    assert cand.curve == "blend" and [c.curve for c in tried] == ["quadratic", "arc"]
     near = make_problem(PAPER_JOINTS, (0.1, 0.0))
     cand, tried = exact_candidates(near, side=1, along=0.5, curve="auto", max_iter=100)
     assert cand.curve == "arc" and [c.curve for c in tried] == ["quadratic"]
     dominant = make_problem([(0.0, 0.0), (0.0, 3.0), (0.0, 4.0), (0.0, 5.0)], (1.05, 0.3))
     cand, tried = exact_candidates(dominant, side=1, along=0.5, curve="auto", max_iter=100)
+    # Closer than D_af no arc holds the chain: the bridge fold, without trying the arc.
+    assert cand.curve == "bridge" and [c.curve for c in tried] == ["quadratic"]
+
+
+def test_exact_candidates_off_centre_keep_the_papers_order_and_the_fold():
+    dominant = make_problem([(0.0, 0.0), (0.0, 3.0), (0.0, 4.0), (0.0, 5.0)], (1.05, 0.3))
+    cand, tried = exact_candidates(dominant, side=1, along=0.3, curve="auto", max_iter=100)
     assert cand.curve == "fold" and [c.curve for c in tried] == ["quadratic", "arc"]
 
 
@@ -340,14 +498,18 @@ def test_exact_candidates_with_a_forced_family_try_only_that_family():
     assert cand.joints is None and [c.curve for c in tried] == ["quadratic"]
 
 
-def test_solutions_move_continuously_as_the_target_moves_along_a_ray():
-    # Within one family, a small move of the target moves the joints by a comparable amount:
-    # no joint jumps across the curve (the paper's fold in its safe zone).
+def test_solutions_move_continuously_as_the_target_moves_along_a_ray_across_every_family():
+    # A small move of the target moves the joints by a comparable amount, within a family
+    # and where families meet: no joint jumps across the curve (the paper's fold in its safe
+    # zone), and no seam (the old quadratic -> arc hand-over moved them by ~1.9 here).
     previous = None
     step = 0.01
+    seen = set()
     for distance in np.arange(0.05, 4.99, step):
         problem = make_problem(PAPER_JOINTS, (distance * 0.8, distance * 0.6))
         cand, _ = exact_candidates(problem, side=1, along=0.5, curve="auto", max_iter=100)
-        if previous is not None and previous.curve == cand.curve:
+        seen.add(cand.curve)
+        if previous is not None:
             assert np.max(np.abs(cand.joints - previous.joints)) < 10 * step, distance
         previous = cand
+    assert seen == {"quadratic", "blend", "arc"}

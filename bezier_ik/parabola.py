@@ -1,0 +1,175 @@
+"""The paper's parabola in the base->target frame: its chord walk, its length, its valid heights.
+
+The local parabola runs from P0 = (0, 0) through P1 = (px, py) to P2 = (D, 0). Each joint goes
+to the crossing of the curve with the circle of link-length radius around the previous joint,
+found by safeguarded Newton on the distance; the walk also differentiates the tip's curve
+parameter with respect to P1's height (implicit differentiation along the walk) and says
+whether every crossing was the first one on a strictly increasing stretch of distance (see
+:mod:`bezier_ik.bezier`). The solve of P1's height is in :mod:`bezier_ik.quadratic`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from .frame import EPS as _EPS
+
+__all__ = ["chord_walk", "height_for_length", "parabola_length", "valid_height_interval"]
+
+
+def valid_height_interval(a: float) -> tuple[float, float] | None:
+    """Heights ``h / D`` for which every chord crossing on the parabola is unique.
+
+    With ``x = (h / D)^2`` the condition at ``t = 0`` reads
+    ``4 x^2 - (8 + 4a - 8a^2) x + a^2 (1 - 2a)^2 < 0`` (or ``v.B >= 0``).
+    """
+    b = 8.0 + 4.0 * a - 8.0 * a * a
+    c = a * a * (1.0 - 2.0 * a) ** 2
+    disc = b * b - 16.0 * c
+    if disc <= 0:
+        return None
+    root = math.sqrt(disc)
+    x_hi = (b + root) / 8.0
+    x_lo = max(0.0, (b - root) / 8.0)
+    if 0.0 <= a <= 0.5:
+        x_lo = 0.0  # there v.B >= 0 for small h as well: the whole [0, x_hi) is safe
+    margin = 1e-9
+    return math.sqrt(x_lo) * (1.0 + margin), math.sqrt(x_hi) * (1.0 - margin)
+
+
+def chord_walk(
+    px: float, py: float, tx: float, lengths: Sequence[float], guesses: list[float]
+) -> tuple[float, float, bool, list[float]]:
+    """Walk the chain along the local-frame parabola P0=(0,0), P1=(px,py), P2=(tx,0).
+
+    Each step solves ``|C(t + s) - C(t)| = d`` for ``s > 0`` by Newton on the distance, kept
+    inside a bracket; ``guesses`` holds the previous call's steps (warm start) and is updated.
+
+    Returns:
+        ``(t_tip, dt_tip/dpy, valid, ts)``: the tip's curve parameter, its derivative with
+        respect to P1's height (implicit differentiation along the walk), whether every
+        crossing was the first one on a strictly increasing stretch of distance (so that the
+        walk is continuous in ``py``), and the joint parameters (m values, first 0).
+    """
+    bx, by = tx - 2.0 * px, -2.0 * py  # B = P0 - 2 P1 + P2 (P0 at the origin)
+    bb = bx * bx + by * by
+    sqrt = math.sqrt
+    t = 0.0
+    tau = 0.0  # dt/dpy
+    valid = True
+    ts = [0.0]
+    for i, d in enumerate(lengths):
+        # Tangent C'(t) = 2 P1 + 2 t B.
+        vx, vy = 2.0 * (px + t * bx), 2.0 * (py + t * by)
+        vv = vx * vx + vy * vy
+        vb = vx * bx + vy * by
+        s = guesses[i]
+        if s <= 0.0:
+            if vv > 0.0:
+                s = d / sqrt(vv)
+                s *= max(0.5, 1.0 - s * vb / vv)  # second order: |s v + s^2 B| ~ d
+            else:
+                s = sqrt(d / sqrt(bb))
+        lo, hi = 0.0, math.inf
+        for _ in range(60):
+            # w = s v + s^2 B; |w|^2 = s^2 vv + 2 s^3 vb + s^4 bb
+            s2 = s * s
+            dist = sqrt(s2 * (vv + 2.0 * s * vb + s2 * bb))
+            g = dist - d
+            if g < 0.0:
+                lo = s
+            elif g > 0.0:
+                hi = s
+            else:
+                break
+            slope = s * (vv + 3.0 * s * vb + 2.0 * s2 * bb) / dist if dist > 0.0 else 0.0
+            if slope > 0.0:
+                step = g / slope
+                if abs(step) <= 4.0 * _EPS * s:
+                    break  # converged: the correction is below rounding
+                new = s - step
+            else:
+                new = -1.0
+            if not (lo < new < hi):
+                new = 0.5 * (lo + hi) if hi < math.inf else 2.0 * max(s, lo)
+            s = new
+        guesses[i] = s
+        # Distance from C(t) grows along the curve while 2 bb s^2 + 3 vb s + vv > 0.
+        if vb < 0.0 and bb > 0.0:
+            disc = 9.0 * vb * vb - 8.0 * bb * vv
+            if disc >= 0.0 and s >= (-3.0 * vb - math.sqrt(disc)) / (4.0 * bb):
+                valid = False
+        # Implicit derivative of the crossing with respect to py (F = |w|^2 - d^2 = 0).
+        t2 = t + s
+        wx, wy = s * vx + s * s * bx, s * vy + s * s * by
+        v2x, v2y = vx + 2.0 * s * bx, vy + 2.0 * s * by  # C'(t + s)
+        f_s = wx * v2x + wy * v2y
+        f_t = wx * (v2x - vx) + wy * (v2y - vy)
+        f_h = wy * (2.0 * t2 * (1.0 - t2) - 2.0 * t * (1.0 - t))
+        if f_s <= 0.0:
+            valid = False
+            f_s = max(f_s, 1e-300)
+        tau += -(f_t * tau + f_h) / f_s
+        t = t2
+        ts.append(t)
+    return t, tau, valid, ts
+
+
+def parabola_length(px: float, py: float, tx: float) -> float:
+    """Closed-form arc length of the local-frame parabola P0=(0,0), P1=(px,py), P2=(tx,0)."""
+    ax, ay = px, py  # A = P1 - P0
+    bx, by = tx - 2.0 * px, -2.0 * py  # B = P0 - 2 P1 + P2
+    b2 = bx * bx + by * by
+    a2 = ax * ax + ay * ay
+    if b2 <= 1e-300:
+        return 2.0 * math.sqrt(a2)
+    ab = ax * bx + ay * by
+    m = max(0.0, a2 / b2 - (ab / b2) ** 2)
+
+    def primitive(w: float) -> float:
+        # 2 * integral of sqrt(w^2 + m) dw, with asinh in place of log(w + root): stable for
+        # negative w and equal up to a constant that cancels in the difference below.
+        if m <= 0.0:
+            return w * abs(w)
+        return w * math.sqrt(w * w + m) + m * math.asinh(w / math.sqrt(m))
+
+    u0 = ab / b2
+    return math.sqrt(b2) * (primitive(1.0 + u0) - primitive(u0))
+
+
+def height_for_length(px: float, tx: float, length: float, cap: float) -> float:
+    """P1 height at which the parabola's arc length is about ``length`` (a starting guess).
+
+    The two-chord polyline P0 -> C(1/2) -> P2 is shorter than the arc, so the height at which
+    it has the wanted length (a point on an ellipse with foci P0 and P2, in closed form) is an
+    upper bound; a few regula falsi steps on the closed-form arc length refine it to 1e-3.
+    """
+    cx = 0.5 * px + 0.25 * tx  # C(1/2) = P1 / 2 + P2 / 4 along the line
+    half_minor = math.sqrt(max(0.0, 0.25 * (length * length - tx * tx)))
+    r = (cx - 0.5 * tx) / (0.5 * length)
+    hi = min(cap, 2.0 * half_minor * math.sqrt(max(0.0, 1.0 - r * r)))
+    f_hi = parabola_length(px, hi, tx) - length
+    if f_hi <= 0.0:
+        return hi
+    lo, f_lo = 0.0, parabola_length(px, 0.0, tx) - length
+    if f_lo >= 0.0:
+        return 0.0
+    side = 0
+    h = hi
+    for _ in range(40):
+        h = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
+        f = parabola_length(px, h, tx) - length
+        if abs(f) <= 1e-3 * length:  # a starting guess: Newton does the rest
+            break
+        if f > 0.0:
+            hi, f_hi = h, f
+            if side == 1:
+                f_lo *= 0.5
+            side = 1
+        else:
+            lo, f_lo = h, f
+            if side == -1:
+                f_hi *= 0.5
+            side = -1
+    return h
