@@ -8,7 +8,7 @@ in the arc angle and is solved by Brent's bracketing method.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -16,7 +16,7 @@ from .frame import EPS as _EPS
 from .frame import Candidate, control_polygon, frame
 from .problem import Problem
 
-__all__ = ["arc_candidate"]
+__all__ = ["ArcSolution", "arc_candidate", "arc_solution"]
 
 
 def _brent(f: Any, a: float, b: float, fa: float, fb: float, xtol: float, max_iter: int):
@@ -61,8 +61,84 @@ def _brent(f: Any, a: float, b: float, fa: float, fb: float, xtol: float, max_it
     return b, fb, max_iter, False
 
 
-def arc_candidate(problem: Problem, side: int, max_iter: int) -> Candidate:
-    """Exact pose on the circular arc through base and target (a rational quadratic Bezier).
+class ArcSolution(NamedTuple):
+    """The arc that holds the chain: its angle, each link's chord angle, its radius.
+
+    Attributes:
+        theta: Arc angle from base to target [rad], in ``(0, 2 pi)``.
+        steps: Chord angle of each link [rad].
+        radius: Radius [link units].
+        evaluations: Residual evaluations spent.
+        converged: Whether the root finder met its tolerance within the budget.
+    """
+
+    theta: float
+    steps: list[float]
+    radius: float
+    evaluations: int
+    converged: bool
+
+
+def _by_arc_angle(lengths: list[float], dist: float, total: float, max_iter: int) -> ArcSolution:
+    """``D >= d_max``: the unknown is the arc angle ``theta`` over ``(0, 2 pi)``."""
+    ratios = [d / dist for d in lengths]
+    count = 0
+    asin = math.asin
+
+    def excess(theta: float) -> float:  # (chord angles - theta) / theta
+        nonlocal count
+        count += 1
+        if theta <= 0.0:
+            return total / dist - 1.0
+        half_sin = math.sin(0.5 * theta)
+        acc = 0.0
+        for r in ratios:
+            acc += asin(min(1.0, r * half_sin))
+        return (2.0 * acc - theta) / theta
+
+    theta, _, _, ok = _brent(excess, 0.0, 2.0 * math.pi, total / dist - 1.0, -1.0, 1e-15, max_iter)
+    half_sin = math.sin(0.5 * theta)
+    steps = [2.0 * asin(min(1.0, r * half_sin)) for r in ratios]
+    return ArcSolution(theta, steps, dist / (2.0 * half_sin), count, ok)
+
+
+def _by_longest_chord(lengths: list[float], dist: float, max_iter: int) -> ArcSolution | None:
+    """``D < d_max``: major arcs, the unknown ``y = asin(d_max / 2R)`` in ``(0, pi / 2]``.
+
+    Half the longest link's chord angle: in ``y`` the chord equation stays well conditioned up
+    to ``y = pi / 2`` (that link a diameter), where ``asin(d_max x)`` in ``x = 1 / 2R`` would be
+    vertical. ``None`` when no arc holds the chain (``D < D_af``).
+    """
+    d_max = max(lengths)
+    k = lengths.index(d_max)
+    others = [d / d_max for i, d in enumerate(lengths) if i != k]
+    ratio = dist / d_max
+    count = 0
+    asin = math.asin
+    two_pi = 2.0 * math.pi
+
+    def major(y: float) -> float:
+        nonlocal count
+        count += 1
+        sin_y = math.sin(y)
+        acc = y + asin(min(1.0, ratio * sin_y))
+        for r in others:
+            acc += asin(min(1.0, r * sin_y))
+        return 2.0 * acc - two_pi
+
+    g_top = major(0.5 * math.pi)
+    if g_top < 0.0:
+        return None
+    y, _, _, ok = _brent(major, 0.0, 0.5 * math.pi, -two_pi, g_top, 1e-16, max_iter)
+    if y <= 0.0:
+        return ArcSolution(math.nan, [], math.nan, count, False)
+    x = math.sin(y) / d_max
+    steps = [2.0 * y if i == k else 2.0 * asin(min(1.0, d * x)) for i, d in enumerate(lengths)]
+    return ArcSolution(two_pi - 2.0 * asin(min(1.0, dist * x)), steps, 0.5 / x, count, ok)
+
+
+def arc_solution(problem: Problem, max_iter: int) -> ArcSolution | None:
+    """The arc through base and target that holds the chain, or ``None`` when none does.
 
     Chord ``d_i`` of a circle of radius ``R`` subtends ``2 asin(d_i / 2R)``; the joints fit when
     these angles add up to the arc angle ``theta`` from base to target. When the target is at
@@ -73,65 +149,36 @@ def arc_candidate(problem: Problem, side: int, max_iter: int) -> Candidate:
     longest link as a diameter (``y = pi / 2``, the target at ``D_af`` of
     :mod:`bezier_ik.bridge`).
     """
-    f = frame(problem, side)
-    dist = f.dist
     lengths = problem.lengths.tolist()
-    d_max = max(lengths)
-    count = 0
-    two_pi = 2.0 * math.pi
-    asin = math.asin
-    if dist >= d_max:
-        ratios = [d / dist for d in lengths]
+    dist = problem.distance
+    if dist >= max(lengths):
+        return _by_arc_angle(lengths, dist, problem.total, max_iter)
+    return _by_longest_chord(lengths, dist, max_iter)
 
-        def excess(theta: float) -> float:  # (chord angles - theta) / theta
-            nonlocal count
-            count += 1
-            if theta <= 0.0:
-                return problem.total / dist - 1.0
-            half_sin = math.sin(0.5 * theta)
-            acc = 0.0
-            for r in ratios:
-                acc += asin(min(1.0, r * half_sin))
-            return (2.0 * acc - theta) / theta
 
-        theta, _, _, ok = _brent(
-            excess, 0.0, two_pi, problem.total / dist - 1.0, -1.0, 1e-15, max_iter
-        )
-        half_sin = math.sin(0.5 * theta)
-        steps = [2.0 * asin(min(1.0, r * half_sin)) for r in ratios]
-        radius = dist / (2.0 * half_sin)
-    else:
-        # Major arcs, unknown y = asin(d_max / 2R): half the longest link's chord angle, in
-        # (0, pi / 2]. In y the chord equation stays well conditioned up to y = pi / 2 (that
-        # link a diameter), where asin(d_max x) in x = 1 / 2R would be vertical.
-        k = lengths.index(d_max)
-        others = [d / d_max for i, d in enumerate(lengths) if i != k]
-        ratio = dist / d_max
+def arc_candidate(
+    problem: Problem, side: int, max_iter: int, solution: ArcSolution | None = None
+) -> Candidate:
+    """Exact pose on the circular arc through base and target (a rational quadratic Bezier).
 
-        def major(y: float) -> float:
-            nonlocal count
-            count += 1
-            sin_y = math.sin(y)
-            acc = y + asin(min(1.0, ratio * sin_y))
-            for r in others:
-                acc += asin(min(1.0, r * sin_y))
-            return 2.0 * acc - two_pi
-
-        g_top = major(0.5 * math.pi)
-        if g_top < 0.0:
-            return Candidate(None, "arc", evaluations=count)
-        y, _, _, ok = _brent(major, 0.0, 0.5 * math.pi, -two_pi, g_top, 1e-16, max_iter)
-        if y <= 0.0:
-            return Candidate(None, "arc", evaluations=count, converged=False)
-        x = math.sin(y) / d_max
-        steps = [2.0 * y if i == k else 2.0 * asin(min(1.0, d * x)) for i, d in enumerate(lengths)]
-        radius = 0.5 / x
-        theta = two_pi - 2.0 * asin(min(1.0, dist * x))
+    Args:
+        problem: The problem.
+        side: +1 to bend left of base->target, -1 right.
+        max_iter: Residual-evaluation budget.
+        solution: The arc, when already solved (:func:`arc_solution`).
+    """
+    sol = arc_solution(problem, max_iter) if solution is None else solution
+    if sol is None:
+        return Candidate(None, "arc")
+    if not sol.steps:
+        return Candidate(None, "arc", evaluations=sol.evaluations, converged=False)
+    f = frame(problem, side)
+    dist, theta, radius = f.dist, sol.theta, sol.radius
     half = 0.5 * dist
     cy = -radius * math.cos(0.5 * theta)  # centre below the chord for minor arcs, above for major
     start = math.atan2(-cy, -half)
     angles = [start]
-    for step in steps:
+    for step in sol.steps:
         angles.append(angles[-1] - step)  # clockwise in the local frame: over the bulge
     joints = f.points((half + radius * math.cos(a), cy + radius * math.sin(a)) for a in angles)
     weight = math.cos(0.5 * theta)
@@ -150,4 +197,4 @@ def arc_candidate(problem: Problem, side: int, max_iter: int) -> Candidate:
         "side": side,
         "arc_angle": theta,
     }
-    return Candidate(joints, "arc", control, weight, count, ok, info)
+    return Candidate(joints, "arc", control, weight, sol.evaluations, sol.converged, info)

@@ -267,20 +267,60 @@ def conic_walk(
             crossing; meaningful on valid walks).
     """
     coef = _coefficients(qx, qy, w, dist)
+    n1x, n1y, n2x, n2y, w2, g2x, g2y = coef
     t, ts, valid, margin = 0.0, [0.0], True, 1.0
     slope_t = 0.0  # d t_i along the family
-    point = (0.0, 0.0, coef[0], coef[1], 0.0, 0.0)  # C, C' and dC along the family, at t_i
+    point = (0.0, 0.0, n1x, n1y, 0.0, 0.0)  # C, C' and dC along the family, at t_i
+    hypot = math.hypot
     for i, d in enumerate(lengths):
-        st = _step(t, coef)
-        gap = _gap(st, d, coef)
-        s0 = guesses[i] if guesses is not None and guesses[i] > 0.0 else 0.0
-        s = _newton(gap, s0 or d * st.wt * st.wt / math.sqrt(st.p[0]))
-        low = _cubic_min(st.p, s) / st.p[0] if s > 0.0 else -1.0
+        # The step polynomials (see _Step), inlined: this is the hot loop.
+        wt = 1.0 - w2 * t * (1.0 - t)
+        ntx, nty = t * (n1x + n2x * t), t * (n1y + n2y * t)
+        ex, ey = n2x * wt - ntx * w2, n2y * wt - nty * w2
+        fx0, fy0 = n1x + t * (2.0 * n2x + g2x * t), n1y + t * (2.0 * n2y + g2y * t)
+        hx, hy = 2.0 * (n2x + g2x * t), 2.0 * (n2y + g2y * t)
+        p = (
+            fx0 * fx0 + fy0 * fy0,
+            fx0 * hx + fy0 * hy + ex * fx0 + ey * fy0,
+            fx0 * g2x + fy0 * g2y + ex * hx + ey * hy,
+            ex * g2x + ey * g2y,
+        )
+        s = guesses[i] if guesses is not None and guesses[i] > 0.0 else 0.0
+        s = s or d * wt * wt / math.sqrt(p[0])
+        lo, hi = 0.0, math.inf
+        for _ in range(60):  # Newton on the distance, in a bracket
+            u = t + s
+            wu = 1.0 - w2 * u * (1.0 - u)
+            fx, fy = fx0 + ex * s, fy0 + ey * s
+            fn = hypot(fx, fy)
+            g = s * fn / (wu * wt) - d
+            if g < 0.0:
+                lo = s
+            elif g > 0.0:
+                hi = s
+            else:
+                break
+            gx, gy = fx0 + s * (hx + g2x * s), fy0 + s * (hy + g2y * s)
+            slope = (fx * gx + fy * gy) / (wu * wu * fn) if fn > 0.0 else 0.0
+            new = s - g / slope if slope > 0.0 else -1.0
+            if slope > 0.0 and abs(new - s) <= 4.0 * _EPS * s:
+                break
+            if not lo < new < hi:
+                new = 0.5 * (lo + hi) if hi < math.inf else 2.0 * max(s, lo)
+                if new > 1e12 or new in (lo, hi):
+                    s = -1.0
+                    break
+            s = new
+        else:
+            s = -1.0
+        low = _cubic_min(p, s) / p[0] if s > 0.0 else -1.0
         if low <= 0.0:
-            s = _first_crossing(gap, st.p)
+            # No crossing found, or one past a turn of the distance: the exact first crossing.
+            st = _Step(t, wt, (fx0, fy0), (ex, ey), (hx, hy), p)
+            s = _first_crossing(_gap(st, d, coef), p)
             if s is None:
                 return Walk(math.inf, valid, ts, margin, math.nan)  # d is never reached
-            low = _cubic_min(st.p, s) / st.p[0]
+            low = _cubic_min(p, s) / p[0]
             if low <= 0.0:
                 valid, low = False, 0.0
         if guesses is not None:

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 
-from .arc import arc_candidate
+from .arc import arc_candidate, arc_solution
 from .blend import TALL_FULL, blend_candidate, blend_strength
 from .bridge import arc_fold_distance, bridge_candidate
 from .frame import Candidate
@@ -51,9 +51,9 @@ def continuous_candidate(
     d_af = arc_fold_distance(problem.lengths.tolist())
     arc = None
     if d_af is None or problem.distance >= d_af:
-        arc = arc_candidate(problem, side, max_iter)
-        if arc.joints is None or not arc.converged:
-            tried.append(arc)
+        arc = arc_solution(problem, max_iter)
+        if arc is None or not arc.converged:
+            tried.append(arc_candidate(problem, side, max_iter, arc))
             arc = None
     if arc is None:
         # No arc holds the chain. The parabola holding it with a margin here, so that the
@@ -61,16 +61,16 @@ def continuous_candidate(
         if lam < 1.0:
             return quad, tried
         if d_af is None:  # the arc ran out of budget: the caller's fold stands in
-            return Candidate(None, "arc", evaluations=0, converged=False), tried
+            return Candidate(None, "arc", converged=False), tried
         return bridge_candidate(problem, side, d_af), tried
     if lam == 1.0:
-        return arc, tried
-    tried.append(arc)
-    m_circle = 0.5 * problem.distance * math.tan(0.25 * arc.info["arc_angle"])
+        return arc_candidate(problem, side, max_iter, arc), tried
+    tried.append(Candidate(None, "arc", evaluations=arc.evaluations))
+    m_circle = 0.5 * problem.distance * math.tan(0.25 * arc.theta)
     m_parabola = 0.5 * quad.info["p1_height"]
     blend = blend_candidate(problem, side, lam, (m_circle, m_parabola), max_iter)
     if blend.joints is not None and blend.converged:
         return blend, tried
     tried.append(blend)
     # Not seen either: a blend that cannot be bracketed or walked. The nearer family stands in.
-    return (arc if lam >= 0.5 else quad), tried
+    return (arc_candidate(problem, side, max_iter, arc) if lam >= 0.5 else quad), tried

@@ -15,7 +15,14 @@ from collections.abc import Sequence
 
 from .frame import EPS as _EPS
 
-__all__ = ["chord_walk", "height_for_length", "parabola_length", "valid_height_interval"]
+__all__ = [
+    "chord_walk",
+    "first_crossing_walk",
+    "height_for_length",
+    "parabola_length",
+    "parabola_margin",
+    "valid_height_interval",
+]
 
 
 def valid_height_interval(a: float) -> tuple[float, float] | None:
@@ -173,3 +180,68 @@ def height_for_length(px: float, tx: float, length: float, cap: float) -> float:
                 f_hi *= 0.5
             side = -1
     return h
+
+
+def parabola_margin(px: float, py: float, tx: float, ts: Sequence[float]) -> float:
+    """The walk margin (:func:`bezier_ik.conic.walk_margin`) of a parabola walk, in closed form.
+
+    On the parabola the validity cubic is the quadratic ``g(s) = |v|^2 + 3 (v.B) s + 2 |B|^2
+    s^2`` of :func:`chord_walk`; the margin is the least ``g / |v|^2`` over every link's stretch.
+    """
+    bx, by = tx - 2.0 * px, -2.0 * py
+    bb = bx * bx + by * by
+    margin = 1.0
+    for t, t_next in zip(ts[:-1], ts[1:], strict=True):
+        vx, vy = 2.0 * (px + t * bx), 2.0 * (py + t * by)
+        vv, vb, s = vx * vx + vy * vy, vx * bx + vy * by, t_next - t
+        low = min(1.0, 1.0 + s * (3.0 * vb + 2.0 * bb * s) / vv)
+        vertex = -0.75 * vb / bb if bb > 0.0 else -1.0
+        if 0.0 < vertex < s:
+            low = min(low, 1.0 + vertex * (3.0 * vb + 2.0 * bb * vertex) / vv)
+        margin = min(margin, low)
+    return margin
+
+
+def first_crossing_walk(px: float, py: float, tx: float, lengths: Sequence[float]) -> float:
+    """The tip's curve parameter when every joint is at the *first* crossing, valid or not.
+
+    The distance from ``C(t)`` along the parabola rises to a local maximum at the first root
+    ``s1`` of ``g`` (if any), falls to a minimum at ``s2``, then rises for ever: the first
+    crossing is in ``(0, s1]`` if the maximum reaches ``d``, else the one beyond ``s2``:
+    bracketed Newton on that rising piece.
+    """
+    bx, by = tx - 2.0 * px, -2.0 * py
+    bb = bx * bx + by * by
+    t = 0.0
+    for d in lengths:
+        vx, vy = 2.0 * (px + t * bx), 2.0 * (py + t * by)
+        vv, vb = vx * vx + vy * vy, vx * bx + vy * by
+        d2 = d * d
+        lo, hi = 0.0, math.inf
+        disc = 9.0 * vb * vb - 8.0 * bb * vv
+        if vb < 0.0 and disc > 0.0:
+            s1 = (-3.0 * vb - math.sqrt(disc)) / (4.0 * bb)
+            if s1 * s1 * (vv + s1 * (2.0 * vb + s1 * bb)) >= d2:
+                hi = s1
+            else:
+                lo = (-3.0 * vb + math.sqrt(disc)) / (4.0 * bb)
+        s = 0.5 * (lo + hi) if hi < math.inf else lo + (d / math.sqrt(vv) if vv > 0.0 else 1.0)
+        for _ in range(200):
+            # |C(t + s) - C(t)|^2 - d^2 and its derivative, rising on (lo, hi)
+            f = s * s * (vv + s * (2.0 * vb + s * bb)) - d2
+            if f < 0.0:
+                lo = s
+            elif f > 0.0:
+                hi = s
+            else:
+                break
+            slope = 2.0 * s * (vv + s * (3.0 * vb + 2.0 * s * bb))
+            new = s - f / slope if slope > 0.0 else -1.0
+            if not lo < new < hi:
+                new = 0.5 * (lo + hi) if hi < math.inf else 2.0 * max(s, lo, 1e-300)
+            if abs(new - s) <= 4.0 * _EPS * s:
+                s = new
+                break
+            s = new
+        t += s
+    return t

@@ -11,10 +11,15 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .conic import conic_walk, walk_margin
 from .frame import EPS as _EPS
 from .frame import Candidate, Frame, control_polygon, frame
-from .parabola import chord_walk, height_for_length, valid_height_interval
+from .parabola import (
+    chord_walk,
+    first_crossing_walk,
+    height_for_length,
+    parabola_margin,
+    valid_height_interval,
+)
 from .problem import Problem
 
 __all__ = ["quadratic_candidate"]
@@ -29,7 +34,8 @@ class _Walks:
     """The residual ``t_tip(h) - 1`` of the parabola walks at P1 ``(px, h)``, counted.
 
     ``robust``: an invalid walk is redone with every joint at its first crossing
-    (:func:`bezier_ik.conic.conic_walk`), so that its sign still tells the side of the root.
+    (:func:`bezier_ik.parabola.first_crossing_walk`), so that its sign still tells the side of
+    the root.
     """
 
     def __init__(self, px: float, dist: float, lengths: list[float], guesses: list[float]):
@@ -49,8 +55,7 @@ class _Walks:
     def first_crossings(self, h: float) -> float:
         """``t_tip - 1`` of the walk that puts every joint at its first crossing."""
         self.count += 1
-        t_tip = conic_walk(self.px, h, 1.0, self.dist, self.lengths)[0]
-        return 1.0 if t_tip == math.inf else t_tip - 1.0
+        return first_crossing_walk(self.px, h, self.dist, self.lengths) - 1.0
 
 
 def _search_bounds(
@@ -154,8 +159,8 @@ def quadratic_candidate(
             :mod:`bezier_ik.bezier`), so that a valid solution beyond them is found too.
 
     Returns:
-        The candidate; ``info["margin"]`` is its walk's margin (:func:`~bezier_ik.conic.
-        walk_margin`).
+        The candidate; ``info["margin"]`` is its walk's margin
+        (:func:`~bezier_ik.parabola.parabola_margin`).
     """
     fr = frame(problem, side)
     dist = fr.dist
@@ -204,7 +209,7 @@ def _quadratic_pose(
         "p1_along": along,
         "p1_height": py,
         "side": side,
-        "margin": walk_margin(px, py, 1.0, dist, ts),
+        "margin": parabola_margin(px, py, dist, ts),
     }
     control = control_polygon(problem, fr, px, py)
     return Candidate(joints, "quadratic", control, 1.0, count, True, info)
