@@ -27,7 +27,8 @@ class Candidate:
 
     Attributes:
         joints: Joint positions (m, 2), or ``None`` when the family cannot hold the chain.
-        curve: ``"quadratic"``, ``"arc"``, ``"fold"``, ``"straight"`` or ``"folded"``.
+        curve: ``"quadratic"``, ``"blend"``, ``"arc"``, ``"bridge"``, ``"fold"``, ``"straight"``
+            or ``"folded"``.
         control_points: (3, 2) control points of the (rational) quadratic Bezier, or ``None``.
         weight: Weight of P1 (1 for the polynomial quadratic).
         evaluations: Residual evaluations spent.
