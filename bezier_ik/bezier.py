@@ -78,11 +78,16 @@ fits), made exact, frame-invariant and whole-workspace:
   the straight pose (2.6 deg for 0.005 on the paper's arm; the symmetric parabola turns its base
   joint by 3.6 deg there), and likewise at a dominant chain's inner
   radius and everywhere near the edges of two-link chains, which have one pose per side.
-  (b) The single sign change of step 1 is measured, not proven; so is that the blend's
-  solution lies between the parabola's and the circle's. Where either fails, or a search runs
-  out of its budget, the solver falls back to the nearer family (a seam, reported in
-  ``info["families_tried"]``): none was met in the tests and benchmarks (random chains of 2-10
-  links, radial sweeps at 0.005). (c) ``p1_along != 0.5`` (the obstacle search) and forced
+  (b) Measured, not proven: the single sign change of step 1; that the blend's solution lies
+  between the parabola's and the circle's (237 of 237 blends sampled); and that the parabola's
+  search, which gives up after four invalid walks or at an invalid walk beyond which the root
+  would lie (an island of valid walks), misses only solutions with a margin below
+  ``BLEND_FULL`` (islands sampled: margin <= 0.094), where ``lam = 1`` anyway. A failure of
+  any of these is a seam; a blend that does not converge falls back to the nearer family
+  (reported in ``info["families_tried"]``). None was met: 20 000 random problems, and radial
+  sweeps at 0.005 on 450 random chains of 2-10 links, where every jump over 5 deg was on a
+  two-link chain (one pose per side, so every exact solver has it) or within three steps of a
+  workspace edge. (c) ``p1_along != 0.5`` (the obstacle search) and forced
   families keep the paper's order ``quadratic -> arc -> fold`` and its seams; so does a change
   of bend side with ``side="auto"``. ``scripts/bench_continuity.py`` measures all of this.
 """
