@@ -4,8 +4,12 @@ The solver library needs numpy only. Every solver shares one signature::
 
     result = bezier_ik.solve(joints, target, obstacles=(), link_radius=0.0)
     result = bezier_ik.SOLVERS["fabrik"](joints, target)
+    batch = bezier_ik.solve_batch(joints, targets)  # many targets: batch[i] is solve's result
 """
 
+from .batch import solve_batch, solve_batch_chunks
+from .batch_fabrik import fabrik_batch
+from .batch_result import STATUS_CODES, BatchResult
 from .bezier import solve
 from .ccd import ccd
 from .chain import (
@@ -30,6 +34,8 @@ from .solvers import SOLVERS, get_solver
 
 __all__ = [
     "SOLVERS",
+    "STATUS_CODES",
+    "BatchResult",
     "BezierIKError",
     "Capsule",
     "Floor",
@@ -42,6 +48,7 @@ __all__ = [
     "ccd",
     "clearance",
     "fabrik",
+    "fabrik_batch",
     "fabrik_obstacles",
     "forward_kinematics",
     "get_solver",
@@ -52,6 +59,8 @@ __all__ = [
     "reach_limits",
     "relative_angles",
     "solve",
+    "solve_batch",
+    "solve_batch_chunks",
     "solve_paper_binary",
     "solve_paper_linear",
 ]

@@ -1,0 +1,105 @@
+"""Measuring many poses at once: tip error, link drift, clearance, and the status rule.
+
+The vectorised twin of :func:`bezier_ik.problem.finish`, for batch backends: the same
+measures (|tip - target|, the largest |link length - given length|, the smallest gap between
+a link capsule and an obstacle, the floor's gap ignoring the base joint, which stands on it)
+and the same order of statuses, so that a vectorised row and the reference row it replaces
+get the same status from the same pose. Values agree with ``finish`` to a few ulps (numpy's
+``hypot`` for Python's), not bit for bit.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from .batch_result import STATUS_CODES
+from .obstacles import Capsule, Floor, Obstacle, segment_distances
+from .result import Status
+
+__all__ = ["clearances", "measure", "status_codes"]
+
+_PASS_ROWS = 4096
+# Rows per pass of the capsule distances: their temporaries are ~40 floats per row, link and
+# capsule, so a pass stays within a few MB whatever the chunk size.
+
+
+def clearances(
+    joints: np.ndarray, obstacles: Sequence[Obstacle], link_radius: float = 0.0
+) -> np.ndarray:
+    """Smallest link-obstacle gap of each pose (k,) [link units]; ``inf`` without obstacles.
+
+    Args:
+        joints: Poses (k, m, 2) [link units].
+        obstacles: Validated capsules and floors.
+        link_radius: Radius of the link capsules [link units].
+    """
+    gap = np.full(len(joints), np.inf)
+    floors = [o.height for o in obstacles if isinstance(o, Floor)]
+    if floors and joints.shape[1] > 1:
+        gap = joints[:, 1:, 1].min(axis=1) - link_radius - max(floors)
+    capsules = [o for o in obstacles if isinstance(o, Capsule)]
+    if not capsules:
+        return gap
+    a = np.array([c.a for c in capsules])[None, None]  # (1, 1, K, 2)
+    b = np.array([c.b for c in capsules])[None, None]
+    reach = np.array([c.radius for c in capsules]) + link_radius
+    for start in range(0, len(joints), _PASS_ROWS):
+        rows = slice(start, start + _PASS_ROWS)
+        p, q = joints[rows, :-1, None, :], joints[rows, 1:, None, :]
+        nearest = segment_distances(p, q, a, b).min(axis=1)  # (rows, K): nearest link
+        gap[rows] = np.minimum(gap[rows], (nearest - reach).min(axis=1))
+    return gap
+
+
+def measure(
+    joints: np.ndarray,
+    targets: np.ndarray,
+    lengths: np.ndarray,
+    obstacles: Sequence[Obstacle],
+    link_radius: float = 0.0,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Tip error, link drift and clearance of each pose, as ``finish`` measures them.
+
+    Args:
+        joints: Poses (k, m, 2) [link units].
+        targets: Targets (k, 2) [link units].
+        lengths: Given link lengths (k, m-1), or (m-1,) shared [link units].
+        obstacles: Validated obstacles.
+        link_radius: Radius of the link capsules [link units].
+
+    Returns:
+        ``(error, link_error, clearance)``, each (k,) [link units].
+    """
+    tip = joints[:, -1]
+    error = np.hypot(tip[:, 0] - targets[:, 0], tip[:, 1] - targets[:, 1])
+    step = np.diff(joints, axis=1)
+    drift = np.abs(np.hypot(step[..., 0], step[..., 1]) - lengths).max(axis=1)
+    return error, drift, clearances(joints, obstacles, link_radius)
+
+
+def status_codes(
+    error: np.ndarray,
+    drift: np.ndarray,
+    gap: np.ndarray,
+    tol: np.ndarray | float,
+    *,
+    unreachable: np.ndarray,
+    converged: np.ndarray,
+    min_clearance: float = 0.0,
+) -> np.ndarray:
+    """Status codes (k,) int8 by ``finish``'s rule, in its order.
+
+    UNREACHABLE first; then NOT_CONVERGED unless converged with tip and links within ``tol``;
+    then BLOCKED unless the clearance is at least ``min_clearance`` (a NaN gap proves no free
+    pose); else REACHED.
+    """
+    close = converged & (error <= tol) & (drift <= tol)
+    free = gap >= min_clearance
+    code = STATUS_CODES
+    return np.select(
+        [unreachable, ~close, ~free],
+        [code[Status.UNREACHABLE], code[Status.NOT_CONVERGED], code[Status.BLOCKED]],
+        default=code[Status.REACHED],
+    ).astype(np.int8)
