@@ -98,20 +98,19 @@ def _iterate(rows: _Rows, max_iter: int, done: Any) -> None:
     """Iterate every row until it stops; ``done(rows, finished, iterations)`` takes them out."""
     v = rows.values
     n = rows.xs.shape[0] - 1
-    error = np.hypot(rows.xs[n] - v["tx"], rows.ys[n] - v["ty"])
-    v["error"] = error
-    finished = error <= v["tol"]
-    iteration = 0
+    v["error"] = np.hypot(rows.xs[n] - v["tx"], rows.ys[n] - v["ty"])
+    finished = v["error"] <= v["tol"]
     clock = time.perf_counter
     scratch = np.empty((4, len(rows)))
-    while len(rows):
+    for iteration in range(max_iter + 1):
+        if iteration == max_iter:
+            finished[:] = True  # the budget is spent: every row left stops here
         if finished.any():
             done(rows, finished, iteration)
             rows.keep(~finished)
             if not len(rows):
-                break
+                return
         began = clock()
-        iteration += 1
         v = rows.values
         a = len(rows)
         buf = tuple(scratch[:, :a])
@@ -124,8 +123,6 @@ def _iterate(rows: _Rows, max_iter: int, done: Any) -> None:
         stalled = (new > v["tol"]) & (np.abs(new - v["error"]) <= v["stall"])
         v["error"] = new
         finished = (new <= v["tol"]) | stalled
-        if iteration >= max_iter:
-            finished[:] = True
         v["seconds"] += (clock() - began) / a
 
 

@@ -19,7 +19,6 @@ from bezier_ik import (
     fabrik,
     fabrik_batch,
 )
-from bezier_ik import batch_fabrik as module
 from bezier_ik.batch_measure import clearances
 from bezier_ik.obstacles import clearance
 from bezier_ik.scenes import PAPER_JOINTS
@@ -151,9 +150,20 @@ def test_bad_rows_and_options_raise_fabriks_errors(row):
         fabrik_batch(PAPER_JOINTS, np.ones((5, 2)), curve="arc")
 
 
-def test_total_is_fabriks_sum_on_the_stretch_edge():
-    # A target at exactly full reach: stretched (no iteration) in fabrik; the batch must agree.
-    targets = np.array([(0.0, TOTAL), (3.0, 4.0), (TOTAL * math.cos(1.0), TOTAL * math.sin(1.0))])
-    result = fabrik_batch(PAPER_JOINTS, targets)
-    assert_agrees_with_fabrik(result, PAPER_JOINTS, targets)
-    assert module.fabrik_rows.__doc__
+def test_rows_exactly_at_full_reach_are_stretched_as_in_fabrik():
+    # A chain whose link lengths sum one ulp higher in numpy than in fabrik's exact sum, and
+    # a target at exactly fabrik's length: fabrik stretches the arm (no iteration).
+    chain = np.array([
+        (0.0, 0.0), (0.5618127686646354, 1.1671258372665556),
+        (0.060510059304397346, 2.95995224113134), (0.1555530094938824, 2.028069837059194),
+        (0.8050932822693092, 3.82818902480004), (1.3856865718633997, 4.702829389680262),
+    ])  # fmt: skip
+    total = 7.057139716733315
+    assert np.linalg.norm(np.diff(chain, axis=0), axis=1).sum() > total
+    targets = np.array([(total, 0.0), (0.0, total), (3.0, 4.0)])
+    joints = np.repeat(chain[None], 3, axis=0)
+    result = fabrik_batch(joints, targets)
+    assert_agrees_with_fabrik(result, joints, targets)
+    assert result.iterations[:2].tolist() == [0, 0]
+    shared = fabrik_batch(PAPER_JOINTS, [(0.0, TOTAL), (3.0, 4.0)])
+    assert shared.iterations.tolist() == [0, 0] and shared.reached.all()
