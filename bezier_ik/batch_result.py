@@ -142,6 +142,14 @@ class BatchResult:
         codes, counts = np.unique(self.status, return_counts=True)
         return {STATUSES[c]: int(k) for c, k in zip(codes.tolist(), counts.tolist(), strict=True)}
 
+    def curve_counts(self) -> dict[str | None, int]:
+        """How many rows each curve family placed (families that occur; ``None``: no curve)."""
+        codes, counts = np.unique(self.curve_code, return_counts=True)
+        return {
+            self.curve_names[c]: int(k)
+            for c, k in zip(codes.tolist(), counts.tolist(), strict=True)
+        }
+
     # ------------------------------------------------------------------ container protocol
 
     def __len__(self) -> int:

@@ -30,6 +30,7 @@ COMMANDS = {
     "render": "one off-screen clip per trial (mp4 or gif)",
     "bench": "kinematic benchmark of every solver (no physics)",
     "paper": "the paper's figures and tables, reproduced beside ours",
+    "map": "workspace maps: every cell of a grid over the reachable disc, one batch per solver",
 }
 
 EXIT_USAGE = 2

@@ -16,6 +16,8 @@ its size and whatever other sets were drawn with the same seed.
 - **The paper's 100 tests** (:func:`paper_targets`): the quarter annulus its nine targets span.
 - **Capsules on a pose** (:func:`capsule_scenes`): capsules dropped on the default pose's links.
 - **Episodes** (:class:`EpisodeSampler`): the gymnasium env's target and obstacle distribution.
+- **Map obstacles** (:func:`map_obstacles`): discs scattered over the workspace for
+  ``bezier-ik map --scene random:N``.
 """
 
 from __future__ import annotations
@@ -49,6 +51,7 @@ __all__ = [
     "bench_sets",
     "capsule_scenes",
     "fk_targets",
+    "map_obstacles",
     "moving_circle",
     "paper_targets",
     "stream",
@@ -294,6 +297,28 @@ def capsule_scenes(seed: int, n: int, count: int, solve: Callable[..., object]) 
         if clear:
             scenes.append(Case(f"capsules-{count}", PAPER_JOINTS, target, tuple(caps), 0.05))
     return scenes
+
+
+def map_obstacles(seed: int, n: int) -> tuple[Capsule, ...]:
+    """``n`` discs (radius 0.15-0.4) uniform by area over the paper arm's reachable disc.
+
+    Each is kept clear of the base and of the straight start pose (gap >= 0.05 to links of
+    radius :data:`bezier_ik.scenes.PAPER_LINK_RADIUS`), so that every cell of a workspace map
+    starts collision-free. A disc that finds no free place in :data:`MAX_DRAWS` draws is left
+    out.
+    """
+    rng = stream(seed, "map-obstacles")
+    total = float(link_lengths(PAPER_JOINTS).sum())
+    discs: list[Capsule] = []
+    for _ in range(n):
+        for _ in range(MAX_DRAWS):
+            radius = rng.uniform(0.15, 0.4)
+            centre = annulus_points(rng, 1, 0.0, total)[0] + PAPER_JOINTS[0]
+            disc = Capsule.disc(centre, radius)
+            if clearance(PAPER_JOINTS, (disc,), PAPER_LINK_RADIUS) >= 0.05:
+                discs.append(disc)
+                break
+    return tuple(discs)
 
 
 def _direction(rng: np.random.Generator) -> np.ndarray:

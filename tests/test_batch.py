@@ -223,6 +223,9 @@ def test_curve_codes_decode_to_each_rows_family():
     assert result.curve_names[: len(KNOWN_CURVES) + 1] == (None, *KNOWN_CURVES)
     assert result.curve.tolist() == [solve(PAPER_JOINTS, t).curve for t in targets]
     assert result.curve_names[result.curve_code[0]] == result[0].curve
+    counts = result.curve_counts()
+    assert sum(counts.values()) == len(targets)
+    assert all(counts[name] == result.curve.tolist().count(name) for name in counts)
 
 
 def test_fabrik_rows_have_no_curve_and_no_control_points():

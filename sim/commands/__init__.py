@@ -25,6 +25,7 @@ __all__ = [
     "MOTIONS",
     "UsageError",
     "add_common_options",
+    "add_option_flag",
     "add_solver_options",
     "check_solver_options",
     "out_dir",
@@ -103,7 +104,9 @@ def solver_list(extra: Sequence[str] = ()) -> Any:
         chosen = list(dict.fromkeys(n.strip() for n in text.split(",") if n.strip()))
         unknown = [n for n in chosen if n not in valid]
         if unknown or not chosen:
-            what = f"unknown solver {', '.join(map(repr, unknown))}" if unknown else "no solver"
+            # Not map(): importing the subcommand sim.commands.map binds `map` in this package.
+            listed = ", ".join(repr(n) for n in unknown)
+            what = f"unknown solver {listed}" if unknown else "no solver"
             raise argparse.ArgumentTypeError(
                 f"{what}: expected comma-separated names from {', '.join(valid)}, got {text!r}"
             )
@@ -200,13 +203,18 @@ def add_solver_options(parser: argparse.ArgumentParser) -> None:
         default="bezier",
         help="solver name from bezier_ik.SOLVERS (default: bezier)",
     )
+    add_option_flag(parser)
+
+
+def add_option_flag(parser: argparse.ArgumentParser, *, scope: str = "the solver") -> None:
+    """Add the repeatable ``--option NAME=VALUE``; ``scope`` says whose options they are."""
     parser.add_argument(
         "--option",
         type=solver_option,
         action="append",
         default=[],
         metavar="NAME=VALUE",
-        help="solver option, repeatable, checked by the solver before any work (for example "
+        help=f"option of {scope}, repeatable, checked before any work (for example "
         "--option tol=1e-9; default: none, the solver's defaults)",
     )
 
@@ -250,4 +258,3 @@ def add_common_options(
         else "accepted like in every command; this one shows no progress bar (default: none)"
     )
     parser.add_argument("--no-progress", action="store_true", help=helps)
-
