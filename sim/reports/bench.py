@@ -15,6 +15,8 @@ import numpy as np
 from ..problems import BENCH_SETS as SETS
 from ..studies.bench import BENCH_TOL
 from . import common as reporting
+from .bench_batch import UNITS as BATCH_UNITS
+from .bench_batch import markdown_section
 
 __all__ = ["format_markdown", "write"]
 
@@ -142,6 +144,8 @@ def format_markdown(report: Mapping[str, Any]) -> str:
             for r in report["coherence"]
         ),
     )
+    if report.get("batch"):
+        lines += ["", *markdown_section(report["batch"])]
     if report["errors"]:
         lines += ["", "## Solver errors (first per solver and set)", ""]
         lines += [f"- `{k}`: {v}" for k, v in report["errors"].items()]
@@ -165,7 +169,8 @@ def write(report: Mapping[str, Any], out_dir: str | os.PathLike[str]) -> Path:
     """
     out = Path(out_dir)
     names = ["bench.md", "bench.csv", "bench.json", *PLOTS]
-    report = {**report, "units": UNITS, "files": [str(out / name) for name in names]}
+    units = {**UNITS, **BATCH_UNITS}
+    report = {**report, "units": units, "files": [str(out / name) for name in names]}
     rows = [dict(r) for r in report["rows"]]
     for r in rows:
         r["statuses"] = ";".join(f"{k}={v}" for k, v in sorted(r.get("statuses", {}).items()))

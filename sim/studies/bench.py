@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import datetime
 import math
+import sys
 import time
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -39,6 +40,7 @@ from ..problems import (
     moving_circle,
 )
 from ..records import machine_info
+from .bench_batch import run_batch_bench
 
 __all__ = ["BENCH_TOL", "FULL_N", "FULL_STEPS", "QUICK_N", "QUICK_STEPS", "run_bench"]
 
@@ -205,6 +207,7 @@ def run_bench(
     seed: int = 0,
     quick: bool = False,
     progress: bool = True,
+    batch: bool | None = None,
 ) -> dict[str, Any]:
     """Run every chosen solver on the same seeded sets and summarise.
 
@@ -215,12 +218,14 @@ def run_bench(
         seed: Seed of the problem sets.
         quick: Short run: 20 problems per set and 60 moving-target steps (200 otherwise).
         progress: Show a progress bar on stderr.
+        batch: Run the batch section (:mod:`sim.studies.bench_batch`); default: when
+            ``bezier`` is among the solvers.
 
     Returns:
         The report: ``machine``, ``settings``, ``skipped`` (solver -> why), ``errors``
         ((solver, set) -> first exception), ``rows`` (one summary per solver and static set),
         ``coherence`` (one per solver), ``samples`` (per-problem times, errors and jumps for
-        the plots).
+        the plots) and, with ``batch``, ``batch`` (solves per second at each batch size).
 
     Raises:
         ValueError: Unknown solver name, or ``n`` < 1.
@@ -286,6 +291,9 @@ def run_bench(
         "coherence": coherence,
         "samples": samples,
     }
+    if ("bezier" in chosen) if batch is None else batch:
+        note = (lambda text: tqdm.write(f"bench: {text}", file=sys.stderr)) if progress else None
+        report["batch"] = run_batch_bench(quick=quick, seed=seed, progress=note)
     return report
 
 
