@@ -15,7 +15,14 @@ from bezier_ik.obstacles import clearance
 from bezier_ik.scenes import PAPER_JOINTS, PAPER_OBSTACLE_SCENES
 from sim.cli import main
 from sim.reports.maps import FILES, PANELS, write
-from sim.studies.maps import grid_cells, joint_jumps, jump_threshold, map_scene, run_maps
+from sim.studies.maps import (
+    free_targets,
+    grid_cells,
+    joint_jumps,
+    jump_threshold,
+    map_scene,
+    run_maps,
+)
 
 TOTAL = 5.0
 
@@ -119,6 +126,23 @@ def test_the_summary_counts_the_cells(small_map):
         share = (jumps > jump_threshold(14)).mean()
         assert summary["jump_share"] == pytest.approx(share)
         assert summary["seconds"] > 0 and summary["us_per_cell"] > 0
+
+
+def test_free_cells_are_those_whose_target_clears_every_obstacle():
+    scene = map_scene("paper")
+    disc = scene.obstacles[0]
+    reach = disc.radius + scene.link_radius
+    targets = disc.a + np.array([(0.0, 0.0), (0.99 * reach, 0.0), (0.0, 1.01 * reach)])
+    assert free_targets(targets, scene).tolist() == [False, False, True]
+    assert free_targets(targets, map_scene("none")).all()
+    data = run_maps(("bezier",), scene="paper", grid=40, progress=False)  # cells in the discs
+    summary = data["maps"]["bezier"]["summary"]
+    cells = grid_cells(40)
+    free = free_targets(cells["targets"], scene)
+    assert summary["free_cells"] == free.sum() < summary["cells"]
+    status = data["maps"]["bezier"]["grids"]["status"][cells["inside"]]
+    assert summary["reached_of_free"] == pytest.approx((status[free] == 0).mean())
+    assert (status[~free] == 2).all()  # a target inside an obstacle's reach is BLOCKED
 
 
 def test_the_whole_disc_is_reached_without_obstacles():

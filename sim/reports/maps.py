@@ -132,6 +132,8 @@ def _panels(
     for ax in axes:
         draw_obstacles(ax, data["scene"]["obstacles"])
         ax.plot(0.0, 0.0, "k+", markersize=6)
+        ax.set_xlim(extent[0], extent[1])  # the same frame on every panel, drawn or blank
+        ax.set_ylim(extent[2], extent[3])
         ax.set_aspect("equal")
         ax.tick_params(labelsize=6)
         ax.set_xlabel("x [lu]", fontsize=7)
@@ -167,6 +169,7 @@ _HEADER = (
     "solver",
     "cells",
     "reached",
+    "reached of free cells",
     "statuses",
     "curve families",
     "s per map",
@@ -196,6 +199,7 @@ def format_markdown(data: Mapping[str, Any]) -> str:
                 name,
                 t["cells"],
                 f"{100 * t['reached']:.2f} %",
+                f"{100 * t['reached_of_free']:.2f} % of {t['free_cells']}",
                 _counts(t["statuses"]),
                 _counts(t["curves"]),
                 f"{t['seconds']:.3g}",
@@ -218,6 +222,8 @@ def format_markdown(data: Mapping[str, Any]) -> str:
         f"{s['seed']}.",
         "",
         "Reached = the solver's REACHED (tip and links within its tolerance, collision-free); "
+        "free cells = those whose target lies farther from every obstacle than its radius plus "
+        "the link radius (elsewhere every pose that reaches collides); "
         "s per map = wall time of the batch; us per cell = that over the cells; cell us = the "
         "time each cell took (row by row: measured per row; vectorised: each step shared among "
         "the rows still in it). Jump = the largest relative-joint change to one of the four "

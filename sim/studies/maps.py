@@ -27,7 +27,7 @@ from tqdm import tqdm
 import bezier_ik
 from bezier_ik.batch import solve_rows
 from bezier_ik.batch_result import STATUSES, BatchResult
-from bezier_ik.obstacles import Capsule
+from bezier_ik.obstacles import Capsule, point_segment_distance
 from bezier_ik.scenes import PAPER_JOINTS, PAPER_LINK_RADIUS, PAPER_OBSTACLE_SCENES
 
 from ..problems import map_obstacles
@@ -39,6 +39,7 @@ __all__ = [
     "QUICK_GRID",
     "SCENES",
     "MapScene",
+    "free_targets",
     "grid_cells",
     "joint_jumps",
     "jump_threshold",
@@ -68,6 +69,11 @@ _BATCH: Mapping[str, Callable[..., BatchResult]] = {
     "bezier": bezier_ik.solve_batch,
     "fabrik": bezier_ik.fabrik_batch,
 }
+
+_VECTORISED = ("fabrik",)
+_ROW_CHUNK = 4096
+# Rows solved one by one cost the same in any chunk size; small chunks move the progress bar.
+# Vectorised solvers keep the default, large chunks (their per-step cost is spread thinner).
 
 
 @dataclass(frozen=True)
@@ -125,6 +131,18 @@ def grid_cells(grid: int, joints: np.ndarray = PAPER_JOINTS) -> dict[str, np.nda
     return {"x": x, "y": y, "inside": inside, "targets": np.column_stack([gx[inside], gy[inside]])}
 
 
+def free_targets(targets: np.ndarray, scene: MapScene) -> np.ndarray:
+    """Which targets (k, 2) a tip can touch without overlapping an obstacle (k,) bool.
+
+    A target closer than an obstacle's radius plus the link radius lies inside the obstacle's
+    reach: every pose that reaches it collides, whatever the solver.
+    """
+    free = np.ones(len(targets), dtype=bool)
+    for c in scene.obstacles:
+        free &= point_segment_distance(targets, c.a, c.b) > c.radius + scene.link_radius
+    return free
+
+
 def joint_jumps(joints: np.ndarray, inside: np.ndarray) -> np.ndarray:
     """Largest relative-joint change from each cell to its four neighbours (grid, grid) [deg].
 
@@ -169,6 +187,8 @@ def _solve(
         "progress": bar.update,
         **options,
     }
+    if name not in _VECTORISED:
+        kwargs["chunk_size"] = _ROW_CHUNK
     began = time.perf_counter()
     if batch is None:
         result = solve_rows(name, PAPER_JOINTS, cells["targets"], **kwargs)
@@ -195,12 +215,12 @@ def _map(result: BatchResult, cells: dict[str, np.ndarray], seconds: float) -> d
     return {
         "grids": grids,
         "curve_names": list(result.curve_names),
-        "summary": _summary(result, jump[inside], seconds, limit),
+        "summary": _summary(result, jump[inside], seconds, limit, cells["free"]),
     }
 
 
 def _summary(
-    result: BatchResult, jumps: np.ndarray, seconds: float, limit: float
+    result: BatchResult, jumps: np.ndarray, seconds: float, limit: float, free: np.ndarray
 ) -> dict[str, Any]:
     cells = len(result)
     curves = {str(name): count for name, count in result.curve_counts().items()}
@@ -208,6 +228,8 @@ def _summary(
     return {
         "cells": cells,
         "reached": float(result.reached.mean()) if cells else 0.0,
+        "free_cells": int(free.sum()),
+        "reached_of_free": float(result.reached[free].mean()) if free.any() else 0.0,
         "statuses": {s.value: n for s, n in result.counts().items()},
         "curves": curves,
         "seconds": seconds,
@@ -256,6 +278,7 @@ def run_maps(
         bezier_ik.get_solver(name)
     chosen = map_scene(scene, seed)
     cells = grid_cells(grid)
+    cells["free"] = free_targets(cells["targets"], chosen)
     options = dict(options or {})
     total = len(solvers) * len(cells["targets"])
     maps: dict[str, Any] = {}
@@ -282,6 +305,6 @@ def run_maps(
             "obstacles": list(chosen.obstacles),
             "link_radius": chosen.link_radius,
         },
-        "cells": {k: v for k, v in cells.items() if k != "targets"},
+        "cells": {k: v for k, v in cells.items() if k not in ("targets", "free")},
         "maps": maps,
     }
