@@ -258,3 +258,4 @@ def add_common_options(
         else "accepted like in every command; this one shows no progress bar (default: none)"
     )
     parser.add_argument("--no-progress", action="store_true", help=helps)
+
