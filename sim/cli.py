@@ -31,6 +31,7 @@ COMMANDS = {
     "bench": "kinematic benchmark of every solver (no physics)",
     "paper": "the paper's figures and tables, reproduced beside ours",
     "report": "rebuild a sweep's report from its trials.jsonl (after a crash, too)",
+    "map": "workspace maps: every cell of a grid over the reachable disc, one batch per solver",
 }
 
 EXIT_USAGE = 2
