@@ -26,6 +26,7 @@ from .jacobian import jacobian_dls, jacobian_pinv, jacobian_transpose
 from .obstacles import Capsule, Floor, clearance
 from .paper import solve_paper_binary, solve_paper_linear
 from .result import IKResult, Status
+from .self_collision import self_clearance
 from .solvers import SOLVERS, get_solver
 
 __all__ = [
@@ -51,6 +52,7 @@ __all__ = [
     "link_lengths",
     "reach_limits",
     "relative_angles",
+    "self_clearance",
     "solve",
     "solve_paper_binary",
     "solve_paper_linear",

@@ -1,37 +1,45 @@
-"""Obstacle avoidance for the Bezier solver: an automatic, bounded search over P1.
+"""The Bezier solver's pose search: one bounded, deterministic search for an admissible pose.
 
 The paper (section III.G, Fig. 10) steers the arm around round obstacles by shifting P1
 sideways and, when shifting fails, by reflecting it to the other side; its shifts were chosen
-by hand. Here the search is automatic and deterministic. Every candidate is a full exact solve,
+by hand. Here the search is automatic and deterministic, and it looks for a pose that passes
+the one acceptance rule of :class:`~bezier_ik.admissible.Admissible` (obstacle clearance at
+least ``min_clearance``, no overlapping non-adjacent links), the rule by which
+:func:`~bezier_ik.problem.finish` assigns ``REACHED``. Every candidate is a full exact solve,
 so whatever pose is returned reaches the target exactly.
 
 Search order (the documented selection rule):
 
-1. The default pose (P1 at ``p1_along``, bending to the chosen side) - returned if its
-   clearance is at least ``min_clearance``.
+1. The default pose (P1 at ``p1_along``, bending to the chosen side) - returned if admissible.
 2. On the same side, P1 shifted along the base->target line by ``+-step, +-2 step, ...`` up to
    ``max_shift`` (in units of the base->target distance); at each shift size the two
-   directions are both tried and the freer pose (larger clearance) wins. Then the circular arc
-   and the exact fold on that side. A direction stops once it has left the interval of P1
-   positions where the parabola holds the chain.
+   directions are both tried and the freer admissible pose (larger obstacle clearance, then
+   larger self-clearance) wins. Then the circular arc and the exact fold on that side. A
+   direction stops once it has left the interval of P1 positions where the parabola holds
+   the chain.
 3. The same on the reflected side (the paper's reflection), unless the side was fixed.
 
-The first shift size that yields a collision-free pose decides: the collision-free pose
-closest to the unobstructed one in P1's position, ties broken by larger clearance. With no
-collision-free pose the status is ``BLOCKED`` and the pose is the least-penetrating candidate.
-Targets or bases inside an obstacle are ``BLOCKED`` at once, with the reason in ``info``.
+The first shift size that yields an admissible pose decides: the admissible pose closest to
+the unobstructed one in P1's position, ties broken as above. With no admissible pose the
+status is ``BLOCKED`` and the pose is the least-violating candidate (smallest
+:meth:`~bezier_ik.admissible.Admissible.deficit`). Targets or bases inside an obstacle, and
+targets closer to the base than two link radii on chains of three or more links (the first
+and last links would overlap whatever the pose), are ``BLOCKED`` at once, with the reason in
+``info``. Rejected candidates are listed in ``info["attempts"]``.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
+from .admissible import Admissible, Measure
 from .families import arc_candidate, candidate_result, fold_candidate, quadratic_candidate
-from .obstacles import ClearanceFunction, Floor, point_segment_distance
+from .frame import Candidate
+from .obstacles import Floor, point_segment_distance
 from .problem import Problem
 from .result import IKResult
 
-__all__ = ["SHIFT_STEP", "MAX_SHIFT", "avoid_obstacles"]
+__all__ = ["MAX_SHIFT", "SHIFT_STEP", "hopeless", "search_pose"]
 
 SHIFT_STEP = 0.1
 """Step of P1's shift along the base->target line, as a fraction of the distance."""
@@ -40,8 +48,8 @@ MAX_SHIFT = 1.5
 """Largest shift of P1 from its default position, as a fraction of the distance."""
 
 
-def _inside(problem: Problem) -> str | None:
-    """Why no pose can be collision-free (base or target inside an obstacle), or None."""
+def hopeless(problem: Problem, check: Admissible) -> str | None:
+    """Why no pose can be admissible (base or target inside an obstacle, ...), or None."""
     r = problem.link_radius
     for k, obstacle in enumerate(problem.obstacles):
         if isinstance(obstacle, Floor):
@@ -52,118 +60,173 @@ def _inside(problem: Problem) -> str | None:
             gap = float(point_segment_distance(point, obstacle.a, obstacle.b)) - obstacle.radius - r
             if gap < 0.0:
                 return f"{name} {tuple(point.tolist())} is inside obstacle {k} ({obstacle!r})"
+    return check.impossible
+
+
+class _Search:
+    """What one search has seen: evaluations spent, rejected attempts, the least-violating."""
+
+    def __init__(
+        self, problem: Problem, check: Admissible, default: Candidate, evaluations: int
+    ) -> None:
+        self.problem = problem
+        self.check = check
+        self.evaluations = evaluations
+        self.attempts: list[dict[str, Any]] = []
+        self.default = default
+        self.best = default
+        self.best_measure = check.measure(default.joints)
+        self.best_deficit = check.deficit(self.best_measure)
+
+    def measure(self, cand: Candidate) -> Measure | None:
+        """Count a candidate's work; its measure, or None when the family has no pose."""
+        self.evaluations += cand.evaluations
+        if cand.joints is None or not cand.converged:
+            return None
+        return self.check.measure(cand.joints)
+
+    def reject(self, cand: Candidate, m: Measure, label: str) -> None:
+        """Record a candidate that is not taken, and keep the least-violating one."""
+        self.attempts.append(
+            {
+                "joints": cand.joints,
+                "control_points": cand.control_points,
+                "clearance": m.clearance,
+                "self_clearance": m.self_clearance,
+                "curve": cand.curve,
+                "label": label,
+                "reason": m.reason,
+            }
+        )
+        deficit = self.check.deficit(m)
+        if deficit < self.best_deficit:
+            self.best, self.best_measure, self.best_deficit = cand, m, deficit
+
+    def pick(self, found: list[tuple[Measure, Candidate, str]]) -> tuple[Candidate, str] | None:
+        """The freest of a group's admissible poses (the others become attempts), or None."""
+        if not found:
+            return None
+        m, cand, label = max(found, key=lambda item: item[0].key)
+        for other_m, other, other_label in found:
+            if other is not cand:
+                self.reject(other, other_m, other_label)
+        return cand, label
+
+
+def _shift_groups(side: int, s: int, along: float, curve: str) -> list[list[tuple]]:
+    """Groups of (label, family, P1 along, shift direction) for one side, in the rule's order."""
+    steps = round(MAX_SHIFT / SHIFT_STEP)
+    groups: list[list[tuple[str, str, float, float]]] = []
+    if curve in ("auto", "quadratic"):
+        if s != side:
+            groups.append([(f"reflected side={s:+d} along={along:g}", "q", along, 1.0)])
+        for j in range(1, steps + 1):
+            shifts = (along + j * SHIFT_STEP, along - j * SHIFT_STEP)
+            groups.append(
+                [
+                    (f"side={s:+d} along={a:g}", "q", a, d)
+                    for a, d in zip(shifts, (1.0, -1.0), strict=True)
+                ]
+            )
+    if curve in ("auto", "arc"):
+        groups.append([(f"arc side={s:+d}", "arc", along, 0.0)])
+    if curve in ("auto", "fold"):
+        groups.append([(f"fold side={s:+d}", "fold", along, 0.0)])
+    return groups
+
+
+def _shift_stage(
+    search: _Search, s: int, groups: list[list[tuple]], max_iter: int
+) -> tuple[Candidate, str] | None:
+    """Run one side's groups; the first group with an admissible pose decides."""
+    problem = search.problem
+    # Nearby shifts have nearby solutions: each direction warm-starts from its last one.
+    warm: dict[float, dict[str, Any]] = {1.0: {}, -1.0: {}}
+    # The positions of P1 where the parabola holds the chain form an interval: once a
+    # direction has left it (a failure after a success, or P1 beyond the family's domain),
+    # that direction is closed.
+    entered = {1.0: False, -1.0: False}
+    closed = {1.0: False, -1.0: False}
+    for group in groups:
+        found = []
+        for label, kind, value, direction in group:
+            if kind == "q":
+                if closed[direction]:
+                    continue
+                state = warm[direction]
+                cand = quadratic_candidate(problem, s, value, max_iter, warm=state)
+                if cand.joints is None or not cand.converged:
+                    state.clear()  # a failed solve leaves no useful start behind
+                    if entered[direction] or cand.evaluations == 0:
+                        closed[direction] = True
+                else:
+                    entered[direction] = True
+            elif kind == "arc":
+                cand = arc_candidate(problem, s, max_iter)
+            else:
+                cand = fold_candidate(problem, s)
+            m = search.measure(cand)
+            if m is None:
+                continue
+            if m.admissible:
+                found.append((m, cand, label))
+            else:
+                search.reject(cand, m, label)
+        chosen = search.pick(found)
+        if chosen is not None:
+            return chosen
     return None
 
 
-def _attempt(cand: Any, gap: float, label: str) -> dict[str, Any]:
-    return {
-        "joints": cand.joints,
-        "control_points": cand.control_points,
-        "clearance": gap,
-        "curve": cand.curve,
-        "label": label,
-    }
-
-
-def avoid_obstacles(
+def search_pose(
     problem: Problem,
-    default: Any,
+    default: Candidate,
     *,
     side: int,
     along: float,
     curve: str,
     max_iter: int,
     tol: float,
-    min_clearance: float,
+    check: Admissible,
     solver: str,
     fixed_side: bool,
+    evaluations: int,
+    tried: tuple[str, ...] = (),
 ) -> IKResult:
-    """Search P1 for an exact, collision-free pose (see the module doc for the rule)."""
-    field = ClearanceFunction(problem.obstacles, problem.link_radius)
-    attempts: list[dict[str, Any]] = []
-    evaluations = default.evaluations
-    gap = field(default.joints)
-    best, best_gap = default, gap
+    """Search P1, the side and the family for an admissible exact pose (see the module doc).
 
-    def result(cand: Any, *, blocked: bool = False, **extra: Any) -> IKResult:
-        rejected = tuple(a for a in attempts if a["joints"] is not cand.joints)
+    ``evaluations`` counts the residual evaluations already spent on ``default`` and on the
+    families tried before it (``tried``); the result's ``iterations`` adds the search's own.
+    """
+    search = _Search(problem, check, default, evaluations)
+
+    def result(cand: Candidate, *, blocked: bool = False, **extra: Any) -> IKResult:
+        rejected = tuple(a for a in search.attempts if a["joints"] is not cand.joints)
         return candidate_result(
             problem,
             cand,
             solver=solver,
             tol=tol,
-            min_clearance=min_clearance,
-            evaluations=evaluations,
+            check=check,
+            evaluations=search.evaluations,
+            tried=tried,
             blocked=blocked,
-            extra={"attempts": rejected, "default_free": cand is default, **extra},
+            extra={"attempts": rejected, "default_free": default_free, **extra},
         )
 
-    if gap >= min_clearance:
+    default_free = search.best_measure.admissible
+    if default_free:
         return result(default)
-    attempts.append(_attempt(default, gap, f"default side={side:+d} along={along:g}"))
-    reason = _inside(problem)
+    search.reject(default, search.best_measure, f"default side={side:+d} along={along:g}")
+    reason = hopeless(problem, check)
     if reason is not None:
         return result(default, blocked=True, reason=reason)
-
-    sides = (side,) if fixed_side else (side, -side)
-    steps = round(MAX_SHIFT / SHIFT_STEP)
-    for s in sides:
-        # Groups of (label, family, P1 along, shift direction), in the order of the rule.
-        groups: list[list[tuple[str, str, float, float]]] = []
-        if curve in ("auto", "quadratic"):
-            if s != side:
-                groups.append([(f"reflected side={s:+d} along={along:g}", "q", along, 1.0)])
-            for j in range(1, steps + 1):
-                shifts = (along + j * SHIFT_STEP, along - j * SHIFT_STEP)
-                groups.append(
-                    [
-                        (f"side={s:+d} along={a:g}", "q", a, d)
-                        for a, d in zip(shifts, (1.0, -1.0), strict=True)
-                    ]
-                )
-        if curve in ("auto", "arc"):
-            groups.append([(f"arc side={s:+d}", "arc", along, 0.0)])
-        if curve in ("auto", "fold"):
-            groups.append([(f"fold side={s:+d}", "fold", along, 0.0)])
-        # Nearby shifts have nearby solutions: each direction warm-starts from its last one.
-        warm: dict[float, dict[str, Any]] = {1.0: {}, -1.0: {}}
-        # The positions of P1 where the parabola holds the chain form an interval: once a
-        # direction has left it (a failure after a success, or P1 beyond the family's
-        # domain), that direction is closed.
-        entered = {1.0: False, -1.0: False}
-        closed = {1.0: False, -1.0: False}
-        for group in groups:
-            found = []
-            for label, kind, value, direction in group:
-                if kind == "q" and closed[direction]:
-                    continue
-                if kind == "q":
-                    state = warm[direction]
-                    cand = quadratic_candidate(problem, s, value, max_iter, warm=state)
-                    if cand.joints is None or not cand.converged:
-                        state.clear()  # a failed solve leaves no useful start behind
-                        if entered[direction] or cand.evaluations == 0:
-                            closed[direction] = True
-                    else:
-                        entered[direction] = True
-                elif kind == "arc":
-                    cand = arc_candidate(problem, s, max_iter)
-                else:
-                    cand = fold_candidate(problem, s)
-                evaluations += cand.evaluations
-                if cand.joints is None or not cand.converged:
-                    continue
-                g = field(cand.joints)
-                if g >= min_clearance:
-                    found.append((g, cand, label))
-                else:
-                    attempts.append(_attempt(cand, g, label))
-                    if g > best_gap:
-                        best, best_gap = cand, g
-            if found:
-                g, cand, label = max(found, key=lambda item: item[0])
-                for other_g, other, other_label in found:
-                    if other is not cand:
-                        attempts.append(_attempt(other, other_g, other_label))
-                return result(cand, chosen=label)
-    return result(best, reason="no collision-free pose found by the P1 search")
+    for s in (side,) if fixed_side else (side, -side):
+        chosen = _shift_stage(search, s, _shift_groups(side, s, along, curve), max_iter)
+        if chosen is not None:
+            return result(chosen[0], chosen=chosen[1])
+    return result(
+        search.best,
+        reason=f"no admissible pose found by the search; the least-violating one: "
+        f"{search.best_measure.reason}",
+    )

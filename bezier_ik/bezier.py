@@ -46,7 +46,8 @@ from typing import Any
 
 import numpy.typing as npt
 
-from .avoid import avoid_obstacles
+from .admissible import Admissible
+from .avoid import search_pose
 from .errors import InvalidOptionError
 from .families import (
     bend_side,
@@ -137,8 +138,9 @@ def solve_exact(
             curve=None,
             info={"side": chosen_side, "reason": f"curve {curve!r} cannot hold this chain"},
         )
-    if problem.obstacles and search:
-        return avoid_obstacles(
+    check = Admissible(problem, min_clearance)
+    if search:
+        return search_pose(
             problem,
             cand,
             side=chosen_side,
@@ -146,16 +148,18 @@ def solve_exact(
             curve=curve,
             max_iter=max_iter,
             tol=tol_abs,
-            min_clearance=min_clearance,
+            check=check,
             solver=solver,
             fixed_side=bend is not None,
+            evaluations=evaluations,
+            tried=tuple(c.curve for c in tried),
         )
     return candidate_result(
         problem,
         cand,
         solver=solver,
         tol=tol_abs,
-        min_clearance=min_clearance,
+        check=check,
         evaluations=evaluations,
         tried=[c.curve for c in tried],
     )

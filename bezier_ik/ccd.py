@@ -45,7 +45,7 @@ def ccd(
         joints: Start pose (m, 2) [link units]; row 0 is the fixed base.
         target: Target (2,) [link units].
         obstacles: Capsules/floor; ignored by the solve but reported in ``clearance`` (a
-            reached pose that collides is ``BLOCKED``).
+            reached pose that collides, with them or with itself, is ``BLOCKED``).
         link_radius: Radius of the link capsules for the clearance [link units].
         tol: Tip-to-target tolerance [link units]; default 2e-7 times the chain's length
             (1e-6 on the paper's arm).

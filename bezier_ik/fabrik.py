@@ -193,7 +193,7 @@ def fabrik(
         joints: Start pose (m, 2) [link units]; row 0 is the fixed base.
         target: Target (2,) [link units].
         obstacles: Capsules/floor; ignored by the solve but reported in ``clearance`` (a
-            reached pose that collides is ``BLOCKED``).
+            reached pose that collides, with them or with itself, is ``BLOCKED``).
         link_radius: Radius of the link capsules for the clearance [link units].
         tol: Tip-to-target tolerance [link units]; default 2e-7 times the chain's length
             (1e-6 on the paper's arm).
@@ -334,7 +334,7 @@ def fabrik_obstacles(
     counter-clockwise, then clockwise: at most three attempts of ``max_iter`` iterations (an
     attempt also stops once 50 iterations cut its error by less than 10 %). The
     best attempt is returned (reached, else collision-free, else closest); its status is
-    honest: a reached pose that still collides is ``BLOCKED``.
+    honest: a reached pose that still collides (or crosses itself) is ``BLOCKED``.
 
     Args:
         joints: Start pose (m, 2) [link units]; row 0 is the fixed base.

@@ -13,8 +13,10 @@ from typing import Any
 
 import numpy as np
 
+from .admissible import Admissible
 from .arc import arc_candidate
 from .chain import stretched_pose
+from .frame import EPS as _EPS
 from .frame import Candidate, Frame, bend_side, frame
 from .problem import Problem, finish
 from .quadratic import quadratic_candidate
@@ -38,37 +40,122 @@ __all__ = [
 # --------------------------------------------------------------------------- exact fold
 
 
-def _reach(lengths: Sequence[float]) -> tuple[float, float]:
-    total = math.fsum(lengths)
-    return max(0.0, 2.0 * max(lengths) - total), total
+# Series of asin(y) - y = y^3 / 6 + 3 y^5 / 40 + 5 y^7 / 112 + 35 y^9 / 1152 + O(y^11).
+_C3, _C5, _C7, _C9 = 1.0 / 6.0, 3.0 / 40.0, 5.0 / 112.0, 35.0 / 1152.0
+
+
+def _cyclic_steps(lengths: Sequence[float], dist: float) -> tuple[list[float], list[float], float]:
+    """Signed central angles of the links of the convex cyclic polygon closed by ``dist``.
+
+    Every polygon whose longest side is shorter than the sum of the others has a unique
+    circumscribed circle (radius ``R = 1 / 2x``). If the circle's centre lies inside the
+    polygon, the central angles ``2 asin(s x)`` of all sides add up to 2 pi; otherwise the
+    longest side's angle equals the sum of the others', and a link that is the longest side
+    steps backwards along the circle. ``x`` is the one root on ``(0, 1 / s_max]``, found by
+    the Illinois method (at most 100 evaluations; the fold has its own budget, never the
+    caller's). Its precision only shapes the polygon: the fold places joints exactly anyway.
+
+    Returns:
+        The signed central angle of each link (clockwise positive), each link's sign (-1 for
+        a link that steps backwards) and the sign of the sum of the steps (kept where the
+        steps vanish, in the flat limits of the straight chain and the inner boundary).
+    """
+    sides = [*lengths, dist]
+    k_max = max(range(len(sides)), key=sides.__getitem__)
+    x_top = 1.0 / sides[k_max]
+    asin = math.asin
+    two_pi = 2.0 * math.pi
+    inside = sum(2.0 * asin(min(1.0, s * x_top)) for s in sides) >= two_pi
+    signs = [1.0] * len(sides)
+    if not inside:
+        signs[k_max] = -1.0
+
+    signed_sum = math.fsum(g * s for g, s in zip(signs, sides, strict=True))
+
+    def residual(x: float) -> float:
+        # Centre inside: angles minus 2 pi, rising from -2 pi. Outside: (others - longest) / x,
+        # falling from twice the signed sum of the sides (> 0 off the flat limits) to below 0;
+        # written as 2 * signed sum + sum of (2 asin(s x) - 2 s x) / x so that the cancellation
+        # of the sides happens once, exactly (fsum), and not again at every x.
+        if inside:
+            total = 0.0
+            for s in sides:
+                total += asin(min(1.0, s * x))
+            return 2.0 * total - two_pi
+        total = 0.0
+        for g, s in zip(signs, sides, strict=True):
+            y = s * x
+            if y < 0.01:  # asin(y) - y by its series: the difference cancels below 0.01
+                y2 = y * y
+                total += g * y * y2 * (_C3 + y2 * (_C5 + y2 * (_C7 + y2 * _C9)))
+            else:
+                total += g * (asin(min(1.0, y)) - y)
+        return 2.0 * signed_sum + 2.0 * total / x if x > 0.0 else 2.0 * signed_sum
+
+    a, b = 0.0, x_top
+    fa, fb = residual(a), residual(b)
+    x = b if fb == 0.0 else a
+    if fa * fb < 0.0:
+        for _ in range(100):
+            x = b - fb * (b - a) / (fb - fa)
+            fx = residual(x)
+            if fx * fb < 0.0:
+                a, fa = b, fb
+            else:
+                fa *= 0.5  # Illinois: halve the stale end so that the secant does not stall
+            step = abs(x - b)
+            b, fb = x, fx
+            if fx == 0.0 or step <= 4.0 * _EPS * x:
+                break
+    link_signs = signs[:-1]
+    steps = [g * 2.0 * asin(min(1.0, s * x)) for g, s in zip(link_signs, lengths, strict=True)]
+    # The tip's angle is minus the sum of the steps: negative when a link is the longest side
+    # of a polygon whose centre lies outside it.
+    chord_sign = -1.0 if not inside and k_max < len(lengths) else 1.0
+    return steps, link_signs, chord_sign
 
 
 def fold_candidate(problem: Problem, side: int) -> Candidate:
-    """Exact pose by successive circle-circle intersections (no curve); always succeeds.
+    """Exact convex pose: the chain on the convex polygon it forms with the base-target chord.
 
-    Joint ``i + 1`` is placed at distance ``d_i`` from joint ``i`` and at a distance ``rho`` from
-    the target that the rest of the chain can span, ``rho`` chosen proportionally to the rest's
-    share of the chain and clamped to the feasible interval; each joint goes to the ``side`` of
-    the line from the previous joint to the target.
+    The joints are the vertices of the convex cyclic polygon with the links and the chord as
+    sides (see :func:`_cyclic_steps`); a convex polygon's sides meet only at shared vertices,
+    so the pose never crosses itself, whatever the link lengths (with a dominant link the
+    circle's centre lies outside the polygon, where the circular arc family has no pose).
+    The polygon lies on the ``side`` of the base->target line. Each link's direction comes
+    from the inscribed-angle theorem (relative to the chord, well conditioned even where the
+    polygon is nearly flat and its radius huge); the last interior joint is the intersection
+    of the circle around the joint before it with the circle of the last link's length around
+    the target, and the last link points at the target, so the pose reaches exactly to
+    rounding. Always succeeds for a reachable target; on the inner boundary the polygon is flat.
     """
     lengths = problem.lengths.tolist()
+    n = len(lengths)
     f = frame(problem, side)
     tx, ty = problem.target.tolist()
+    steps, signs, chord_sign = _cyclic_steps(lengths, f.dist)
+    # Walking clockwise by the signed steps from angle 0, a link from a_k to a_k - step has the
+    # direction a_k - step / 2 - sign * pi / 2, and the chord from the base to the tip
+    # a_n / 2 - chord_sign * pi / 2: the polygon then lies left of base->target.
+    half_pi = 0.5 * math.pi
+    a = 0.0
+    directions = []
+    for step, sign in zip(steps, signs, strict=True):
+        directions.append(a - 0.5 * step - sign * half_pi)
+        a -= step
+    chord = 0.5 * a - chord_sign * half_pi
+    u_angle = math.atan2(f.uy, f.ux)
     px, py = f.ox, f.oy
     joints = [(px, py)]
-    for i in range(len(lengths) - 1):
-        d = lengths[i]
-        r_lo, r_hi = _reach(lengths[i + 1 :])
+    for i in range(n - 2):
+        psi = u_angle + side * (directions[i] - chord)
+        px, py = px + lengths[i] * math.cos(psi), py + lengths[i] * math.sin(psi)
+        joints.append((px, py))
+    if n >= 2:
+        # The last interior joint closes the chain exactly: one link from the joint before,
+        # the last link's length from the target, on the polygon's side.
+        d, rho = lengths[n - 2], lengths[n - 1]
         dist = math.hypot(tx - px, ty - py)
-        lo, hi = max(r_lo, abs(dist - d)), min(r_hi, dist + d)
-        # Keep rho off the ends of its interval when it has room: there the two circles only
-        # touch, and the intersection would amplify rounding to sqrt(eps).
-        inset = 0.1 * (hi - lo) if hi > lo else 0.0
-        rho = (
-            min(max(dist * r_hi / (r_hi + d), lo + inset), hi - inset)
-            if lo <= hi
-            else 0.5 * (lo + hi)
-        )
         if dist > 1e-15 * problem.total:
             ex, ey = (tx - px) / dist, (ty - py) / dist
             along = (d * d - rho * rho + dist * dist) / (2.0 * dist)
@@ -132,13 +219,13 @@ def candidate_result(
     *,
     solver: str,
     tol: float,
-    min_clearance: float,
+    check: Admissible,
     evaluations: int,
     tried: Iterable[str] = (),
     extra: dict[str, Any] | None = None,
     blocked: bool = False,
 ) -> IKResult:
-    """Measure a candidate pose and wrap it as an :class:`IKResult`."""
+    """Measure a candidate pose and wrap it as an :class:`IKResult` (status by ``check``)."""
     joints = np.array(cand.joints)
     joints[0] = problem.base  # the base is fixed exactly, whatever rounding the curve did
     info: dict[str, Any] = dict(cand.info or {})
@@ -153,7 +240,7 @@ def candidate_result(
         iterations=evaluations,
         tol=tol,
         converged=cand.converged,
-        min_clearance=min_clearance,
+        check=check,
         blocked=blocked,
         control_points=cand.control_points,
         curve=cand.curve,

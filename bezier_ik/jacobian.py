@@ -221,7 +221,7 @@ def jacobian_transpose(
         joints: Start pose (m, 2) [link units]; row 0 is the fixed base.
         target: Target (2,) [link units].
         obstacles: Capsules/floor; ignored by the solve but reported in ``clearance`` (a
-            reached pose that collides is ``BLOCKED``).
+            reached pose that collides, with them or with itself, is ``BLOCKED``).
         link_radius: Radius of the link capsules for the clearance [link units].
         tol: Tip-to-target tolerance [link units]; default 2e-7 times the chain's length
             (1e-6 on the paper's arm).
@@ -292,7 +292,7 @@ def jacobian_pinv(
         joints: Start pose (m, 2) [link units]; row 0 is the fixed base.
         target: Target (2,) [link units].
         obstacles: Capsules/floor; ignored by the solve but reported in ``clearance`` (a
-            reached pose that collides is ``BLOCKED``).
+            reached pose that collides, with them or with itself, is ``BLOCKED``).
         link_radius: Radius of the link capsules for the clearance [link units].
         tol: Tip-to-target tolerance [link units]; default 2e-7 times the chain's length
             (1e-6 on the paper's arm).
@@ -374,7 +374,7 @@ def jacobian_dls(
         joints: Start pose (m, 2) [link units]; row 0 is the fixed base.
         target: Target (2,) [link units].
         obstacles: Capsules/floor; ignored by the solve but reported in ``clearance`` (a
-            reached pose that collides is ``BLOCKED``).
+            reached pose that collides, with them or with itself, is ``BLOCKED``).
         link_radius: Radius of the link capsules for the clearance [link units].
         tol: Tip-to-target tolerance [link units]; default 2e-7 times the chain's length
             (1e-6 on the paper's arm).

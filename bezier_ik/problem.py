@@ -2,7 +2,8 @@
 
 Solvers validate once here, run their inner loops on clean arrays, and build their
 :class:`~bezier_ik.IKResult` with :func:`finish`, so that every solver measures error,
-link drift and clearance the same way and assigns statuses by the same rule.
+link drift, clearance and self-clearance the same way and assigns statuses by the same rule
+(the acceptance checks themselves live in :mod:`bezier_ik.admissible`).
 """
 
 from __future__ import annotations
@@ -15,9 +16,10 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from .admissible import Admissible
 from .chain import as_point, chain_and_lengths, max_link_error
 from .errors import InvalidObstacleError, InvalidOptionError
-from .obstacles import ClearanceFunction, Obstacle, as_obstacles
+from .obstacles import Obstacle, as_obstacles
 from .result import IKResult, Status
 
 __all__ = [
@@ -197,30 +199,36 @@ def finish(
     control_points: np.ndarray | None = None,
     curve: str | None = None,
     info: Mapping[str, Any] | None = None,
+    check: Admissible | None = None,
 ) -> IKResult:
-    """Measure a pose and give it its honest status.
+    """Measure a pose and give it its honest status: the one status rule of every solver.
 
-    ``REACHED`` needs the tip within ``tol`` of the target, every link within ``tol`` of its
-    length, ``converged`` and, with obstacles, clearance >= ``min_clearance``. A pose that
-    reaches but collides (or that the caller declares ``blocked``) is ``BLOCKED``; an
-    unreachable target stays ``UNREACHABLE``.
+    In order: an ``unreachable`` target is ``UNREACHABLE``; a pose the caller declares
+    ``blocked`` is ``BLOCKED``; a pose that is not ``converged``, or whose tip or any link is
+    more than ``tol`` off, is ``NOT_CONVERGED``; a reaching pose that is not admissible
+    (:class:`~bezier_ik.admissible.Admissible`: obstacle clearance below ``min_clearance``, or
+    two non-adjacent links overlapping) is ``BLOCKED`` with the failed check in
+    ``info["reason"]``; every other pose is ``REACHED``.
+
+    ``check`` is the acceptance rule if the caller already built it for this problem (its own
+    ``min_clearance`` then applies); otherwise it is built here from ``min_clearance``.
     """
     tip = joints[-1].tolist()
     error = math.hypot(tip[0] - problem.target[0], tip[1] - problem.target[1])
     drift = max_link_error(joints, problem.lengths)
-    gap = (
-        ClearanceFunction(problem.obstacles, problem.link_radius)(joints)
-        if problem.obstacles
-        else math.inf
-    )
+    if check is None:
+        check = Admissible(problem, min_clearance)
+    measure = check.measure(joints)
+    extra = dict(info) if info else {}
     if unreachable:
         status = Status.UNREACHABLE
     elif blocked:
         status = Status.BLOCKED
     elif not (converged and error <= tol and drift <= tol):
         status = Status.NOT_CONVERGED
-    elif not gap >= min_clearance:  # a NaN gap is no proof of a free pose
+    elif not measure.admissible:
         status = Status.BLOCKED
+        extra["reason"] = measure.reason
     else:
         status = Status.REACHED
     return IKResult(
@@ -229,9 +237,10 @@ def finish(
         error=error,
         iterations=iterations,
         link_error=drift,
-        clearance=gap,
+        clearance=measure.clearance,
         control_points=control_points,
         curve=curve,
         solver=solver,
-        info=info or {},
+        info=extra,
+        self_clearance=measure.self_clearance,
     )

@@ -18,10 +18,12 @@ class Status(enum.Enum):
 
     Attributes:
         REACHED: The tip is on the target within the solver's tolerance, every link keeps its
-            length and, with obstacles, the pose is collision-free.
+            length, no two non-adjacent links overlap and, with obstacles, the pose keeps the
+            required clearance from them.
         UNREACHABLE: The target lies outside the chain's workspace (beyond its length, or inside
             the inner disc of a chain with a dominant link). The pose is the closest one.
-        BLOCKED: No collision-free pose was found; the pose is the least-penetrating one found.
+        BLOCKED: No admissible pose was found (collision-free, with obstacles and with itself);
+            the pose is the least-violating one found and ``info["reason"]`` says why.
         NOT_CONVERGED: The iteration budget ran out before the tolerance was met.
     """
 
@@ -81,7 +83,13 @@ class IKResult:
         curve: Which curve family produced the pose (for example ``"quadratic"``, ``"arc"``,
             ``"fold"``), ``None`` for non-Bezier solvers.
         solver: Name of the solver that produced the result.
-        info: Solver-specific extras (read-only mapping), such as search attempts.
+        info: Solver-specific extras (read-only mapping), such as search attempts, and
+            ``"reason"`` for a ``BLOCKED`` status.
+        self_clearance: Smallest gap between two non-adjacent link capsules [link units]
+            (adjacent links share a joint and never count); 0 when two segments cross or
+            touch (``link_radius`` 0), negative when capsules overlap, ``inf`` for chains of
+            fewer than three links. Kept apart from ``clearance``, which stays the
+            link-obstacle gap.
     """
 
     joints: np.ndarray
@@ -94,6 +102,7 @@ class IKResult:
     curve: str | None = None
     solver: str = ""
     info: Mapping[str, Any] = field(default_factory=dict)
+    self_clearance: float = float("inf")
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "joints", _frozen_array(self.joints))
@@ -102,6 +111,7 @@ class IKResult:
         object.__setattr__(self, "error", float(self.error))
         object.__setattr__(self, "link_error", float(self.link_error))
         object.__setattr__(self, "clearance", float(self.clearance))
+        object.__setattr__(self, "self_clearance", float(self.self_clearance))
         object.__setattr__(self, "iterations", int(self.iterations))
         object.__setattr__(self, "info", _freeze(self.info))
 
@@ -120,6 +130,7 @@ class IKResult:
                 self.curve,
                 self.solver,
                 _thaw(self.info),
+                self.self_clearance,
             ),
         )
 

@@ -58,6 +58,17 @@ def reachable(draw, chain=None) -> tuple[np.ndarray, np.ndarray, Problem]:
     return start, target, problem
 
 
+def has_free_pose(problem: Problem) -> bool:
+    """Whether a pose free of self-collision exists for sure (link radius 0).
+
+    Strictly inside the reachable annulus the convex polygon of the links and the base-target
+    chord is such a pose; on the inner boundary (the target on the base, for chains without
+    a dominant link) the only poses are flat and may touch themselves. Chains of fewer than
+    three links have no non-adjacent links.
+    """
+    return problem.n_links < 3 or problem.r_min + 1e-9 * problem.total < problem.distance
+
+
 def cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """z component of the cross product of 2-D vectors (broadcast)."""
     u, v = np.asarray(u, dtype=float), np.asarray(v, dtype=float)

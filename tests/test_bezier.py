@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from hypothesis import assume, example, given
 from hypothesis import strategies as st
-from strategies import at_distance, chains, cross, reachable, rotation
+from strategies import at_distance, chains, cross, has_free_pose, reachable, rotation
 
 import bezier_ik
 from bezier_ik import SOLVERS, Capsule, Status, solve
@@ -94,8 +94,13 @@ def test_solve_does_not_modify_its_inputs():
     )
 )
 def test_every_reachable_target_is_reached_exactly_with_links_kept_and_base_fixed(case):
-    start, target, _ = case
-    assert_exact(start, target, solve(start, target))
+    start, target, problem = case
+    result = solve(start, target)
+    if has_free_pose(problem):
+        assert_exact(start, target, result)
+    elif result.status is not Status.REACHED:  # on the inner boundary: flat, maybe touching
+        assert result.status is Status.BLOCKED and "self-collision" in result.info["reason"]
+        assert result.self_clearance <= REL * problem.total
 
 
 @given(reachable(), st.floats(-math.pi, math.pi), st.tuples(st.floats(-5, 5), st.floats(-5, 5)))
@@ -220,14 +225,15 @@ def near_base(draw):
 
 @given(near_base())
 def test_near_base_targets_are_reached_exactly_on_an_arc_or_a_fold(case):
-    start, target, _ = case
+    start, target, problem = case
+    assume(has_free_pose(problem))
     result = solve(start, target)
     assert_exact(start, target, result)
     assert result.curve in ("arc", "fold")
 
 
-@pytest.mark.parametrize("target", [(0.0, 0.0), (1e-12, 0.0), (0.01, 0.0), (0.0, -0.2), (0.2, 0.1)])
-def test_paper_arm_reaches_targets_at_and_near_its_base(target):
+@pytest.mark.parametrize("target", [(1e-12, 0.0), (0.01, 0.0), (0.0, -0.2), (0.2, 0.1)])
+def test_paper_arm_reaches_targets_near_its_base(target):
     result = solve(PAPER_JOINTS, target)
     assert_exact(PAPER_JOINTS, target, result)
     assert result.curve in ("arc", "fold")
@@ -332,10 +338,25 @@ def test_dominant_link_chains_just_outside_their_inner_disc_are_reached(start, e
     assert_exact(start, target, solve(start, target))
 
 
-@pytest.mark.parametrize("target", [(1.0, 0.0), (1.0 + 1e-12, 0.0), (0.0, 1.01), (1.05, 0.3)])
-def test_dominant_link_chain_on_and_just_outside_its_inner_disc_is_reached(target):
+@pytest.mark.parametrize("target", [(1.0 + 1e-12, 0.0), (0.0, 1.01), (1.05, 0.3)])
+def test_dominant_link_chain_just_outside_its_inner_disc_is_reached(target):
     start = [(0.0, 0.0), (0.0, 3.0), (0.0, 4.0), (0.0, 5.0)]
     assert_exact(np.asarray(start, dtype=float), target, solve(start, target))
+
+
+def test_a_target_on_the_base_of_a_three_link_chain_is_blocked_by_self_collision():
+    # The tip would sit on the first link: every pose touches itself.
+    result = solve(PAPER_JOINTS, (0.0, 0.0))
+    assert result.status is Status.BLOCKED
+    assert result.self_clearance <= 1e-12  # the tip rests on the base, to rounding
+    assert "self-collision" in result.info["reason"]
+
+
+def test_the_flat_pose_on_a_dominant_chains_inner_boundary_touches_itself_and_is_blocked():
+    start = [(0.0, 0.0), (0.0, 3.0), (0.0, 4.0), (0.0, 5.0)]  # 3, 1, 1: r_min = 1
+    result = solve(start, (1.0, 0.0))
+    assert result.status is Status.BLOCKED and result.self_clearance == 0.0
+    assert result.error <= 1e-12 and "self-collision" in result.info["reason"]
 
 
 # --------------------------------------------------------------------------- the side rule
@@ -360,6 +381,9 @@ def test_the_curve_bends_toward_the_side_on_which_the_current_arm_lies(case):
     start, target, problem = case
     total = problem.total
     assume(problem.distance > 1e-6 * total and problem.distance < total * (1 - 1e-9))
+    # On the inner boundary the default (flat) pose may touch itself; the search then
+    # reflects it, honestly, and the side rule no longer decides.
+    assume(has_free_pose(problem))
     measure = arm_side(start, target)
     assume(abs(measure) > 1e-9 * total * problem.n_links)
     result = solve(start, target)
@@ -443,7 +467,7 @@ def test_forcing_the_quadratic_on_near_base_targets_is_never_reached(case):
 @given(reachable(), st.sampled_from(["quadratic", "arc", "fold"]))
 def test_a_forced_curve_either_reaches_exactly_on_that_curve_or_says_not_converged(case, curve):
     start, target, problem = case
-    assume(problem.distance < problem.total * (1 - 1e-9))
+    assume(problem.distance < problem.total * (1 - 1e-9) and has_free_pose(problem))
     result = solve(start, target, curve=curve)
     if result.status is Status.REACHED:
         assert_exact(start, target, result)
@@ -455,7 +479,7 @@ def test_a_forced_curve_either_reaches_exactly_on_that_curve_or_says_not_converg
 @given(reachable())
 def test_forcing_the_fold_always_reaches(case):
     start, target, problem = case
-    assume(problem.distance < problem.total * (1 - 1e-9))
+    assume(problem.distance < problem.total * (1 - 1e-9) and has_free_pose(problem))
     result = solve(start, target, curve="fold")
     assert_exact(start, target, result)
     assert result.curve == "fold"
@@ -485,7 +509,8 @@ def test_a_budget_of_one_evaluation_cannot_converge_the_quadratic():
     st.sampled_from(["auto", "quadratic", "arc"]),
 )
 def test_small_budgets_end_promptly_and_never_yield_a_false_reached(case, max_iter, curve):
-    start, target, _ = case
+    start, target, problem = case
+    assume(has_free_pose(problem))
     result = solve(start, target, max_iter=max_iter, curve=curve)
     # Two root finds at most (quadratic, arc), each bounded by max_iter plus its bracket ends.
     assert result.iterations <= 2 * (max_iter + 2)
@@ -518,6 +543,7 @@ def test_a_looser_tolerance_is_accepted_and_still_exact():
 def test_a_one_evaluation_budget_still_reaches_every_reachable_target_through_the_fold(case):
     # The fold needs no root finder: when the curve families run out of budget they must give
     # way to it instead of returning their unconverged pose.
-    start, target, _ = case
+    start, target, problem = case
+    assume(has_free_pose(problem))
     result = solve(start, target, max_iter=1)
     assert_exact(start, target, result)

@@ -15,6 +15,15 @@ from bezier_ik.scenes import PAPER_JOINTS, PAPER_TARGETS
 LENGTHS = link_lengths(PAPER_JOINTS)
 
 
+def _self_blocked(result) -> bool:
+    """A reaching pose that crosses itself: BLOCKED, with the reason."""
+    return (
+        result.status is Status.BLOCKED
+        and result.self_clearance <= 0.0
+        and "self-collision" in result.info["reason"]
+    )
+
+
 def test_registered_under_its_name():
     assert SOLVERS["ccd"] is ccd
 
@@ -22,7 +31,7 @@ def test_registered_under_its_name():
 @pytest.mark.parametrize("target", PAPER_TARGETS.tolist())
 def test_reaches_every_paper_target_within_tol_keeping_links(target):
     result = ccd(PAPER_JOINTS, target)
-    assert result.status is Status.REACHED
+    assert result.status is Status.REACHED or _self_blocked(result)
     assert math.dist(result.joints[-1], target) <= 1e-6
     np.testing.assert_allclose(link_lengths(result.joints), LENGTHS, atol=1e-12)
     np.testing.assert_array_equal(result.joints[0], PAPER_JOINTS[0])
@@ -33,7 +42,7 @@ def test_reaches_seeded_random_reachable_targets_at_tight_tol():
     for _ in range(40):
         target = forward_kinematics((0, 0), LENGTHS, rng.uniform(-np.pi, np.pi, 5))[-1]
         result = ccd(PAPER_JOINTS, target, tol=1e-10)
-        assert result.reached, (target, result.status, result.error)
+        assert result.reached or _self_blocked(result), (target, result.status, result.error)
         assert math.dist(result.joints[-1], target) <= 1e-10
         assert result.link_error <= 1e-12
 

@@ -16,6 +16,15 @@ SOLVES = {"fabrik": fabrik, "fabrik-obstacles": fabrik_obstacles}
 LENGTHS = link_lengths(PAPER_JOINTS)
 
 
+def _self_blocked(result) -> bool:
+    """A reaching pose that crosses itself: BLOCKED, with the reason."""
+    return (
+        result.status is Status.BLOCKED
+        and result.self_clearance <= 0.0
+        and "self-collision" in result.info["reason"]
+    )
+
+
 def _random_targets(seed: int, count: int) -> np.ndarray:
     rng = np.random.default_rng(seed)
     return np.array(
@@ -46,7 +55,7 @@ def test_reaches_every_paper_target_within_tol_keeping_links(name, target):
 def test_reaches_seeded_random_reachable_targets_at_tight_tol(name):
     for target in _random_targets(seed=4, count=40):
         result = SOLVES[name](PAPER_JOINTS, target, tol=1e-10)
-        assert result.reached, (target, result.status, result.error)
+        assert result.reached or _self_blocked(result), (target, result.status, result.error)
         assert math.dist(result.joints[-1], target) <= 1e-10
         assert result.link_error <= 1e-12
 

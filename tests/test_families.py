@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 from hypothesis import assume, given
-from strategies import cross, reachable
+from strategies import cross, has_free_pose, reachable
 
 from bezier_ik.chain import link_lengths
 from bezier_ik.curves import quadratic_bezier, rational_quadratic_bezier
@@ -23,6 +23,7 @@ from bezier_ik.families import (
 )
 from bezier_ik.problem import make_problem
 from bezier_ik.scenes import PAPER_JOINTS
+from bezier_ik.self_collision import self_clearance
 
 REL = 1e-12
 
@@ -190,6 +191,41 @@ def test_fold_puts_the_first_joint_on_the_requested_side(case):
     left, right = fold_candidate(problem, 1), fold_candidate(problem, -1)
     assert cross(u, left.joints[1] - start[0]) >= -1e-12 * problem.total
     assert cross(u, right.joints[1] - start[0]) <= 1e-12 * problem.total
+
+
+@given(reachable())
+def test_fold_never_crosses_itself_strictly_inside_the_workspace(case):
+    # The fold is the convex polygon of the links and the chord: its sides meet only at
+    # shared joints (the old circle-circle fold crossed itself near the base).
+    start, target, problem = case
+    assume(has_free_pose(problem))
+    for side in (1, -1):
+        assert self_clearance(fold_candidate(problem, side).joints) > 0.0
+
+
+@pytest.mark.parametrize(
+    ("lengths", "target"),
+    [
+        ([3.0, 1.0, 1.0], (1.2, 0.3)),  # dominant first link: the centre lies outside
+        ([1.0, 3.0, 1.0], (0.0, 1.1)),  # dominant middle link
+        ([0.5, 0.5, 0.5, 2.5], (1.5, 0.2)),  # dominant last link
+        ([1.0] * 5, (0.0, 0.3)),  # the paper's arm near its base (the issue-17 fold)
+        ([1.0] * 5, (4.0, 0.1)),  # a minor arc, the chord the longest side
+    ],
+)
+def test_fold_joints_lie_on_one_circle_in_order(lengths, target):
+    start = np.column_stack([np.zeros(len(lengths) + 1), np.concatenate([[0], np.cumsum(lengths)])])
+    problem = make_problem(start, target)
+    joints = fold_candidate(problem, 1).joints
+    _exact(problem, joints)
+    # Circumcentre of three joints; every joint is on that circle.
+    a, b, c = joints[0], joints[1], joints[-1]
+    d = 2 * (a[0] * (b[1] - c[1]) + b[0] * (c[1] - a[1]) + c[0] * (a[1] - b[1]))
+    ux = ((a @ a) * (b[1] - c[1]) + (b @ b) * (c[1] - a[1]) + (c @ c) * (a[1] - b[1])) / d
+    uy = ((a @ a) * (c[0] - b[0]) + (b @ b) * (a[0] - c[0]) + (c @ c) * (b[0] - a[0])) / d
+    radii = np.hypot(joints[:, 0] - ux, joints[:, 1] - uy)
+    np.testing.assert_allclose(radii, radii[0], rtol=1e-9)
+    assert self_clearance(joints) > 0.0
 
 
 def test_straight_candidate_is_the_chain_stretched_toward_the_target():

@@ -110,6 +110,47 @@ def test_finish_blocks_colliding_poses_and_keeps_unreachable_first():
     assert _finish((0.0, 5.0), obstacles=far, min_clearance=5.0).status is Status.BLOCKED
 
 
+CROSSED = np.array([(0.0, 0.0), (2.0, 0.0), (1.5, 1.0), (1.0, -1.0)])  # links 0 and 2 cross
+U_TURN = np.array([(0.0, 0.0), (2.0, 0.0), (2.0, 0.3), (0.0, 0.3)])  # links 0 and 2 apart by 0.3
+
+
+def _finish_pose(pose: np.ndarray, link_radius: float = 0.0, **kwargs):
+    problem = make_problem(pose, pose[-1], link_radius=link_radius, **kwargs)
+    return finish(problem, pose.copy(), solver="demo", iterations=1, tol=1e-9)
+
+
+def test_finish_blocks_a_reaching_pose_that_crosses_itself_and_says_why():
+    result = _finish_pose(CROSSED)
+    assert result.status is Status.BLOCKED
+    assert result.self_clearance == 0.0 and math.isinf(result.clearance)
+    assert "self-collision: links 0 and 2" in result.info["reason"]
+
+
+def test_finish_blocks_overlapping_link_capsules_but_not_separated_ones():
+    assert _finish_pose(U_TURN, 0.1).status is Status.REACHED
+    assert _finish_pose(U_TURN, 0.1).self_clearance == pytest.approx(0.1)
+    overlapping = _finish_pose(U_TURN, 0.16)
+    assert overlapping.status is Status.BLOCKED
+    assert overlapping.self_clearance == pytest.approx(-0.02)
+
+
+def test_finish_keeps_unreachable_and_not_converged_before_self_collision():
+    problem = make_problem(CROSSED, CROSSED[-1])
+    unreachable = finish(problem, CROSSED, solver="x", iterations=0, tol=1e-9, unreachable=True)
+    assert unreachable.status is Status.UNREACHABLE
+    short = finish(problem, CROSSED, solver="x", iterations=0, tol=1e-9, converged=False)
+    assert short.status is Status.NOT_CONVERGED
+
+
+def test_the_measured_reason_replaces_a_stale_one_and_a_declared_block_keeps_its_own():
+    problem = make_problem(CROSSED, CROSSED[-1])
+    info = {"reason": "mine"}
+    measured = finish(problem, CROSSED, solver="x", iterations=0, tol=1e-9, info=info)
+    assert measured.status is Status.BLOCKED and "self-collision" in measured.info["reason"]
+    declared = finish(problem, CROSSED, solver="x", iterations=0, tol=1e-9, info=info, blocked=True)
+    assert declared.info["reason"] == "mine"
+
+
 def test_finish_reports_infinite_clearance_without_obstacles():
     assert math.isinf(_finish((0.0, 5.0)).clearance)
 
@@ -168,7 +209,7 @@ def test_solve_rejects_bad_option_values_naming_expected_and_given(options, name
 
 def test_a_nan_clearance_is_never_reached(monkeypatch):
     # `gap < min_clearance` is False for NaN: the rule must ask for proof of a free pose.
-    import bezier_ik.problem as module
+    import bezier_ik.admissible as module
 
     problem = make_problem(PAPER_JOINTS, (0.0, 5.0), [Capsule.disc((3.0, 3.0), 0.1)])
     monkeypatch.setattr(module, "ClearanceFunction", lambda *args: lambda joints: math.nan)

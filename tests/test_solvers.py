@@ -119,4 +119,5 @@ def test_baselines_keep_links_and_base_and_reach_exactly_when_within_tol(
     if result.status is Status.UNREACHABLE:  # FK rounding can put the tip a hair beyond reach
         assert math.hypot(*target) > lengths.sum()
     else:
-        assert result.reached == (result.error <= BASELINE_TOL * lengths.sum())
+        close = result.error <= BASELINE_TOL * lengths.sum()
+        assert result.reached == (close and result.self_clearance > 0.0)
