@@ -14,6 +14,7 @@ from hypothesis import assume
 from hypothesis import strategies as st
 
 from bezier_ik.chain import forward_kinematics
+from bezier_ik.obstacles import segment_distances
 from bezier_ik.problem import Problem, make_problem
 
 ANGLES = st.floats(-math.pi, math.pi, allow_nan=False)
@@ -67,6 +68,22 @@ def has_free_pose(problem: Problem) -> bool:
     three links have no non-adjacent links.
     """
     return problem.n_links < 3 or problem.r_min + 1e-9 * problem.total < problem.distance
+
+
+def independent_self_gap(joints: np.ndarray, link_radius: float = 0.0) -> float:
+    """Smallest gap between non-adjacent link capsules, by numpy over every pair.
+
+    A code path apart from the solvers' own (Python floats with pruning): ``inf`` below three
+    links, every pair ``(i, j)`` with ``j >= i + 2`` measured, none skipped.
+    """
+    joints = np.asarray(joints, dtype=float)
+    n = len(joints) - 1
+    pairs = [(i, j) for i in range(n) for j in range(n) if j >= i + 2]
+    if not pairs:
+        return math.inf
+    i, j = np.array(pairs).T
+    d = segment_distances(joints[i], joints[i + 1], joints[j], joints[j + 1])
+    return float(d.min()) - 2.0 * link_radius
 
 
 def cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:

@@ -301,6 +301,19 @@ def test_the_floor_counts_as_an_obstacle(target):
     assert blocked.status is Status.BLOCKED and blocked.clearance < 0
 
 
+@pytest.mark.parametrize("target", [(0.06, 0.02), (0.0, 0.099)])
+def test_a_target_within_two_link_radii_of_the_base_is_blocked_at_once_with_the_reason(target):
+    result = solve(PAPER_JOINTS, target, link_radius=0.05)
+    assert result.status is Status.BLOCKED
+    assert "two link radii" in result.info["reason"]
+    assert len(result.info["attempts"]) <= 1
+
+
+def test_a_target_just_beyond_two_link_radii_is_searched_not_refused():
+    result = solve(PAPER_JOINTS, (0.0, 0.15), link_radius=0.05)
+    assert "two link radii" not in result.info.get("reason", "")
+
+
 def test_a_target_below_the_floor_is_blocked():
     result = solve(PAPER_JOINTS, (3.0, -0.5), obstacles=[Floor()])
     assert result.status is Status.BLOCKED

@@ -1,4 +1,7 @@
-"""Cyclic coordinate descent: reach, honest statuses, option checks."""
+"""Cyclic coordinate descent: convergence, budgets, obstacles measured (contract: elsewhere).
+
+The promises every solver shares are tested once, in test_solver_contract.py.
+"""
 
 from __future__ import annotations
 
@@ -7,9 +10,9 @@ import math
 import numpy as np
 import pytest
 
-from bezier_ik import SOLVERS, Capsule, InvalidOptionError, Status
+from bezier_ik import Capsule, Status
 from bezier_ik.ccd import ccd
-from bezier_ik.chain import forward_kinematics, link_lengths, stretched_pose
+from bezier_ik.chain import forward_kinematics, link_lengths
 from bezier_ik.scenes import PAPER_JOINTS, PAPER_TARGETS
 
 LENGTHS = link_lengths(PAPER_JOINTS)
@@ -22,10 +25,6 @@ def _self_blocked(result) -> bool:
         and result.self_clearance <= 0.0
         and "self-collision" in result.info["reason"]
     )
-
-
-def test_registered_under_its_name():
-    assert SOLVERS["ccd"] is ccd
 
 
 @pytest.mark.parametrize("target", PAPER_TARGETS.tolist())
@@ -54,14 +53,6 @@ def test_one_sweep_budget_is_not_converged_not_reached():
     assert result.error > 1e-6
 
 
-def test_target_beyond_reach_is_unreachable_with_arm_stretched_toward_it():
-    target = np.array([-6.0, 8.0])
-    result = ccd(PAPER_JOINTS, target)
-    assert result.status is Status.UNREACHABLE
-    np.testing.assert_allclose(result.joints, stretched_pose(np.zeros(2), LENGTHS, target / 10))
-    assert result.error == pytest.approx(5.0)
-
-
 def test_inner_disc_target_is_unreachable_with_best_folded_pose():
     target = np.array([0.5, 0.2])
     result = ccd([(0.0, 0.0), (0.0, 3.0), (0.0, 4.0)], target)
@@ -77,22 +68,3 @@ def test_obstacles_are_measured_not_avoided():
     np.testing.assert_array_equal(result.joints, plain.joints)
     assert result.clearance < 0
     assert result.status is Status.BLOCKED
-
-
-def test_unknown_option_raises_naming_valid_options():
-    with pytest.raises(InvalidOptionError, match="max_iter"):
-        ccd(PAPER_JOINTS, (3.0, 2.0), damping=0.1)
-
-
-@pytest.mark.parametrize("bad", [{"tol": -1.0}, {"tol": math.nan}, {"max_iter": 0}])
-def test_bad_option_values_raise(bad):
-    with pytest.raises(InvalidOptionError):
-        ccd(PAPER_JOINTS, (3.0, 2.0), **bad)
-
-
-def test_result_owns_its_arrays_and_leaves_input_alone():
-    start = np.array(PAPER_JOINTS)
-    result = ccd(start, (3.0, 2.0))
-    np.testing.assert_array_equal(start, PAPER_JOINTS)
-    assert not np.shares_memory(result.joints, start)
-    assert not result.joints.flags.writeable

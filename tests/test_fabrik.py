@@ -1,4 +1,7 @@
-"""FABRIK and FABRIK with obstacle avoidance: reach, honest statuses, option checks."""
+"""FABRIK and FABRIK with obstacles: convergence, budgets, obstacle avoidance.
+
+The promises every solver shares are tested once, in test_solver_contract.py.
+"""
 
 from __future__ import annotations
 
@@ -7,8 +10,8 @@ import math
 import numpy as np
 import pytest
 
-from bezier_ik import SOLVERS, Capsule, Floor, InvalidOptionError, Status
-from bezier_ik.chain import forward_kinematics, link_lengths, stretched_pose
+from bezier_ik import Capsule, Floor, InvalidOptionError, Status
+from bezier_ik.chain import forward_kinematics, link_lengths
 from bezier_ik.fabrik import fabrik, fabrik_obstacles
 from bezier_ik.scenes import PAPER_JOINTS, PAPER_OBSTACLE_SCENES, PAPER_TARGETS
 
@@ -33,11 +36,6 @@ def _random_targets(seed: int, count: int) -> np.ndarray:
             for _ in range(count)
         ]
     )
-
-
-@pytest.mark.parametrize("name", SOLVES)
-def test_registered_under_its_name(name):
-    assert SOLVERS[name] is SOLVES[name]
 
 
 @pytest.mark.parametrize("name", SOLVES)
@@ -70,15 +68,6 @@ def test_one_iteration_budget_is_not_converged_not_reached(name):
 
 
 @pytest.mark.parametrize("name", SOLVES)
-def test_target_beyond_reach_is_unreachable_with_arm_stretched_toward_it(name):
-    target = np.array([6.0, 8.0])
-    result = SOLVES[name](PAPER_JOINTS, target)
-    assert result.status is Status.UNREACHABLE
-    np.testing.assert_allclose(result.joints, stretched_pose(np.zeros(2), LENGTHS, target / 10))
-    assert result.error == pytest.approx(10.0 - 5.0)
-
-
-@pytest.mark.parametrize("name", SOLVES)
 def test_target_exactly_at_full_reach_is_reached_exactly(name):
     result = SOLVES[name](PAPER_JOINTS, (4.0, 3.0))
     assert result.status is Status.REACHED
@@ -94,28 +83,6 @@ def test_inner_disc_target_is_unreachable_with_best_folded_pose(name):
     assert result.status is Status.UNREACHABLE
     assert result.link_error <= 1e-12
     assert result.error == pytest.approx(2.0 - math.hypot(*target), abs=1e-6)
-
-
-@pytest.mark.parametrize("name", SOLVES)
-def test_unknown_option_raises_naming_valid_options(name):
-    with pytest.raises(InvalidOptionError, match="max_iter"):
-        SOLVES[name](PAPER_JOINTS, (3.0, 2.0), tolerance=1e-3)
-
-
-@pytest.mark.parametrize("name", SOLVES)
-@pytest.mark.parametrize("bad", [{"tol": 0.0}, {"tol": "x"}, {"max_iter": 0}, {"max_iter": 2.5}])
-def test_bad_option_values_raise(name, bad):
-    with pytest.raises(InvalidOptionError):
-        SOLVES[name](PAPER_JOINTS, (3.0, 2.0), **bad)
-
-
-@pytest.mark.parametrize("name", SOLVES)
-def test_result_owns_its_arrays_and_leaves_input_alone(name):
-    start = np.array(PAPER_JOINTS)
-    result = SOLVES[name](start, (3.0, 2.0))
-    np.testing.assert_array_equal(start, PAPER_JOINTS)
-    assert not np.shares_memory(result.joints, start)
-    assert not result.joints.flags.writeable
 
 
 def test_plain_fabrik_reports_blocked_when_reached_pose_hits_paper_obstacle():

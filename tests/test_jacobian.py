@@ -1,4 +1,7 @@
-"""Jacobian transpose, pseudo-inverse and damped least squares: reach, clamps, honesty."""
+"""Jacobian transpose, pseudo-inverse and DLS: reach, clamps, damping, scaling.
+
+The promises every solver shares are tested once, in test_solver_contract.py.
+"""
 
 from __future__ import annotations
 
@@ -7,8 +10,8 @@ import math
 import numpy as np
 import pytest
 
-from bezier_ik import SOLVERS, InvalidOptionError, Status
-from bezier_ik.chain import forward_kinematics, link_lengths, relative_angles, stretched_pose
+from bezier_ik import InvalidOptionError, Status
+from bezier_ik.chain import forward_kinematics, link_lengths, relative_angles
 from bezier_ik.jacobian import jacobian_dls, jacobian_pinv, jacobian_transpose
 from bezier_ik.scenes import PAPER_JOINTS, PAPER_TARGETS
 
@@ -23,11 +26,6 @@ DEFAULT_MAX_ANGLE = {
     "jacobian-pinv": math.radians(5),
     "jacobian-dls": math.radians(45),
 }
-
-
-@pytest.mark.parametrize("name", SOLVES)
-def test_registered_under_its_name(name):
-    assert SOLVERS[name] is SOLVES[name]
 
 
 @pytest.mark.parametrize("name", SOLVES)
@@ -79,17 +77,6 @@ def test_custom_max_angle_bounds_each_step(name):
 
 
 @pytest.mark.parametrize("name", SOLVES)
-def test_target_beyond_reach_is_unreachable_with_arm_stretched_toward_it(name):
-    target = np.array([0.0, -7.0])
-    result = SOLVES[name](PAPER_JOINTS, target)
-    assert result.status is Status.UNREACHABLE
-    np.testing.assert_allclose(
-        result.joints, stretched_pose(np.zeros(2), LENGTHS, np.array([0.0, -1.0])), atol=1e-15
-    )
-    assert result.iterations == 0
-
-
-@pytest.mark.parametrize("name", SOLVES)
 def test_inner_disc_target_is_unreachable_and_pose_improves(name):
     target = np.array([0.5, 0.2])
     joints = [(0.0, 0.0), (0.0, 3.0), (0.0, 4.0)]
@@ -110,16 +97,10 @@ def test_straight_arm_asked_to_shorten_stalls_honestly(name):
 
 
 @pytest.mark.parametrize("name", SOLVES)
-def test_unknown_option_raises_naming_valid_options(name):
-    with pytest.raises(InvalidOptionError, match="max_step"):
-        SOLVES[name](PAPER_JOINTS, (3.0, 2.0), lam=0.1)
-
-
-@pytest.mark.parametrize("name", SOLVES)
 @pytest.mark.parametrize(
-    "bad", [{"tol": 0.0}, {"max_iter": -1}, {"max_step": 0.0}, {"max_angle": 4.0}]
+    "bad", [{"max_step": 0.0}, {"max_step": -1.0}, {"max_angle": 4.0}, {"max_angle": 0.0}]
 )
-def test_bad_common_option_values_raise(name, bad):
+def test_bad_step_clamps_are_refused(name, bad):
     with pytest.raises(InvalidOptionError):
         SOLVES[name](PAPER_JOINTS, (3.0, 2.0), **bad)
 
@@ -145,15 +126,6 @@ def test_heavier_damping_takes_more_steps():
     heavy = jacobian_dls(PAPER_JOINTS, (4.5, 1.5), damping=1.0)
     assert light.reached and heavy.reached
     assert heavy.iterations > light.iterations
-
-
-@pytest.mark.parametrize("name", SOLVES)
-def test_result_owns_its_arrays_and_leaves_input_alone(name):
-    start = np.array(PAPER_JOINTS)
-    result = SOLVES[name](start, (3.0, 2.0))
-    np.testing.assert_array_equal(start, PAPER_JOINTS)
-    assert not np.shares_memory(result.joints, start)
-    assert not result.joints.flags.writeable
 
 
 BENT = forward_kinematics((0.0, 0.0), np.ones(5), [0.3, -0.2, 0.4, 0.1, -0.3])
