@@ -69,6 +69,7 @@ class Admissible:
     def __init__(self, problem: Problem, min_clearance: float = 0.0) -> None:
         self.min_clearance = float(min_clearance)
         self.link_radius = problem.link_radius
+        self.base = tuple(problem.base.tolist())
         self.field = (
             ClearanceFunction(problem.obstacles, problem.link_radius) if problem.obstacles else None
         )
@@ -106,6 +107,15 @@ class Admissible:
                 + f" (self-clearance {self_gap:.3g})"
             )
         return Measure(gap, self_gap, (i, j), reason is None, reason)
+
+    def first_link_ok(self, x: float, y: float) -> bool:
+        """Whether the first link alone, from the base to joint 1 at ``(x, y)``, passes.
+
+        A cheap necessary condition that lets a search skip hopeless first-link directions.
+        """
+        if self.field is None:
+            return True
+        return self.field(np.array([self.base, (x, y)])) >= self.min_clearance
 
     def deficit(self, m: Measure) -> float:
         """How far a pose is from admissible [link units]; <= 0 when it is (within ties).

@@ -18,34 +18,48 @@ Search order (the documented selection rule):
    direction stops once it has left the interval of P1 positions where the parabola holds
    the chain.
 3. The same on the reflected side (the paper's reflection), unless the side was fixed.
+4. Anchored poses (:mod:`bezier_ik.anchor`): the first link turned from the default pose's
+   direction by ``0, +ANCHOR_STEP, -ANCHOR_STEP, +2 ANCHOR_STEP, ...`` (36 directions), the
+   rest of the chain on an exact curve bending away from the base, then to the other side
+   (unless the side was fixed); directions whose first link alone collides are skipped, and
+   the first admissible pose is taken. This finds the poses near the base that stand clear of
+   a floor and of themselves, where every curve through base and target dips under the floor.
 
-The first shift size that yields an admissible pose decides: the admissible pose closest to
-the unobstructed one in P1's position, ties broken as above. With no admissible pose the
+In stages 2-3 the first shift size that yields an admissible pose decides: the admissible
+pose closest to the unobstructed one in P1's position, ties broken as above. The work is
+bounded: at most ``2 (2 + 2 MAX_SHIFT / SHIFT_STEP + 2)`` candidates in stages 1-3 and
+``2 pi / ANCHOR_STEP`` directions of two curves each in stage 4. With no admissible pose the
 status is ``BLOCKED`` and the pose is the least-violating candidate (smallest
 :meth:`~bezier_ik.admissible.Admissible.deficit`). Targets or bases inside an obstacle, and
 targets closer to the base than two link radii on chains of three or more links (the first
 and last links would overlap whatever the pose), are ``BLOCKED`` at once, with the reason in
-``info``. Rejected candidates are listed in ``info["attempts"]``.
+``info``. Rejected candidates of stages 1-3 are listed in ``info["attempts"]``; the number of
+all rejected candidates is ``info["rejected"]``.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from .admissible import Admissible, Measure
+from .anchor import anchored_candidate, first_link_angle
 from .families import arc_candidate, candidate_result, fold_candidate, quadratic_candidate
 from .frame import Candidate
 from .obstacles import Floor, point_segment_distance
 from .problem import Problem
 from .result import IKResult
 
-__all__ = ["MAX_SHIFT", "SHIFT_STEP", "hopeless", "search_pose"]
+__all__ = ["ANCHOR_STEP", "MAX_SHIFT", "SHIFT_STEP", "hopeless", "search_pose"]
 
 SHIFT_STEP = 0.1
 """Step of P1's shift along the base->target line, as a fraction of the distance."""
 
 MAX_SHIFT = 1.5
 """Largest shift of P1 from its default position, as a fraction of the distance."""
+
+ANCHOR_STEP = math.radians(10.0)
+"""Step of the first link's direction in the anchored stage [rad] (36 directions a turn)."""
 
 
 def hopeless(problem: Problem, check: Admissible) -> str | None:
@@ -73,6 +87,7 @@ class _Search:
         self.check = check
         self.evaluations = evaluations
         self.attempts: list[dict[str, Any]] = []
+        self.rejected = 0
         self.default = default
         self.best = default
         self.best_measure = check.measure(default.joints)
@@ -85,19 +100,21 @@ class _Search:
             return None
         return self.check.measure(cand.joints)
 
-    def reject(self, cand: Candidate, m: Measure, label: str) -> None:
-        """Record a candidate that is not taken, and keep the least-violating one."""
-        self.attempts.append(
-            {
-                "joints": cand.joints,
-                "control_points": cand.control_points,
-                "clearance": m.clearance,
-                "self_clearance": m.self_clearance,
-                "curve": cand.curve,
-                "label": label,
-                "reason": m.reason,
-            }
-        )
+    def reject(self, cand: Candidate, m: Measure, label: str, *, record: bool = True) -> None:
+        """Note a candidate that is not taken (listed if ``record``); keep the least-violating."""
+        self.rejected += 1
+        if record:
+            self.attempts.append(
+                {
+                    "joints": cand.joints,
+                    "control_points": cand.control_points,
+                    "clearance": m.clearance,
+                    "self_clearance": m.self_clearance,
+                    "curve": cand.curve,
+                    "label": label,
+                    "reason": m.reason,
+                }
+            )
         deficit = self.check.deficit(m)
         if deficit < self.best_deficit:
             self.best, self.best_measure, self.best_deficit = cand, m, deficit
@@ -178,6 +195,46 @@ def _shift_stage(
     return None
 
 
+def _anchor_stage(
+    search: _Search, sides: tuple[int, ...], along: float, curve: str, max_iter: int
+) -> tuple[Candidate, str] | None:
+    """Turn the first link from the default's direction: 0, +step, -step, +2 step, ...
+
+    A direction whose first link alone is not admissible is skipped at once. Otherwise the
+    rest of the chain is laid on a curve bending away from the base first (the pose is then
+    the first link plus a convex polygon beyond it), then to the other side, unless the side
+    is fixed; the first admissible pose is taken. Rejected anchored poses are counted, not
+    listed (there can be many).
+    """
+    problem = search.problem
+    check = search.check
+    start = first_link_angle(search.default.joints)
+    steps = round(math.pi / ANCHOR_STEP)
+    bx, by = problem.base.tolist()
+    tx, ty = problem.target.tolist()
+    d0 = float(problem.lengths[0])
+    for k in range(2 * steps):
+        angle = start + (k + 1) // 2 * ANCHOR_STEP * (1 if k % 2 else -1)
+        jx, jy = bx + d0 * math.cos(angle), by + d0 * math.sin(angle)
+        if not check.first_link_ok(jx, jy):
+            continue
+        # The side of the line joint 1 -> target away from the base.
+        away = -1 if (tx - jx) * (by - jy) - (ty - jy) * (bx - jx) > 0.0 else 1
+        for s in sorted(sides, key=lambda s: s != away):
+            cand = anchored_candidate(
+                problem, angle, s, along=along, curve=curve, max_iter=max_iter
+            )
+            m = search.measure(cand)
+            if m is None:
+                continue
+            degrees = math.degrees(math.remainder(angle, 2.0 * math.pi))
+            label = f"anchored angle={degrees:.1f}deg side={s:+d}"
+            if m.admissible:
+                return cand, label
+            search.reject(cand, m, label, record=False)
+    return None
+
+
 def search_pose(
     problem: Problem,
     default: Candidate,
@@ -211,7 +268,12 @@ def search_pose(
             evaluations=search.evaluations,
             tried=tried,
             blocked=blocked,
-            extra={"attempts": rejected, "default_free": default_free, **extra},
+            extra={
+                "attempts": rejected,
+                "rejected": search.rejected,
+                "default_free": default_free,
+                **extra,
+            },
         )
 
     default_free = search.best_measure.admissible
@@ -221,8 +283,13 @@ def search_pose(
     reason = hopeless(problem, check)
     if reason is not None:
         return result(default, blocked=True, reason=reason)
-    for s in (side,) if fixed_side else (side, -side):
+    sides = (side,) if fixed_side else (side, -side)
+    for s in sides:
         chosen = _shift_stage(search, s, _shift_groups(side, s, along, curve), max_iter)
+        if chosen is not None:
+            return result(chosen[0], chosen=chosen[1])
+    if problem.n_links >= 2:
+        chosen = _anchor_stage(search, sides, along, curve, max_iter)
         if chosen is not None:
             return result(chosen[0], chosen=chosen[1])
     return result(

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from bezier_ik import Capsule, Floor, Status, clearance, solve
-from bezier_ik.avoid import MAX_SHIFT, SHIFT_STEP
+from bezier_ik import Capsule, Floor, Status, clearance, self_clearance, solve
+from bezier_ik.avoid import ANCHOR_STEP, MAX_SHIFT, SHIFT_STEP
 from bezier_ik.chain import forward_kinematics, link_lengths
 from bezier_ik.obstacles import point_segment_distance
 from bezier_ik.problem import make_problem
@@ -355,3 +355,74 @@ def test_when_both_directions_of_the_deciding_shift_are_free_the_freer_one_wins(
     free = [a for a in result.info["attempts"] if a["clearance"] >= 0.0]
     assert free, "the other direction was free too: the rule had a choice to make"
     assert all(a["clearance"] <= result.clearance for a in free)
+
+
+# --------------------------------------------------------------------------- near the base, floor
+
+HARNESS_FLOOR = Floor(-0.1)  # the harness's floor under the paper's arm, link radius 0.05
+
+
+def _free_of_floor_and_itself(joints, link_radius=0.05) -> bool:
+    joints = np.asarray(joints)
+    floor_gap = float(joints[1:, 1].min()) - link_radius - HARNESS_FLOOR.height
+    return floor_gap >= 0.0 and self_clearance(joints, link_radius) > 0.0
+
+
+@pytest.mark.parametrize(
+    "target", [(0.0, 0.8), (0.05, 0.5), (0.3, 0.0), (-0.6, -0.02), (0.0, 0.15)]
+)
+def test_near_base_targets_over_the_floor_are_reached_clear_of_floor_and_itself(target):
+    # The arc and the fold through base and target dip under the floor or cross themselves
+    # here; the anchored stage stands the first link clear and curls the rest beyond it.
+    result = solve(PAPER_JOINTS, target, obstacles=[HARNESS_FLOOR], link_radius=0.05)
+    assert result.status is Status.REACHED, result.info.get("reason")
+    assert _free_of_floor_and_itself(result.joints)
+    _exact(PAPER_JOINTS, target, result.joints)
+
+
+def test_the_anchored_pose_is_named_and_its_curve_holds_the_rest_of_the_chain():
+    result = solve(PAPER_JOINTS, (0.0, 0.8), obstacles=[HARNESS_FLOOR], link_radius=0.05)
+    assert result.info["chosen"].startswith("anchored")
+    anchor = result.info["anchor"]
+    first = result.joints[1] - result.joints[0]
+    assert math.atan2(first[1], first[0]) == pytest.approx(anchor["angle"])
+    assert result.curve == anchor["curve"] in ("quadratic", "arc", "fold")
+    if result.control_points is not None:  # the curve starts at joint 1, not at the base
+        np.testing.assert_allclose(result.control_points[0], result.joints[1], atol=1e-12)
+
+
+def test_seeded_near_base_targets_over_the_floor_are_reached_unless_within_two_radii():
+    rng = np.random.default_rng(7)
+    reached = 0
+    count = 0
+    while count < 60:
+        target = rng.uniform(-1.0, 1.0, 2)
+        if math.hypot(*target) > 1.0 or target[1] - 0.05 <= HARNESS_FLOOR.height:
+            continue
+        count += 1
+        result = solve(PAPER_JOINTS, target, obstacles=[HARNESS_FLOOR], link_radius=0.05)
+        if result.status is Status.REACHED:
+            reached += 1
+            assert _free_of_floor_and_itself(result.joints)
+        else:  # honest: only where no pose can exist
+            assert result.status is Status.BLOCKED and math.hypot(*target) <= 0.1
+    assert reached >= 58
+
+
+def test_near_base_search_work_is_bounded():
+    # A tight ring of discs around the base: nothing fits; every stage runs to its end.
+    ring = [
+        Capsule.disc((0.9 * math.cos(a), 0.9 * math.sin(a)), 0.2) for a in np.linspace(0, 6.2, 24)
+    ]
+    result = solve(PAPER_JOINTS, (0.0, 0.5), obstacles=ring, link_radius=0.05)
+    assert result.status is Status.BLOCKED
+    shifts = 2 * int(round(MAX_SHIFT / SHIFT_STEP))
+    directions = int(round(2 * math.pi / ANCHOR_STEP))
+    assert result.info["rejected"] <= 2 * (2 + shifts + 2) + 2 * directions
+
+
+def test_without_the_floor_the_near_base_pose_is_the_unobstructed_arc():
+    free = solve(PAPER_JOINTS, (0.0, 0.8))
+    assert free.curve == "arc" and free.info["default_free"]
+    far = solve(PAPER_JOINTS, (0.0, 0.8), obstacles=[Floor(-5.0)], link_radius=0.05)
+    np.testing.assert_array_equal(far.joints, free.joints)

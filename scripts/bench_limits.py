@@ -1,0 +1,307 @@
+#!/usr/bin/env python3
+"""Benchmark admissible poses: self-collision, the floor near the base, joint limits, cost.
+
+Every figure is measured here from the returned joints (numpy segment distances over every
+link pair, the floor height, ``bezier_ik.relative_angles``), not read from the result, so the
+same script measures any checkout, including one whose solvers know nothing of
+self-collision or limits. Sets, all seeded:
+
+  self       random reachable targets (forward kinematics of uniform angles) on four chains,
+             no obstacles: the share of reaching poses that cross themselves (segments meet)
+             or touch (capsules of radius 0.05 overlap), per solver;
+  near-base  the paper's arm (five unit links up from (0, 0)) with the harness's link radius
+             0.05 and floor at y = -0.1, targets uniform in the disc of radius 1.0 (and the
+             annulus 0.3-1.5) above the floor: the share reached collision-free (REACHED and
+             measured free of the floor and of itself) and the false REACHED;
+  limits     targets by forward kinematics of random in-limit angles (a solution exists by
+             construction), the harness's ranges (base +-100 deg, others +-170 deg) and
+             +-60 deg on every joint: the share REACHED within the limits and the false
+             REACHED (REACHED but outside), per solver; a checkout whose solvers refuse
+             ``joint_limits`` is solved without them and its in-limit poses counted;
+  cost       per-call time of ``bezier`` on the same targets, and with ``--baseline`` the
+             same timing run by another interpreter/checkout in alternating rounds, with the
+             ratio.
+
+Usage:
+
+    .venv/bin/python scripts/bench_limits.py [--n 400] [--seed 0]
+        [--sets self,near-base,limits,cost] [--repeats 3]
+        [--baseline "PYTHONPATH=/work/main /work/main/.venv/bin/python"]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import shlex
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+import bezier_ik
+from bezier_ik import SOLVERS, Floor, forward_kinematics, relative_angles
+from bezier_ik.obstacles import segment_distances
+
+PAPER = forward_kinematics((0.0, 0.0), np.ones(5), np.zeros(5))
+CHAINS = {
+    "paper 5x1": np.ones(5),
+    "uneven": np.array([1.6, 0.4, 1.2, 0.7, 1.1]),
+    "dominant": np.array([2.5, 0.6, 0.8, 0.5]),
+    "8 links": np.full(8, 0.625),
+}
+LINK_RADIUS = 0.05
+FLOOR = -0.1
+ARM5 = np.radians([[-100.0, 100.0]] + [[-170.0, 170.0]] * 4)
+SIXTY = np.radians([[-60.0, 60.0]] * 5)
+LIMIT_TOL = 1e-9  # [rad]
+PAPER_FAST = {"n": 1001, "k": 200}  # paper modes at reduced n, k: the same rule, 10x faster
+
+
+# --------------------------------------------------------------------------- measurements
+
+
+def self_distance(joints: np.ndarray) -> float:
+    """Smallest distance between non-adjacent link segments (inf below three links)."""
+    n = len(joints) - 1
+    pairs = [(i, j) for i in range(n) for j in range(i + 2, n)]
+    if not pairs:
+        return math.inf
+    i, j = np.array(pairs).T
+    return float(segment_distances(joints[i], joints[i + 1], joints[j], joints[j + 1]).min())
+
+
+def floor_gap(joints: np.ndarray) -> float:
+    return float(joints[1:, 1].min()) - LINK_RADIUS - FLOOR
+
+
+def limit_excess(joints: np.ndarray, limits: np.ndarray) -> float:
+    angles = relative_angles(joints)
+    return float(np.max(np.maximum(limits[:, 0] - angles, angles - limits[:, 1])))
+
+
+def takes_limits(name: str) -> bool:
+    try:
+        SOLVERS[name](PAPER, (3.0, 2.0), joint_limits=ARM5.tolist())
+    except bezier_ik.BezierIKError:
+        return False
+    return True
+
+
+def options_for(name: str) -> dict:
+    return dict(PAPER_FAST) if name.startswith("bezier-paper") else {}
+
+
+# --------------------------------------------------------------------------- target sets
+
+
+def fk_targets(rng, lengths, n, limits=None):
+    low, high = (-np.pi, np.pi) if limits is None else (limits[:, 0], limits[:, 1])
+    angles = rng.uniform(low, high, (n, len(lengths)))
+    return [forward_kinematics((0.0, 0.0), lengths, a)[-1] for a in angles]
+
+
+def near_base_targets(rng, n, r_lo, r_hi):
+    out = []
+    while len(out) < n:
+        p = rng.uniform(-r_hi, r_hi, 2)
+        if r_lo <= math.hypot(*p) <= r_hi and p[1] - LINK_RADIUS > FLOOR:
+            out.append(p)
+    return out
+
+
+# --------------------------------------------------------------------------- sets
+
+
+def bench_self(args) -> None:
+    print("\n## self: reaching poses that cross or touch themselves (no obstacles)")
+    print(f"{args.n} targets per chain, chains: {', '.join(CHAINS)}; touching = capsules of")
+    print(f"radius {LINK_RADIUS} overlap; 'reaching' = tip and links within 1e-6 (paper modes")
+    print("1e-2, their accuracy) whatever the status\n")
+    print("| solver | REACHED | reaching | crossing (of reaching) | touching (of reaching) |")
+    print("|---|---:|---:|---:|---:|")
+    rng = np.random.default_rng(args.seed)
+    sets = {c: fk_targets(rng, lengths, args.n) for c, lengths in CHAINS.items()}
+    for name in SOLVERS:
+        reached = reaching = crossing = touching = total = 0
+        for chain, lengths in CHAINS.items():
+            start = forward_kinematics((0.0, 0.0), lengths, np.zeros(len(lengths)))
+            for target in sets[chain]:
+                r = SOLVERS[name](start, target, **options_for(name))
+                total += 1
+                reached += r.status.value == "reached"
+                tol = 1e-2 if name.startswith("bezier-paper") else 1e-6
+                if math.dist(r.joints[-1], target) > tol or r.link_error > tol:
+                    continue
+                reaching += 1
+                d = self_distance(np.asarray(r.joints))
+                crossing += d == 0.0
+                touching += d < 2.0 * LINK_RADIUS
+        print(
+            f"| {name} | {reached / total:.1%} | {reaching / total:.1%} | "
+            f"{crossing / max(reaching, 1):.2%} | {touching / max(reaching, 1):.2%} |"
+        )
+
+
+def bench_near_base(args) -> None:
+    print("\n## near-base: the paper's arm over the floor (y = -0.1, link radius 0.05)")
+    print("collision-free = REACHED and, measured here, floor gap >= 0 and no overlapping")
+    print("non-adjacent capsules; false REACHED = REACHED but not collision-free\n")
+    print("| targets | n | bezier collision-free | bezier false REACHED | BLOCKED | other |")
+    print("|---|---:|---:|---:|---:|---:|")
+    for r_lo, r_hi in ((0.0, 1.0), (0.3, 1.5)):
+        rng = np.random.default_rng(args.seed + 1)
+        targets = near_base_targets(rng, args.n, r_lo, r_hi)
+        free = false = blocked = other = 0
+        for t in targets:
+            r = SOLVERS["bezier"](PAPER, t, obstacles=[Floor(FLOOR)], link_radius=LINK_RADIUS)
+            j = np.asarray(r.joints)
+            ok = floor_gap(j) >= 0.0 and self_distance(j) - 2 * LINK_RADIUS > 0.0
+            status = r.status.value
+            free += status == "reached" and ok
+            false += status == "reached" and not ok
+            blocked += status == "blocked"
+            other += status not in ("reached", "blocked")
+        n = len(targets)
+        print(
+            f"| {r_lo}-{r_hi} from the base | {n} | {free / n:.1%} | {false / n:.1%} | "
+            f"{blocked / n:.1%} | {other / n:.1%} |"
+        )
+
+
+def bench_limits(args) -> None:
+    print("\n## limits: targets from random in-limit angles (a solution exists)")
+    print("within = REACHED and every relative angle within its limits (measured here)\n")
+    print("| solver | limits | given to solver | within | false REACHED | REACHED | median [us] |")
+    print("|---|---|---|---:|---:|---:|---:|")
+    for label, limits in (("arm5 +-100/170", ARM5), ("+-60 all", SIXTY)):
+        rng = np.random.default_rng(args.seed + 2)
+        targets = fk_targets(rng, np.ones(5), args.n, limits)
+        for name in SOLVERS:
+            given = takes_limits(name)
+            opts = options_for(name)
+            if given:
+                opts["joint_limits"] = limits.tolist()
+            within = false = reached = 0
+            times = []
+            for t in targets:
+                t0 = time.perf_counter()
+                r = SOLVERS[name](PAPER, t, **opts)
+                times.append(time.perf_counter() - t0)
+                ok = limit_excess(np.asarray(r.joints), limits) <= LIMIT_TOL
+                is_reached = r.status.value == "reached"
+                reached += is_reached
+                within += is_reached and ok
+                false += is_reached and not ok
+            n = len(targets)
+            print(
+                f"| {name} | {label} | {'yes' if given else 'no'} | {within / n:.1%} | "
+                f"{false / n:.1%} | {reached / n:.1%} | {np.median(times) * 1e6:.0f} |"
+            )
+
+
+# --------------------------------------------------------------------------- cost
+
+
+def cost_workloads(n: int, seed: int) -> dict[str, list]:
+    rng = np.random.default_rng(seed + 3)
+    return {
+        "free space": [(t, ()) for t in fk_targets(rng, np.ones(5), n)],
+        "free space + floor": [(t, (Floor(FLOOR),)) for t in fk_targets(rng, np.ones(5), n)],
+        "near base + floor": [(t, (Floor(FLOOR),)) for t in near_base_targets(rng, n, 0.0, 1.0)],
+    }
+
+
+def time_workloads(n: int, seed: int, rounds: int) -> dict[str, float]:
+    """Per-call time of bezier [s], the median over rounds of each round's mean."""
+    work = cost_workloads(n, seed)
+    out = {}
+    for name, items in work.items():
+        means = []
+        for _ in range(rounds):
+            t0 = time.perf_counter()
+            for target, obstacles in items:
+                SOLVERS["bezier"](PAPER, target, obstacles=obstacles, link_radius=LINK_RADIUS)
+            means.append((time.perf_counter() - t0) / len(items))
+        out[name] = float(np.median(means))
+    return out
+
+
+def bench_cost(args) -> None:
+    print("\n## cost: bezier per call (paper arm, link radius 0.05)")
+    rounds = 5
+    print(f"{args.n} targets per workload, median of {rounds} rounds (each round: every target")
+    print("once), this checkout and the baseline alternating in the same run\n")
+    mine: list[dict[str, float]] = []
+    base: list[dict[str, float]] = []
+    for _ in range(args.repeats):
+        mine.append(time_workloads(args.n, args.seed, rounds))
+        if args.baseline:
+            cmd = shlex.split(args.baseline)
+            env = dict(os.environ)
+            while cmd and "=" in cmd[0]:
+                key, value = cmd.pop(0).split("=", 1)
+                env[key] = value
+            out = subprocess.run(
+                [*cmd, os.path.abspath(__file__), "--time-only", "--n", str(args.n),
+                 "--seed", str(args.seed)],
+                env=env, capture_output=True, text=True, check=True,
+            )  # fmt: skip
+            base.append(json.loads(out.stdout.strip().splitlines()[-1]))
+    print("| workload | this [us] | baseline [us] | ratio this / baseline |")
+    print("|---|---:|---:|---:|")
+    for name in mine[0]:
+        this = float(np.median([m[name] for m in mine]))
+        if base:
+            other = float(np.median([b[name] for b in base]))
+            print(f"| {name} | {this * 1e6:.1f} | {other * 1e6:.1f} | {this / other:.2f} |")
+        else:
+            print(f"| {name} | {this * 1e6:.1f} | - | - |")
+
+
+# --------------------------------------------------------------------------- main
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--n", type=int, default=400, help="targets per set")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--sets", default="self,near-base,limits,cost")
+    parser.add_argument("--baseline", default="", help="interpreter command for the ratio")
+    parser.add_argument("--repeats", type=int, default=3, help="alternating timing repeats")
+    parser.add_argument("--time-only", action="store_true", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.time_only:
+        print(json.dumps(time_workloads(args.n, args.seed, 5)))
+        return
+    try:
+        rev = subprocess.run(
+            ["git", "-C", os.path.dirname(bezier_ik.__file__), "rev-parse", "--short", "HEAD"],
+            capture_output=True, text=True, check=False,
+        ).stdout.strip()  # fmt: skip
+    except OSError:
+        rev = "?"
+    print("# bench_limits")
+    print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
+          f"{os.cpu_count()} CPUs, load {os.getloadavg()[0]:.1f}")  # fmt: skip
+    print(f"python {sys.version.split()[0]}, numpy {np.__version__}, bezier_ik from "
+          f"{os.path.dirname(bezier_ik.__file__)} ({rev})")  # fmt: skip
+    print(f"settings: n={args.n} per set, seed={args.seed}, sets={args.sets}, "
+          f"paper modes at n={PAPER_FAST['n']}, k={PAPER_FAST['k']}")  # fmt: skip
+    sets = args.sets.split(",")
+    for key, bench in (
+        ("self", bench_self),
+        ("near-base", bench_near_base),
+        ("limits", bench_limits),
+        ("cost", bench_cost),
+    ):
+        if key in sets:
+            bench(args)
+
+
+if __name__ == "__main__":
+    main()
