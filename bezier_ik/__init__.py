@@ -21,7 +21,8 @@ from .errors import (
     InvalidOptionError,
     InvalidTargetError,
 )
-from .fabrik import fabrik, fabrik_obstacles
+from .fabrik import fabrik
+from .fabrik_obstacles import fabrik_obstacles
 from .jacobian import jacobian_dls, jacobian_pinv, jacobian_transpose
 from .obstacles import Capsule, Floor, clearance
 from .paper import solve_paper_binary, solve_paper_linear

@@ -4,6 +4,8 @@ A pose is *admissible* when
 
 * its link capsules keep at least ``min_clearance`` from every obstacle (the floor's contact
   with the base joint excepted), and
+* every relative joint angle lies within its limits (:mod:`bezier_ik.limits`, to
+  :data:`~bezier_ik.limits.LIMIT_TOL`), when the problem has limits, and
 * no two non-adjacent link capsules overlap: a positive self-clearance
   (:mod:`bezier_ik.self_collision`; with ``link_radius = 0`` the links neither cross nor touch),
   and on chains of three or more links the target lies more than two link radii from the base
@@ -24,6 +26,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .limits import LIMIT_TOL, link_angles, wrap
 from .obstacles import ClearanceFunction
 from .self_collision import closest_pair
 
@@ -42,6 +45,8 @@ class Measure:
         self_clearance: Smallest gap between non-adjacent link capsules [link units]; ``inf``
             for chains of fewer than three links.
         self_pair: The two links attaining ``self_clearance`` (``(-1, -1)`` if none).
+        limit_excess: Largest amount by which a joint angle leaves its limits [rad]; negative
+            inside, ``-inf`` without limits.
         admissible: Whether every check passed.
         reason: The first failed check, in words; ``None`` when admissible.
     """
@@ -49,6 +54,7 @@ class Measure:
     clearance: float
     self_clearance: float
     self_pair: tuple[int, int]
+    limit_excess: float
     admissible: bool
     reason: str | None
 
@@ -70,6 +76,8 @@ class Admissible:
         self.min_clearance = float(min_clearance)
         self.link_radius = problem.link_radius
         self.base = tuple(problem.base.tolist())
+        self.limits = problem.limits
+        self.base_angle = problem.base_angle
         self.field = (
             ClearanceFunction(problem.obstacles, problem.link_radius) if problem.obstacles else None
         )
@@ -79,9 +87,11 @@ class Admissible:
         # is at most the target's distance from the base, so a target within two link radii
         # of the base has no admissible pose (whatever rounding leaves of the touch).
         self.impossible = None
-        if problem.n_links >= 3 and not problem.distance > 2.0 * problem.link_radius:
+        tx, ty = problem.target.tolist()
+        distance = math.hypot(tx - self.base[0], ty - self.base[1])
+        if problem.n_links >= 3 and not distance > 2.0 * problem.link_radius:
             self.impossible = (
-                f"self-collision: the target is {problem.distance:.3g} from the base, not more "
+                f"self-collision: the target is {distance:.3g} from the base, not more "
                 f"than two link radii ({2.0 * problem.link_radius:.3g}): the first and last "
                 "links would touch or overlap"
             )
@@ -90,6 +100,10 @@ class Admissible:
         """Measure a pose (m, 2) against every check."""
         rows = joints.tolist()
         gap = self.field(joints) if self.field is not None else math.inf
+        excess, joint = -math.inf, -1
+        if self.limits is not None:
+            angles = link_angles(rows, self.base_angle)
+            excess, joint = self.limits.excess(angles)
         distance, i, j = closest_pair(rows)
         self_gap = distance - 2.0 * self.link_radius
         reason = None
@@ -97,6 +111,12 @@ class Admissible:
             reason = (
                 f"collision: obstacle clearance {gap:.3g} below the required "
                 f"{self.min_clearance:.3g}"
+            )
+        elif not excess <= LIMIT_TOL:
+            low, high = self.limits.low[joint], self.limits.high[joint]
+            reason = (
+                f"joint limits: joint {joint} at {angles[joint]:.6g} rad, outside "
+                f"[{low:.6g}, {high:.6g}]"
             )
         elif self.impossible is not None:
             reason = self.impossible
@@ -106,13 +126,19 @@ class Admissible:
                 + ("cross or touch" if self.link_radius == 0.0 else "overlap")
                 + f" (self-clearance {self_gap:.3g})"
             )
-        return Measure(gap, self_gap, (i, j), reason is None, reason)
+        return Measure(gap, self_gap, (i, j), excess, reason is None, reason)
 
     def first_link_ok(self, x: float, y: float) -> bool:
         """Whether the first link alone, from the base to joint 1 at ``(x, y)``, passes.
 
-        A cheap necessary condition that lets a search skip hopeless first-link directions.
+        A cheap necessary condition that lets a search skip hopeless first-link directions:
+        the link's obstacle clearance and the first joint's limits.
         """
+        if self.limits is not None:
+            angle = wrap(math.atan2(y - self.base[1], x - self.base[0]) - self.base_angle)
+            low, high = self.limits.low[0], self.limits.high[0]
+            if not low - LIMIT_TOL <= angle <= high + LIMIT_TOL:
+                return False
         if self.field is None:
             return True
         return self.field(np.array([self.base, (x, y)])) >= self.min_clearance
@@ -120,10 +146,11 @@ class Admissible:
     def deficit(self, m: Measure) -> float:
         """How far a pose is from admissible [link units]; <= 0 when it is (within ties).
 
-        The largest of the obstacle shortfall and the self-overlap: the blocked search returns
-        the pose of smallest deficit, the least-violating one found.
+        The largest of the obstacle shortfall, the self-overlap and the limit excess (as an arc
+        of one mean link length): the blocked search returns the pose of smallest deficit,
+        the least-violating one found.
         """
-        values = (self.min_clearance - m.clearance, -m.self_clearance)
+        values = (self.min_clearance - m.clearance, -m.self_clearance, m.limit_excess * self.scale)
         if any(math.isnan(v) for v in values):
             return math.inf
         return max(values)

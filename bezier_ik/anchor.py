@@ -16,6 +16,7 @@ in :mod:`bezier_ik.avoid`, whose grid of angles is documented there.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -23,7 +24,13 @@ from .families import exact_candidates
 from .frame import Candidate
 from .problem import Problem
 
-__all__ = ["anchored_candidate", "first_link_angle"]
+if TYPE_CHECKING:
+    from .avoid import Search
+
+__all__ = ["ANCHOR_STEP", "anchor_stage", "anchored_candidate", "first_link_angle"]
+
+ANCHOR_STEP = math.radians(10.0)
+"""Step of the first link's direction in the anchored stage [rad] (36 directions a turn)."""
 
 
 def first_link_angle(joints: np.ndarray) -> float:
@@ -86,3 +93,43 @@ def anchored_candidate(
         cand.converged,
         info,
     )
+
+
+def anchor_stage(
+    search: Search, sides: tuple[int, ...], *, along: float, curve: str, max_iter: int
+) -> tuple[Candidate, str] | None:
+    """Turn the first link from the default's direction: 0, +step, -step, +2 step, ...
+
+    A direction whose first link alone is not admissible is skipped at once. Otherwise the
+    rest of the chain is laid on a curve bending away from the base first (the pose is then
+    the first link plus a convex polygon beyond it), then to the other side, unless the side
+    is fixed; the first admissible pose is taken. Rejected anchored poses are counted, not
+    listed (there can be many).
+    """
+    problem = search.problem
+    check = search.check
+    start = first_link_angle(search.default.joints)
+    steps = round(math.pi / ANCHOR_STEP)
+    bx, by = problem.base.tolist()
+    tx, ty = problem.target.tolist()
+    d0 = float(problem.lengths[0])
+    for k in range(2 * steps):
+        angle = start + (k + 1) // 2 * ANCHOR_STEP * (1 if k % 2 else -1)
+        jx, jy = bx + d0 * math.cos(angle), by + d0 * math.sin(angle)
+        if not check.first_link_ok(jx, jy):
+            continue
+        # The side of the line joint 1 -> target away from the base.
+        away = -1 if (tx - jx) * (by - jy) - (ty - jy) * (bx - jx) > 0.0 else 1
+        for s in sorted(sides, key=lambda s: s != away):
+            cand = anchored_candidate(
+                problem, angle, s, along=along, curve=curve, max_iter=max_iter
+            )
+            m = search.measure(cand)
+            if m is None:
+                continue
+            degrees = math.degrees(math.remainder(angle, 2.0 * math.pi))
+            label = f"anchored angle={degrees:.1f}deg side={s:+d}"
+            if m.admissible:
+                return cand, label
+            search.reject(cand, m, label, record=False)
+    return None

@@ -39,27 +39,25 @@ all rejected candidates is ``info["rejected"]``.
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
+import numpy as np
+
 from .admissible import Admissible, Measure
-from .anchor import anchored_candidate, first_link_angle
+from .anchor import ANCHOR_STEP, anchor_stage
 from .families import arc_candidate, candidate_result, fold_candidate, quadratic_candidate
 from .frame import Candidate
 from .obstacles import Floor, point_segment_distance
 from .problem import Problem
 from .result import IKResult
 
-__all__ = ["ANCHOR_STEP", "MAX_SHIFT", "SHIFT_STEP", "hopeless", "search_pose"]
+__all__ = ["ANCHOR_STEP", "MAX_SHIFT", "SHIFT_STEP", "Search", "hopeless", "search_pose"]
 
 SHIFT_STEP = 0.1
 """Step of P1's shift along the base->target line, as a fraction of the distance."""
 
 MAX_SHIFT = 1.5
 """Largest shift of P1 from its default position, as a fraction of the distance."""
-
-ANCHOR_STEP = math.radians(10.0)
-"""Step of the first link's direction in the anchored stage [rad] (36 directions a turn)."""
 
 
 def hopeless(problem: Problem, check: Admissible) -> str | None:
@@ -77,8 +75,11 @@ def hopeless(problem: Problem, check: Admissible) -> str | None:
     return check.impossible
 
 
-class _Search:
-    """What one search has seen: evaluations spent, rejected attempts, the least-violating."""
+class Search:
+    """What one search has seen: evaluations spent, rejected attempts, the least-violating.
+
+    Shared by the stages of :func:`search_pose` (and :func:`bezier_ik.anchor.anchor_stage`).
+    """
 
     def __init__(
         self, problem: Problem, check: Admissible, default: Candidate, evaluations: int
@@ -91,7 +92,14 @@ class _Search:
         self.default = default
         self.best = default
         self.best_measure = check.measure(default.joints)
-        self.best_deficit = check.deficit(self.best_measure)
+        self._best_deficit: float | None = None  # computed on the first rejection only
+
+    @property
+    def best_deficit(self) -> float:
+        """The least-violating pose's deficit (see :meth:`Admissible.deficit`)."""
+        if self._best_deficit is None:
+            self._best_deficit = self.check.deficit(self.best_measure)
+        return self._best_deficit
 
     def measure(self, cand: Candidate) -> Measure | None:
         """Count a candidate's work; its measure, or None when the family has no pose."""
@@ -117,7 +125,7 @@ class _Search:
             )
         deficit = self.check.deficit(m)
         if deficit < self.best_deficit:
-            self.best, self.best_measure, self.best_deficit = cand, m, deficit
+            self.best, self.best_measure, self._best_deficit = cand, m, deficit
 
     def pick(self, found: list[tuple[Measure, Candidate, str]]) -> tuple[Candidate, str] | None:
         """The freest of a group's admissible poses (the others become attempts), or None."""
@@ -153,7 +161,7 @@ def _shift_groups(side: int, s: int, along: float, curve: str) -> list[list[tupl
 
 
 def _shift_stage(
-    search: _Search, s: int, groups: list[list[tuple]], max_iter: int
+    search: Search, s: int, groups: list[list[tuple]], max_iter: int
 ) -> tuple[Candidate, str] | None:
     """Run one side's groups; the first group with an admissible pose decides."""
     problem = search.problem
@@ -195,46 +203,6 @@ def _shift_stage(
     return None
 
 
-def _anchor_stage(
-    search: _Search, sides: tuple[int, ...], along: float, curve: str, max_iter: int
-) -> tuple[Candidate, str] | None:
-    """Turn the first link from the default's direction: 0, +step, -step, +2 step, ...
-
-    A direction whose first link alone is not admissible is skipped at once. Otherwise the
-    rest of the chain is laid on a curve bending away from the base first (the pose is then
-    the first link plus a convex polygon beyond it), then to the other side, unless the side
-    is fixed; the first admissible pose is taken. Rejected anchored poses are counted, not
-    listed (there can be many).
-    """
-    problem = search.problem
-    check = search.check
-    start = first_link_angle(search.default.joints)
-    steps = round(math.pi / ANCHOR_STEP)
-    bx, by = problem.base.tolist()
-    tx, ty = problem.target.tolist()
-    d0 = float(problem.lengths[0])
-    for k in range(2 * steps):
-        angle = start + (k + 1) // 2 * ANCHOR_STEP * (1 if k % 2 else -1)
-        jx, jy = bx + d0 * math.cos(angle), by + d0 * math.sin(angle)
-        if not check.first_link_ok(jx, jy):
-            continue
-        # The side of the line joint 1 -> target away from the base.
-        away = -1 if (tx - jx) * (by - jy) - (ty - jy) * (bx - jx) > 0.0 else 1
-        for s in sorted(sides, key=lambda s: s != away):
-            cand = anchored_candidate(
-                problem, angle, s, along=along, curve=curve, max_iter=max_iter
-            )
-            m = search.measure(cand)
-            if m is None:
-                continue
-            degrees = math.degrees(math.remainder(angle, 2.0 * math.pi))
-            label = f"anchored angle={degrees:.1f}deg side={s:+d}"
-            if m.admissible:
-                return cand, label
-            search.reject(cand, m, label, record=False)
-    return None
-
-
 def search_pose(
     problem: Problem,
     default: Candidate,
@@ -255,9 +223,24 @@ def search_pose(
     ``evaluations`` counts the residual evaluations already spent on ``default`` and on the
     families tried before it (``tried``); the result's ``iterations`` adds the search's own.
     """
-    search = _Search(problem, check, default, evaluations)
+    if default.joints[0].tolist() != problem.base.tolist():
+        # The base is fixed exactly in the result: measure that very pose, once.
+        joints = np.array(default.joints)
+        joints[0] = problem.base
+        default = Candidate(
+            joints,
+            default.curve,
+            default.control_points,
+            default.weight,
+            default.evaluations,
+            default.converged,
+            default.info,
+        )
+    search = Search(problem, check, default, evaluations)
 
-    def result(cand: Candidate, *, blocked: bool = False, **extra: Any) -> IKResult:
+    def result(
+        cand: Candidate, *, blocked: bool = False, measure: Measure | None = None, **extra: Any
+    ) -> IKResult:
         rejected = tuple(a for a in search.attempts if a["joints"] is not cand.joints)
         return candidate_result(
             problem,
@@ -268,6 +251,7 @@ def search_pose(
             evaluations=search.evaluations,
             tried=tried,
             blocked=blocked,
+            measure=measure,
             extra={
                 "attempts": rejected,
                 "rejected": search.rejected,
@@ -278,7 +262,7 @@ def search_pose(
 
     default_free = search.best_measure.admissible
     if default_free:
-        return result(default)
+        return result(default, measure=search.best_measure)
     search.reject(default, search.best_measure, f"default side={side:+d} along={along:g}")
     reason = hopeless(problem, check)
     if reason is not None:
@@ -289,7 +273,7 @@ def search_pose(
         if chosen is not None:
             return result(chosen[0], chosen=chosen[1])
     if problem.n_links >= 2:
-        chosen = _anchor_stage(search, sides, along, curve, max_iter)
+        chosen = anchor_stage(search, sides, along=along, curve=curve, max_iter=max_iter)
         if chosen is not None:
             return result(chosen[0], chosen=chosen[1])
     return result(

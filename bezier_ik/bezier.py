@@ -56,7 +56,15 @@ from .families import (
     folded_candidate,
     straight_candidate,
 )
-from .problem import Problem, finish, make_problem, option, unknown_options
+from .problem import (
+    LIMIT_OPTIONS,
+    Problem,
+    finish,
+    limit_options,
+    make_problem,
+    option,
+    unknown_options,
+)
 from .result import IKResult
 
 __all__ = ["solve", "solve_exact"]
@@ -179,14 +187,19 @@ def solve(
         joints: Current joint positions (m, 2), m >= 2; row 0 is the fixed base [link units].
         target: Target position (2,) [link units].
         obstacles: :class:`~bezier_ik.Capsule` and :class:`~bezier_ik.Floor` obstacles; when the
-            default pose collides, P1 is searched for a collision-free exact pose.
+            default pose is not admissible (it collides, crosses itself, or leaves the joint
+            limits), P1, the side, the family and the first link's direction are searched
+            for an admissible exact pose (:mod:`bezier_ik.avoid`).
         link_radius: Radius of the link capsules for clearance [link units].
         **options: ``tol`` (tip and link tolerance for REACHED [link units], default 1e-12 times
             the chain length), ``max_iter`` (residual evaluations per root find, default 100),
             ``side`` ('auto', 'left', 'right'), ``p1_along`` (P1's position along the
             base->target line as a fraction of the distance, default 0.5), ``min_clearance``
             (clearance REACHED requires, >= 0 [link units], default 0), ``curve`` ('auto',
-            'quadratic', 'arc', 'fold': force one family), ``search`` (obstacle search on/off).
+            'quadratic', 'arc', 'fold': force one family), ``search`` (the pose search on/off),
+            ``joint_limits`` (one ``(low, high)`` pair per link on the relative angles [rad];
+            the search then looks for an exact pose within them) and ``base_angle`` (the
+            direction of the first link at angle 0 [rad], default pi/2).
 
     Returns:
         The result; ``iterations`` counts residual evaluations (each one a full joint placement).
@@ -194,8 +207,8 @@ def solve(
     Raises:
         BezierIKError: Bad joints, target, obstacles, link radius or options.
     """
-    unknown_options("bezier", options, _OPTIONS)
-    problem = make_problem(joints, target, obstacles, link_radius)
+    unknown_options("bezier", options, (*_OPTIONS, *LIMIT_OPTIONS))
+    problem = make_problem(joints, target, obstacles, link_radius, **limit_options(options))
     return solve_exact(problem, **_parse_options(options))
 
 

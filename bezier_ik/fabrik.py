@@ -1,12 +1,11 @@
-"""FABRIK baselines: forward and backward reaching IK, plain and with obstacle avoidance.
+"""FABRIK: forward and backward reaching IK, and the passes its obstacle variant shares.
 
 :func:`fabrik` is Aristidou & Lasenby's method (2011, "FABRIK: A fast, iterative solver for the
 Inverse Kinematics problem"): each iteration places the tip on the target and walks the chain
 back to the base (forward pass), then pins the base and walks out to the tip (backward pass),
-keeping every link's length. :func:`fabrik_obstacles` adds obstacle avoidance in the manner of
-Tao, Tao & Yang (2021, "Extending FABRIK with Obstacle Avoidance", J. Robotics 5568702): after a
-link is placed in either pass, if its capsule overlaps an obstacle it is rotated about the joint
-it hangs from by the smallest angle that clears it.
+keeping every link's length. With joint limits both passes turn each repositioned link into
+its joint's range (constrained FABRIK). :mod:`bezier_ik.fabrik_obstacles` runs the same passes
+with a link-clearing step after each placed link.
 
 The inner loops run on Python floats: for chains of a few links they beat numpy, whose
 per-call overhead dominates arrays this small.
@@ -16,14 +15,14 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from .chain import stretched_pose
-from .obstacles import Capsule, Floor, Obstacle, _segment_distance
+from .limits import JointLimits, wrap
 from .problem import (
     BASELINE_TOL,
     Problem,
@@ -33,9 +32,9 @@ from .problem import (
     tolerance,
     unknown_options,
 )
-from .result import IKResult, Status
+from .result import IKResult
 
-__all__ = ["fabrik", "fabrik_obstacles"]
+__all__ = ["fabrik"]
 
 # An iteration that changes the tip error by less than this fraction of the chain's length has
 # reached a fixed point (the inner disc of a dominant-link chain, or a pose obstacles pin down).
@@ -47,20 +46,14 @@ _STALL_FRACTION = 1e-13
 _WINDOW = 50
 _WINDOW_GAIN = 0.9
 
-# Rotation search of fabrik_obstacles: coarse steps of 2 degrees up to half a turn either way,
-# then bisection to ~1e-6 rad between the last blocked and the first clear angle.
-_ROT_STEP = math.pi / 90.0
-_ROT_STEPS = 90
-_ROT_BISECT = 22
 
-
-def _at_or_beyond_reach(problem: Problem) -> bool:
+def at_or_beyond_reach(problem: Problem) -> bool:
     # At exactly full stretch FABRIK (like every iterative method) converges only sublinearly;
     # the stretched pose is the exact answer there and beyond it the closest pose.
     return problem.distance >= problem.total
 
 
-def _stretched(problem: Problem, solver: str, tol: float) -> IKResult:
+def stretched(problem: Problem, solver: str, tol: float) -> IKResult:
     direction = (problem.target - problem.base) / problem.distance
     pose = stretched_pose(problem.base, problem.lengths, direction)
     return finish(
@@ -73,7 +66,7 @@ def _stretched(problem: Problem, solver: str, tol: float) -> IKResult:
     )
 
 
-def _settings(
+def settings(
     solver: str, tol: Any, max_iter: Any, options: dict[str, Any], valid: Iterable[str]
 ) -> tuple[float, int]:
     unknown_options(solver, options, valid)
@@ -83,91 +76,140 @@ def _settings(
     )
 
 
-def _solve(
-    problem: Problem,
-    *,
-    solver: str,
-    tol: float,
-    max_iter: int,
-    avoid: Sequence[tuple[float, ...]] | None = None,
-    margin: float = 0.0,
-    signs: tuple[float, ...] = (1.0, -1.0),
+Clear = Callable[[list[float], list[float], int, int, int], int]
+"""``clear(xs, ys, pivot, moving, link)``: rotate joint ``moving`` about ``pivot`` until link
+``link`` is clear; 1 if it rotated, else 0 (:mod:`bezier_ik.fabrik_obstacles`)."""
+
+
+@dataclasses.dataclass
+class _Passes:
+    """What the reaching passes of one solve need, and the link rotations they made."""
+
+    lengths: list[float]
+    clear: Clear | None
+    limits: JointLimits | None
+    base_angle: float
+    rotations: int = 0
+
+
+def _forward_pass(xs: list[float], ys: list[float], tx: float, ty: float, c: _Passes) -> None:
+    """Pin the tip on the target and walk to the base.
+
+    Joint ``i`` moves onto the line from joint ``i + 1`` (just placed), one link length away;
+    with limits, link ``i`` then turns into the range that joint ``i + 1``'s limits allow
+    against the link placed before it (the base joint's own limit is the backward pass's).
+    """
+    lengths = c.lengths
+    n = len(lengths)
+    px, py = tx, ty
+    xs[n] = tx
+    ys[n] = ty
+    for i in range(n - 1, -1, -1):
+        dx = xs[i] - px
+        dy = ys[i] - py
+        r = math.hypot(dx, dy)
+        if r > 0.0:
+            f = lengths[i] / r
+            px += dx * f
+            py += dy * f
+        else:  # coincident joints: any direction keeps the length
+            py += lengths[i]
+        if c.limits is not None and i < n - 1:
+            after = math.atan2(ys[i + 2] - ys[i + 1], xs[i + 2] - xs[i + 1])
+            psi = math.atan2(ys[i + 1] - py, xs[i + 1] - px)
+            angle = c.limits.represent(i + 1, wrap(after - psi))
+            allowed = c.limits.clamp(i + 1, angle)
+            if allowed != angle:
+                psi = after - allowed
+                px = xs[i + 1] - lengths[i] * math.cos(psi)
+                py = ys[i + 1] - lengths[i] * math.sin(psi)
+        xs[i] = px
+        ys[i] = py
+        if c.clear is not None:
+            c.rotations += c.clear(xs, ys, i + 1, i, i)
+            px, py = xs[i], ys[i]
+
+
+def _backward_pass(
+    xs: list[float], ys: list[float], bx: float, by: float, c: _Passes
+) -> tuple[float, float]:
+    """Pin the base and walk out to the tip; with limits each link turns into its joint's range.
+
+    Returns the tip.
+    """
+    lengths = c.lengths
+    px, py = bx, by
+    xs[0] = bx
+    ys[0] = by
+    before = c.base_angle
+    for i in range(len(lengths)):
+        dx = xs[i + 1] - px
+        dy = ys[i + 1] - py
+        r = math.hypot(dx, dy)
+        if r > 0.0:
+            f = lengths[i] / r
+            qx, qy = px + dx * f, py + dy * f
+        else:
+            qx, qy = px, py + lengths[i]
+        if c.limits is not None:
+            psi = math.atan2(qy - py, qx - px)
+            angle = c.limits.represent(i, wrap(psi - before))
+            allowed = c.limits.clamp(i, angle)
+            if allowed != angle:
+                psi = before + allowed
+                qx, qy = px + lengths[i] * math.cos(psi), py + lengths[i] * math.sin(psi)
+            before = psi
+        xs[i + 1] = qx
+        ys[i + 1] = qy
+        if c.clear is not None:
+            c.rotations += c.clear(xs, ys, i, i + 1, i)
+            qx, qy = xs[i + 1], ys[i + 1]
+            if c.limits is not None:
+                before = math.atan2(qy - py, qx - px)
+        px, py = qx, qy
+    return px, py
+
+
+def solve_passes(
+    problem: Problem, *, solver: str, tol: float, max_iter: int, clear: Clear | None = None
 ) -> IKResult:
+    """Iterate forward and backward passes until ``tol``, a fixed point, or ``max_iter``.
+
+    With ``clear`` (obstacles) an iteration is also stalled when 50 of them cut the error by
+    less than 10 %, and ``info["rotations"]`` counts the link rotations.
+    """
     xs = [float(v) for v in problem.joints[:, 0]]
     ys = [float(v) for v in problem.joints[:, 1]]
-    lengths = [float(v) for v in problem.lengths]
-    n = len(lengths)
+    passes = _Passes([float(v) for v in problem.lengths], clear, problem.limits, problem.base_angle)
+    n = problem.n_links
     bx, by = xs[0], ys[0]
     tx, ty = float(problem.target[0]), float(problem.target[1])
     stall = _STALL_FRACTION * problem.total
-    radius = problem.link_radius
     error = math.hypot(xs[n] - tx, ys[n] - ty)
     window_error = error
     iterations = 0
     stalled = False
-    rotations = 0
-    hypot = math.hypot
-    backward = range(n - 1, -1, -1)
-    forward = range(n)
     while error > tol and iterations < max_iter:
         iterations += 1
-        # Forward pass: pin the tip on the target and walk to the base; (px, py) is the joint
-        # just placed, and joint i moves onto the line from it, one link length away.
-        px, py = tx, ty
-        xs[n] = tx
-        ys[n] = ty
-        for i in backward:
-            dx = xs[i] - px
-            dy = ys[i] - py
-            r = hypot(dx, dy)
-            if r > 0.0:
-                s = lengths[i] / r
-                px += dx * s
-                py += dy * s
-            else:  # coincident joints: any direction keeps the length
-                py += lengths[i]
-            xs[i] = px
-            ys[i] = py
-            if avoid:
-                rotations += _clear_link(xs, ys, i + 1, i, i, avoid, radius, margin, signs)
-                px, py = xs[i], ys[i]
-        # Backward pass: pin the base and walk out to the tip.
-        px, py = bx, by
-        xs[0] = bx
-        ys[0] = by
-        for i in forward:
-            dx = xs[i + 1] - px
-            dy = ys[i + 1] - py
-            r = hypot(dx, dy)
-            if r > 0.0:
-                s = lengths[i] / r
-                px += dx * s
-                py += dy * s
-            else:
-                py += lengths[i]
-            xs[i + 1] = px
-            ys[i + 1] = py
-            if avoid:
-                rotations += _clear_link(xs, ys, i, i + 1, i, avoid, radius, margin, signs)
-                px, py = xs[i + 1], ys[i + 1]
-        new_error = hypot(px - tx, py - ty)
+        _forward_pass(xs, ys, tx, ty, passes)
+        px, py = _backward_pass(xs, ys, bx, by, passes)
+        new_error = math.hypot(px - tx, py - ty)
         if new_error > tol and abs(new_error - error) <= stall:
             error = new_error
             stalled = True
             break
         error = new_error
-        if avoid and iterations % _WINDOW == 0:
+        if clear is not None and iterations % _WINDOW == 0:
             if error > _WINDOW_GAIN * window_error:
                 stalled = True
                 break
             window_error = error
-    pose = np.column_stack([xs, ys])
     info: dict[str, Any] = {"stalled": stalled}
-    if avoid is not None:
-        info["rotations"] = rotations
+    if clear is not None:
+        info["rotations"] = passes.rotations
     return finish(
         problem,
-        pose,
+        np.column_stack([xs, ys]),
         solver=solver,
         iterations=iterations,
         tol=tol,
@@ -185,9 +227,16 @@ def fabrik(
     link_radius: float = 0.0,
     tol: float | None = None,
     max_iter: int = 2000,
+    joint_limits: Any = None,
+    base_angle: float = math.pi / 2,
     **options: Any,
 ) -> IKResult:
     """FABRIK (Aristidou & Lasenby 2011); obstacles are not avoided, only measured.
+
+    With ``joint_limits`` this is constrained FABRIK: in both passes each repositioned link
+    is turned into the range its joint's limits allow against the link already placed (in
+    the backward pass, from the base out, the base joint's against ``base_angle``), so the
+    pose after every iteration is within the limits.
 
     Args:
         joints: Start pose (m, 2) [link units]; row 0 is the fixed base.
@@ -201,6 +250,8 @@ def fabrik(
             converges linearly: on the paper's arm random reachable targets need a median of
             ~7 iterations for 1e-6, but targets within 3 % of full reach a median of ~150 and
             up to ~1500 (500 left 16 % of those unreached, 2000 none).
+        joint_limits: ``[(low, high), ...]`` per link on the relative angles [rad], or None.
+        base_angle: Direction of the first link at relative angle 0 [rad].
         **options: None other; unknown names raise.
 
     Returns:
@@ -211,194 +262,11 @@ def fabrik(
     Raises:
         BezierIKError: Bad joints, target, obstacles or options.
     """
-    tol, max_iter = _settings("fabrik", tol, max_iter, options, ("tol", "max_iter"))
-    problem = make_problem(joints, target, obstacles, link_radius)
+    tol, max_iter = settings("fabrik", tol, max_iter, options, ("tol", "max_iter"))
+    problem = make_problem(
+        joints, target, obstacles, link_radius, joint_limits=joint_limits, base_angle=base_angle
+    )
     tol = tolerance("fabrik", tol, problem, BASELINE_TOL)
-    if _at_or_beyond_reach(problem):
-        return _stretched(problem, "fabrik", tol)
-    return _solve(problem, solver="fabrik", tol=tol, max_iter=max_iter)
-
-
-# ---------------------------------------------------------------------------- obstacles
-
-
-def _compile_obstacles(obstacles: Sequence[Obstacle]) -> list[tuple[float, ...]]:
-    """Obstacles as float tuples: ``(0, ax, ay, bx, by, r)`` capsules, ``(1, h)`` floors."""
-    out: list[tuple[float, ...]] = []
-    for item in obstacles:
-        if isinstance(item, Capsule):
-            out.append((0.0, *map(float, item.a), *map(float, item.b), item.radius))
-        elif isinstance(item, Floor):
-            out.append((1.0, float(item.height)))
-    return out
-
-
-def _link_gap(  # noqa: PLR0917 (hot path: plain floats, no tuples)
-    px: float,
-    py: float,
-    qx: float,
-    qy: float,
-    first: bool,
-    avoid: Sequence[tuple[float, ...]],
-    radius: float,
-) -> float:
-    """Smallest gap of link capsule p-q to the obstacles (the base link may touch the floor)."""
-    gap = math.inf
-    for ob in avoid:
-        if ob[0] == 0.0:
-            g = _segment_distance(px, py, qx, qy, ob[1], ob[2], ob[3], ob[4]) - ob[5] - radius
-        else:
-            low = qy if first else min(py, qy)
-            g = low - radius - ob[1]
-        gap = min(gap, g)
-    return gap
-
-
-def _clear_link(  # noqa: PLR0917 (hot path: plain floats, no tuples)
-    xs: list[float],
-    ys: list[float],
-    pivot: int,
-    moving: int,
-    link: int,
-    avoid: Sequence[tuple[float, ...]],
-    radius: float,
-    margin: float,
-    signs: tuple[float, ...],
-) -> int:
-    """Rotate joint ``moving`` about ``pivot`` by the smallest angle that clears the link.
-
-    ``signs`` are the rotation senses tried (+1 counter-clockwise, -1 clockwise).
-
-    Returns 1 if the link was rotated, else 0 (already clear, or no clear angle exists).
-    """
-    first = link == 0
-    cx, cy = xs[pivot], ys[pivot]
-    # The base link's floor exemption holds for the base end, whichever end is the pivot.
-    ends = (lambda x, y: (cx, cy, x, y)) if pivot < moving else (lambda x, y: (x, y, cx, cy))
-    if _link_gap(*ends(xs[moving], ys[moving]), first, avoid, radius) >= margin:
-        return 0
-    vx = xs[moving] - cx
-    vy = ys[moving] - cy
-
-    def gap_at(angle: float) -> float:
-        c = math.cos(angle)
-        s = math.sin(angle)
-        return _link_gap(*ends(cx + c * vx - s * vy, cy + s * vx + c * vy), first, avoid, radius)
-
-    for k in range(1, _ROT_STEPS + 1):
-        best = None
-        for sign in signs:
-            angle = sign * k * _ROT_STEP
-            gap = gap_at(angle)
-            if gap >= margin and (best is None or gap > best[1]):
-                best = (angle, gap)
-        if best is not None:
-            lo = best[0] - math.copysign(_ROT_STEP, best[0])
-            hi = best[0]
-            for _ in range(_ROT_BISECT):
-                mid = 0.5 * (lo + hi)
-                if gap_at(mid) >= margin:
-                    hi = mid
-                else:
-                    lo = mid
-            c = math.cos(hi)
-            s = math.sin(hi)
-            xs[moving] = cx + c * vx - s * vy
-            ys[moving] = cy + s * vx + c * vy
-            return 1
-    return 0
-
-
-def fabrik_obstacles(
-    joints: npt.ArrayLike,
-    target: npt.ArrayLike,
-    *,
-    obstacles: Iterable[object] | None = (),
-    link_radius: float = 0.0,
-    tol: float | None = None,
-    max_iter: int = 2000,
-    margin: float = 1e-3,
-    **options: Any,
-) -> IKResult:
-    """FABRIK with obstacle avoidance in the manner of Tao, Tao & Yang (2021).
-
-    Each pass places a link as plain FABRIK does; if the link's capsule then comes closer than
-    ``margin`` to an obstacle (a capsule or the floor), the link is rotated about the joint it
-    hangs from (the joint placed before it in that pass) by the smallest angle, either way,
-    that clears it. The search is bounded: 2-degree steps up to half a turn each way, then 22
-    bisection steps; a link that no angle clears is left where FABRIK put it.
-
-    The nearest escape can lead the chain into a dead end on the wrong side of an obstacle
-    (the paper's Fig. 10 scene, from the straight start pose); when a solve ends unreached
-    with obstacles present, it is repeated from the start pose passing every obstacle
-    counter-clockwise, then clockwise: at most three attempts of ``max_iter`` iterations (an
-    attempt also stops once 50 iterations cut its error by less than 10 %). The
-    best attempt is returned (reached, else collision-free, else closest); its status is
-    honest: a reached pose that still collides (or crosses itself) is ``BLOCKED``.
-
-    Args:
-        joints: Start pose (m, 2) [link units]; row 0 is the fixed base.
-        target: Target (2,) [link units].
-        obstacles: Capsules and floors to avoid.
-        link_radius: Radius of the link capsules [link units].
-        tol: Tip-to-target tolerance [link units]; default 2e-7 times the chain's length
-            (1e-6 on the paper's arm).
-        max_iter: Most iterations per attempt (forward plus backward pass, with rotations);
-            ``iterations`` in the result counts all attempts. Near obstacles the rotations
-            fight the reaching passes; 2000 (as plain FABRIK, whose near-boundary targets
-            need it) bounds an attempt to ~10 ms on five links.
-        margin: Clearance a rotated link keeps from obstacles [link units]; > 0 so that the
-            next pass's small moves do not put it straight back into contact.
-        **options: None other; unknown names raise.
-
-    Returns:
-        The result, with ``info["rotations"]`` (link rotations of the returned attempt),
-        ``info["stalled"]``, ``info["attempts"]`` (attempts run) and ``info["side"]`` (the
-        returned attempt's rule: ``"nearest"``, ``"ccw"`` or ``"cw"``).
-
-    Raises:
-        BezierIKError: Bad joints, target, obstacles or options.
-    """
-    name = "fabrik-obstacles"
-    tol, max_iter = _settings(name, tol, max_iter, options, ("margin", "max_iter", "tol"))
-    margin = option(name, "margin", margin, float, low=0.0)
-    problem = make_problem(joints, target, obstacles, link_radius)
-    tol = tolerance(name, tol, problem, BASELINE_TOL)
-    if _at_or_beyond_reach(problem):
-        return _stretched(problem, name, tol)
-    avoid = _compile_obstacles(problem.obstacles)
-    best: IKResult | None = None
-    chosen = _SIDES[0][0]
-    spent = 0
-    attempt = 0
-    for number, (side, signs) in enumerate(_SIDES, start=1):
-        attempt = number
-        result = _solve(
-            problem,
-            solver=name,
-            tol=tol,
-            max_iter=max_iter,
-            avoid=avoid,
-            margin=margin,
-            signs=signs,
-        )
-        spent += result.iterations
-        if best is None or _better(result, best):
-            best = result
-            chosen = side
-        if result.reached or result.status is Status.UNREACHABLE or not avoid:
-            break
-    assert best is not None
-    info = {**best.info, "attempts": attempt, "side": chosen}
-    return dataclasses.replace(best, iterations=spent, info=info)
-
-
-# Rotation senses tried, in order: Tao et al.'s nearest escape, then always counter-clockwise,
-# then always clockwise (passing an obstacle on one fixed side, which the nearest rule can miss
-# when the nearest side leads into a dead end).
-_SIDES = (("nearest", (1.0, -1.0)), ("ccw", (1.0,)), ("cw", (-1.0,)))
-
-
-def _better(a: IKResult, b: IKResult) -> bool:
-    """Whether pose ``a`` beats ``b``: reached first, then collision-free, then closer."""
-    return (not a.reached, a.clearance < 0.0, a.error) < (not b.reached, b.clearance < 0.0, b.error)
+    if at_or_beyond_reach(problem):
+        return stretched(problem, "fabrik", tol)
+    return solve_passes(problem, solver="fabrik", tol=tol, max_iter=max_iter)

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from .admissible import Admissible
+from .admissible import Admissible, Measure
 from .arc import arc_candidate
 from .chain import stretched_pose
 from .frame import EPS as _EPS
@@ -224,9 +224,16 @@ def candidate_result(
     tried: Iterable[str] = (),
     extra: dict[str, Any] | None = None,
     blocked: bool = False,
+    measure: Measure | None = None,
 ) -> IKResult:
-    """Measure a candidate pose and wrap it as an :class:`IKResult` (status by ``check``)."""
+    """Measure a candidate pose and wrap it as an :class:`IKResult` (status by ``check``).
+
+    ``measure`` is ``check``'s measure of ``cand.joints``, if the caller has it: it is reused
+    when the curve put the base exactly where it belongs (the joints are then the same).
+    """
     joints = np.array(cand.joints)
+    if measure is not None and joints[0].tolist() != problem.base.tolist():
+        measure = None
     joints[0] = problem.base  # the base is fixed exactly, whatever rounding the curve did
     info: dict[str, Any] = dict(cand.info or {})
     info["weights"] = (1.0, cand.weight, 1.0)
@@ -241,6 +248,7 @@ def candidate_result(
         tol=tol,
         converged=cand.converged,
         check=check,
+        measure=measure,
         blocked=blocked,
         control_points=cand.control_points,
         curve=cand.curve,

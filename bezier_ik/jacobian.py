@@ -10,7 +10,10 @@ change with the method's inverse, and scales it down so that no joint turns more
 
 All 2 x 2 algebra (J J^T, its damped inverse, its eigen-decomposition for the pseudo-inverse)
 is done in closed form on Python floats: for a planar tip task numpy's calls cost more than
-the arithmetic. Obstacles are not avoided, only measured.
+the arithmetic (:mod:`bezier_ik.jacobian_steps`). With ``joint_limits`` every step is
+clamped: a joint whose change would leave its limits stops at the limit and drops out of the
+Jacobian while the other joints re-solve the rest (the clamping loop), so every pose the steps
+visit is within the limits. Obstacles are not avoided, only measured.
 """
 
 from __future__ import annotations
@@ -19,150 +22,24 @@ import math
 from collections.abc import Iterable
 from typing import Any
 
-import numpy as np
 import numpy.typing as npt
 
-from .chain import absolute_angles, stretched_pose
-from .problem import BASELINE_TOL, Problem, finish, make_problem, option, tolerance, unknown_options
+from .chain import stretched_pose
+from .jacobian_steps import DLS, PINV, TRANSPOSE, Method, run
+from .problem import (
+    BASELINE_TOL,
+    LIMIT_OPTIONS,
+    Problem,
+    finish,
+    limit_options,
+    make_problem,
+    option,
+    tolerance,
+    unknown_options,
+)
 from .result import IKResult
 
 __all__ = ["jacobian_dls", "jacobian_pinv", "jacobian_transpose"]
-
-# A step whose largest joint change is below this has stalled (singular or at a fixed point).
-_STALL_ANGLE = 1e-14  # [rad]
-
-_TRANSPOSE, _PINV, _DLS = 0, 1, 2
-
-
-def _run(
-    problem: Problem,
-    *,
-    solver: str,
-    method: int,
-    tol: float,
-    max_iter: int,
-    max_step: float,
-    max_angle: float,
-    param: float,
-) -> IKResult:
-    """The shared loop; ``param`` is lambda^2 [link units^2] (DLS) or the cut-off (pinv)."""
-    n = problem.n_links
-    lengths = [float(v) for v in problem.lengths]
-    phi = [float(v) for v in absolute_angles(problem.joints)]  # link directions [rad]
-    bx, by = float(problem.base[0]), float(problem.base[1])
-    tx, ty = float(problem.target[0]), float(problem.target[1])
-    xs = [0.0] * (n + 1)
-    ys = [0.0] * (n + 1)
-    jx = [0.0] * n
-    jy = [0.0] * n
-    d = [0.0] * n
-    best_xs = [0.0] * (n + 1)
-    best_ys = [0.0] * (n + 1)
-    best_error = math.inf
-    iterations = 0
-    stalled = False
-    while True:
-        # Forward kinematics from the link directions.
-        x, y = bx, by
-        xs[0], ys[0] = x, y
-        for i in range(n):
-            x += lengths[i] * math.cos(phi[i])
-            y += lengths[i] * math.sin(phi[i])
-            xs[i + 1], ys[i + 1] = x, y
-        ex = tx - x
-        ey = ty - y
-        error = math.hypot(ex, ey)
-        if error < best_error:  # clamped steps can overshoot and cycle: keep the best pose
-            best_error = error
-            best_xs[:] = xs
-            best_ys[:] = ys
-        if error <= tol or iterations >= max_iter or stalled:
-            break
-        iterations += 1
-        if error > max_step:
-            scale = max_step / error
-            ex *= scale
-            ey *= scale
-        for j in range(n):
-            jx[j] = ys[j] - y
-            jy[j] = x - xs[j]
-        if method == _TRANSPOSE:
-            ux = uy = 0.0
-            for j in range(n):
-                d[j] = jx[j] * ex + jy[j] * ey
-                ux += jx[j] * d[j]
-                uy += jy[j] * d[j]
-            norm = ux * ux + uy * uy
-            # Buss's step length: the alpha that best matches J (alpha J^T e) to e.
-            alpha = (ex * ux + ey * uy) / norm if norm > 0.0 else 0.0
-            for j in range(n):
-                d[j] *= alpha
-        else:
-            a = b = c = 0.0
-            for j in range(n):
-                a += jx[j] * jx[j]
-                b += jx[j] * jy[j]
-                c += jy[j] * jy[j]
-            if method == _DLS:
-                a += param
-                c += param
-                det = a * c - b * b
-                fx = (c * ex - b * ey) / det
-                fy = (a * ey - b * ex) / det
-            else:
-                fx, fy = _pinv_solve(a, b, c, ex, ey, param)
-            for j in range(n):
-                d[j] = jx[j] * fx + jy[j] * fy
-        biggest = max(abs(v) for v in d)
-        if biggest > max_angle:
-            scale = max_angle / biggest
-            for j in range(n):
-                d[j] *= scale
-            biggest = max_angle
-        stalled = biggest < _STALL_ANGLE
-        turn = 0.0
-        for i in range(n):  # relative angle changes accumulate along the chain
-            turn += d[i]
-            phi[i] += turn
-    return finish(
-        problem,
-        np.column_stack([best_xs, best_ys]),
-        solver=solver,
-        iterations=iterations,
-        tol=tol,
-        unreachable=problem.inside_inner_disc(tol),
-        converged=best_error <= tol,
-        info={"stalled": stalled and error > tol},
-    )
-
-
-def _pinv_solve(  # noqa: PLR0917 (hot path: plain floats)
-    a: float, b: float, c: float, ex: float, ey: float, cutoff: float
-) -> tuple[float, float]:
-    """``(J J^T)^+ e`` for ``J J^T = [[a, b], [b, c]]``, dropping small singular values.
-
-    A singular value sigma of J is the square root of an eigenvalue of J J^T; those below
-    ``cutoff`` times the largest are treated as zero (Buss's threshold).
-    """
-    half_trace = 0.5 * (a + c)
-    root = math.hypot(0.5 * (a - c), b)
-    big = half_trace + root
-    small = half_trace - root
-    if big <= 0.0:
-        return 0.0, 0.0
-    if small > cutoff * cutoff * big:
-        det = a * c - b * b
-        return (c * ex - b * ey) / det, (a * ey - b * ex) / det
-    # Rank one: keep the eigenvector of the large eigenvalue only.
-    if abs(b) > 0.0 or a != c:
-        vx, vy = (b, big - a) if abs(big - a) > abs(big - c) else (big - c, b)
-    else:
-        vx, vy = 1.0, 0.0
-    norm = math.hypot(vx, vy)
-    vx /= norm
-    vy /= norm
-    k = (vx * ex + vy * ey) / big
-    return k * vx, k * vy
 
 
 def _prepare(
@@ -179,11 +56,12 @@ def _prepare(
     max_step: Any,
     max_angle: Any,
 ) -> tuple[Problem, float, int, float, float, IKResult | None]:
-    unknown_options(solver, options, ("max_angle", "max_iter", "max_step", "tol", *extra))
+    valid = ("max_angle", "max_iter", "max_step", "tol", *LIMIT_OPTIONS, *extra)
+    unknown_options(solver, options, valid)
     max_iter = option(solver, "max_iter", max_iter, int, low=1)
     max_step = option(solver, "max_step", max_step, float, low=0.0, low_open=True)
     max_angle = option(solver, "max_angle", max_angle, float, low=0.0, high=math.pi, low_open=True)
-    problem = make_problem(joints, target, obstacles, link_radius)
+    problem = make_problem(joints, target, obstacles, link_radius, **limit_options(options))
     tol = tolerance(solver, tol, problem, BASELINE_TOL)
     early = None
     if problem.distance >= problem.total:
@@ -234,7 +112,9 @@ def jacobian_transpose(
             130 / 75 / 42 / 26 steps (median, random targets); 1 keeps the step within the
             range where the linearisation holds.
         max_angle: Largest joint change in one step [rad]; Buss's 30 degrees.
-        **options: None other; unknown names raise.
+        **options: ``joint_limits`` (``[(low, high), ...]`` per link on the relative angles
+            [rad]: clamped steps) and ``base_angle`` (the first link's direction at angle 0
+            [rad], default pi/2); unknown names raise.
 
     Returns:
         The result; ``UNREACHABLE`` with the arm stretched toward a target beyond reach (no
@@ -243,7 +123,7 @@ def jacobian_transpose(
         (a singular pose, such as a straight arm asked to shorten) before ``tol`` was met.
 
     Raises:
-        BezierIKError: Bad joints, target, obstacles or options.
+        BezierIKError: Bad joints, target, obstacles, limits or options.
     """
     name = "jacobian-transpose"
     problem, tol, max_iter, step, angle, early = _prepare(
@@ -261,16 +141,8 @@ def jacobian_transpose(
     )
     if early is not None:
         return early
-    return _run(
-        problem,
-        solver=name,
-        method=_TRANSPOSE,
-        tol=tol,
-        max_iter=max_iter,
-        max_step=step,
-        max_angle=angle,
-        param=0.0,
-    )
+    method = Method(TRANSPOSE, 0.0, step, angle)
+    return run(problem, solver=name, method=method, tol=tol, max_iter=max_iter)
 
 
 def jacobian_pinv(
@@ -305,7 +177,9 @@ def jacobian_pinv(
         cutoff: Singular values of J below ``cutoff`` times the largest are treated as zero
             (Buss's threshold, 0.01). Near full stretch this removes the only direction that
             lengthens the arm, so the solve stalls there (``info["stalled"]``).
-        **options: None other; unknown names raise.
+        **options: ``joint_limits`` (``[(low, high), ...]`` per link on the relative angles
+            [rad]: clamped steps) and ``base_angle`` (the first link's direction at angle 0
+            [rad], default pi/2); unknown names raise.
 
     Returns:
         The result; ``UNREACHABLE`` with the arm stretched toward a target beyond reach (no
@@ -314,7 +188,7 @@ def jacobian_pinv(
         before ``tol`` was met.
 
     Raises:
-        BezierIKError: Bad joints, target, obstacles or options.
+        BezierIKError: Bad joints, target, obstacles, limits or options.
     """
     name = "jacobian-pinv"
     problem, tol, max_iter, step, angle, early = _prepare(
@@ -333,16 +207,8 @@ def jacobian_pinv(
     cutoff = option(name, "cutoff", cutoff, float, low=0.0, high=1.0)
     if early is not None:
         return early
-    return _run(
-        problem,
-        solver=name,
-        method=_PINV,
-        tol=tol,
-        max_iter=max_iter,
-        max_step=step,
-        max_angle=angle,
-        param=cutoff,
-    )
+    method = Method(PINV, cutoff, step, angle)
+    return run(problem, solver=name, method=method, tol=tol, max_iter=max_iter)
 
 
 def jacobian_dls(
@@ -384,7 +250,9 @@ def jacobian_dls(
             target clamping); 1 measured ~1.7x faster than Buss's 0.4 and as fast as 2.
         max_angle: Largest joint change in one step [rad]; Buss's 45 degrees.
         damping: lambda in mean link lengths (> 0).
-        **options: None other; unknown names raise.
+        **options: ``joint_limits`` (``[(low, high), ...]`` per link on the relative angles
+            [rad]: clamped steps) and ``base_angle`` (the first link's direction at angle 0
+            [rad], default pi/2); unknown names raise.
 
     Returns:
         The result; ``UNREACHABLE`` with the arm stretched toward a target beyond reach (no
@@ -393,7 +261,7 @@ def jacobian_dls(
         (a singular pose, such as a straight arm asked to shorten) before ``tol`` was met.
 
     Raises:
-        BezierIKError: Bad joints, target, obstacles or options.
+        BezierIKError: Bad joints, target, obstacles, limits or options.
     """
     name = "jacobian-dls"
     problem, tol, max_iter, step, angle, early = _prepare(
@@ -413,13 +281,5 @@ def jacobian_dls(
     if early is not None:
         return early
     lam = damping * problem.total / problem.n_links
-    return _run(
-        problem,
-        solver=name,
-        method=_DLS,
-        tol=tol,
-        max_iter=max_iter,
-        max_step=step,
-        max_angle=angle,
-        param=lam * lam,
-    )
+    method = Method(DLS, lam * lam, step, angle)
+    return run(problem, solver=name, method=method, tol=tol, max_iter=max_iter)

@@ -40,7 +40,15 @@ import numpy.typing as npt
 
 from .errors import InvalidOptionError
 from .families import straight_candidate
-from .problem import Problem, finish, make_problem, option, unknown_options
+from .problem import (
+    LIMIT_OPTIONS,
+    Problem,
+    finish,
+    limit_options,
+    make_problem,
+    option,
+    unknown_options,
+)
 from .result import IKResult
 
 __all__ = [
@@ -306,7 +314,7 @@ def solve_paper(
 
 
 def _parse(name: str, defaults: dict[str, int], options: dict[str, Any]) -> dict[str, Any]:
-    unknown_options(name, options, _OPTIONS)
+    unknown_options(name, options, (*_OPTIONS, *LIMIT_OPTIONS))
     out: dict[str, Any] = {
         "n": option(name, "n", options.get("n", defaults["n"]), int, low=3, high=_MAX_N),
         "k": option(name, "k", options.get("k", defaults["k"]), int, low=2, high=_MAX_K),
@@ -353,12 +361,14 @@ def solve_paper_linear(
             tip and every link [link units], default 2e-3 times the chain's length: 1e-2 on the
             paper's arm, a few sample spacings),
             ``max_levels`` (budget of P1 levels), ``min_clearance``, ``p1_shift`` (shift of P1
-            along x from the end effector, the paper's remedy in its critical zone [link units]).
+            along x from the end effector, the paper's remedy in its critical zone [link units]),
+            ``joint_limits`` and ``base_angle`` (as for every solver: the paper's algorithm
+            does not search for an in-limit pose, a pose outside the limits is ``BLOCKED``).
 
     Raises:
         BezierIKError: Bad input or options.
     """
-    problem = make_problem(joints, target, obstacles, link_radius)
+    problem = make_problem(joints, target, obstacles, link_radius, **limit_options(options))
     return solve_paper(
         problem,
         solver="bezier-paper-linear",
@@ -378,7 +388,7 @@ def solve_paper_binary(
 
     Same arguments as :func:`solve_paper_linear`.
     """
-    problem = make_problem(joints, target, obstacles, link_radius)
+    problem = make_problem(joints, target, obstacles, link_radius, **limit_options(options))
     return solve_paper(
         problem,
         solver="bezier-paper-binary",

@@ -16,21 +16,28 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from .admissible import Admissible
+from .admissible import Admissible, Measure
 from .chain import as_point, chain_and_lengths, max_link_error
-from .errors import InvalidObstacleError, InvalidOptionError
+from .errors import InvalidObstacleError
+from .limits import JointLimits, as_base_angle, as_joint_limits
 from .obstacles import Obstacle, as_obstacles
+from .options import option, unknown_options
 from .result import IKResult, Status
 
 __all__ = [
     "BASELINE_TOL",
+    "LIMIT_OPTIONS",
     "Problem",
     "finish",
+    "limit_options",
     "make_problem",
     "option",
     "tolerance",
     "unknown_options",
 ]
+
+LIMIT_OPTIONS = ("base_angle", "joint_limits")
+"""Options every solver takes and passes to :func:`make_problem`."""
 
 BASELINE_TOL = 2e-7
 """Default tip tolerance of the iterative baselines, as a fraction of the chain's length (1e-6
@@ -49,6 +56,8 @@ class Problem:
         r_min: Inner radius of the reachable annulus [link units].
         obstacles: Validated obstacles.
         link_radius: Radius of the link capsules [link units].
+        limits: Joint limits on the relative angles, or ``None`` (no limits).
+        base_angle: Direction of the first link at relative angle 0 [rad].
     """
 
     joints: np.ndarray
@@ -58,6 +67,8 @@ class Problem:
     r_min: float
     obstacles: tuple[Obstacle, ...]
     link_radius: float
+    limits: JointLimits | None = None
+    base_angle: float = math.pi / 2
 
     @property
     def base(self) -> np.ndarray:
@@ -88,13 +99,27 @@ def make_problem(
     target: npt.ArrayLike,
     obstacles: Iterable[object] | None = (),
     link_radius: float = 0.0,
+    *,
+    joint_limits: Any = None,
+    base_angle: Any = math.pi / 2,
 ) -> Problem:
     """Validate a solver's inputs.
+
+    Args:
+        joints: Start pose (m, 2) [link units].
+        target: Target (2,) [link units].
+        obstacles: Capsules and floors.
+        link_radius: Radius of the link capsules, >= 0 [link units].
+        joint_limits: ``[(low, high), ...]``, one pair per link on the relative angles
+            [rad], or ``None``; see :mod:`bezier_ik.limits` for the rules.
+        base_angle: Direction of the first link at relative angle 0 [rad].
 
     Raises:
         InvalidChainError: Bad joint positions.
         InvalidTargetError: Bad target.
         InvalidObstacleError: Bad obstacle or negative/non-finite ``link_radius``.
+        InvalidOptionError: Bad ``joint_limits`` or ``base_angle``, or a start pose outside
+            its limits.
     """
     chain, values = chain_and_lengths(joints)
     point = as_point(target)
@@ -114,64 +139,18 @@ def make_problem(
         array.setflags(write=False)
     total = math.fsum(values)
     r_min = max(0.0, 2.0 * max(values) - total)
-    return Problem(chain, point, lengths, total, r_min, items, radius)
+    angle = base_angle if type(base_angle) is float else as_base_angle(base_angle)
+    if not math.isfinite(angle):
+        angle = as_base_angle(angle)  # raises, naming the option
+    limits = None
+    if joint_limits is not None:
+        limits = as_joint_limits(joint_limits, len(values), chain.tolist(), angle)
+    return Problem(chain, point, lengths, total, r_min, items, radius, limits, angle)
 
 
-def unknown_options(solver: str, options: Mapping[str, Any], valid: Iterable[str]) -> None:
-    """Reject options a solver does not know.
-
-    Raises:
-        InvalidOptionError: Naming the unknown option and listing the valid ones.
-    """
-    valid = sorted(valid)
-    for name in options:
-        if name not in valid:
-            raise InvalidOptionError(
-                f"{solver}: unknown option {name!r}; valid options: {', '.join(valid)}",
-                name,
-                options[name],
-                valid,
-            )
-
-
-def option(
-    solver: str,
-    name: str,
-    value: Any,
-    kind: type,
-    *,
-    low: float | None = None,
-    high: float | None = None,
-    low_open: bool = False,
-) -> Any:
-    """Check one numeric option's type and range and return it converted.
-
-    Raises:
-        InvalidOptionError: Wrong type, NaN, or out of range.
-    """
-    expected = "an integer" if kind is int else "a number"
-    bounds = []
-    if low is not None:
-        bounds.append(f"{'>' if low_open else '>='} {low}")
-    if high is not None:
-        bounds.append(f"<= {high}")
-    wanted = expected + (" " + " and ".join(bounds) if bounds else "")
-    if isinstance(value, bool) or (kind is int and not isinstance(value, int | np.integer)):
-        raise InvalidOptionError(f"{solver}: {name} expected {wanted}, got {value!r}", name, value)
-    try:
-        converted = kind(value)
-    except (TypeError, ValueError) as exc:
-        raise InvalidOptionError(
-            f"{solver}: {name} expected {wanted}, got {value!r}", name, value
-        ) from exc
-    bad = (
-        (kind is float and not math.isfinite(converted))
-        or (low is not None and (converted <= low if low_open else converted < low))
-        or (high is not None and converted > high)
-    )
-    if bad:
-        raise InvalidOptionError(f"{solver}: {name} expected {wanted}, got {value!r}", name, value)
-    return converted
+def limit_options(options: Mapping[str, Any]) -> dict[str, Any]:
+    """The :data:`LIMIT_OPTIONS` among a solver's options, for :func:`make_problem`."""
+    return {name: options[name] for name in LIMIT_OPTIONS if name in options}
 
 
 def tolerance(solver: str, tol: Any, problem: Problem, fraction: float) -> float:
@@ -200,25 +179,29 @@ def finish(
     curve: str | None = None,
     info: Mapping[str, Any] | None = None,
     check: Admissible | None = None,
+    measure: Measure | None = None,
 ) -> IKResult:
     """Measure a pose and give it its honest status: the one status rule of every solver.
 
     In order: an ``unreachable`` target is ``UNREACHABLE``; a pose the caller declares
     ``blocked`` is ``BLOCKED``; a pose that is not ``converged``, or whose tip or any link is
     more than ``tol`` off, is ``NOT_CONVERGED``; a reaching pose that is not admissible
-    (:class:`~bezier_ik.admissible.Admissible`: obstacle clearance below ``min_clearance``, or
-    two non-adjacent links overlapping) is ``BLOCKED`` with the failed check in
+    (:class:`~bezier_ik.admissible.Admissible`: obstacle clearance below ``min_clearance``,
+    two non-adjacent links overlapping, or a joint angle outside its limits) is ``BLOCKED``
+    with the failed check in
     ``info["reason"]``; every other pose is ``REACHED``.
 
     ``check`` is the acceptance rule if the caller already built it for this problem (its own
     ``min_clearance`` then applies); otherwise it is built here from ``min_clearance``.
+    ``measure`` is ``check``'s measure of these very joints, if the caller has it already.
     """
     tip = joints[-1].tolist()
     error = math.hypot(tip[0] - problem.target[0], tip[1] - problem.target[1])
     drift = max_link_error(joints, problem.lengths)
-    if check is None:
-        check = Admissible(problem, min_clearance)
-    measure = check.measure(joints)
+    if measure is None:
+        if check is None:
+            check = Admissible(problem, min_clearance)
+        measure = check.measure(joints)
     extra = dict(info) if info else {}
     if unreachable:
         status = Status.UNREACHABLE

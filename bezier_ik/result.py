@@ -18,12 +18,15 @@ class Status(enum.Enum):
 
     Attributes:
         REACHED: The tip is on the target within the solver's tolerance, every link keeps its
-            length, no two non-adjacent links overlap and, with obstacles, the pose keeps the
-            required clearance from them.
+            length, no two non-adjacent links overlap, every joint angle is within its
+            ``joint_limits`` (when given) and, with obstacles, the pose keeps the required
+            clearance from them (:mod:`bezier_ik.admissible`).
         UNREACHABLE: The target lies outside the chain's workspace (beyond its length, or inside
             the inner disc of a chain with a dominant link). The pose is the closest one.
-        BLOCKED: No admissible pose was found (collision-free, with obstacles and with itself);
-            the pose is the least-violating one found and ``info["reason"]`` says why.
+        BLOCKED: The tip reaches, but no admissible pose was found (free of obstacles and of
+            itself, within the joint limits); the pose is the least-violating one found and
+            ``info["reason"]`` says why (a failed check starts "collision:",
+            "self-collision:" or "joint limits:").
         NOT_CONVERGED: The iteration budget ran out before the tolerance was met.
     """
 
@@ -51,7 +54,9 @@ def _freeze(value: Any) -> Any:
     if isinstance(value, Mapping):
         return types.MappingProxyType({k: _freeze(v) for k, v in value.items()})
     if isinstance(value, list | tuple):
-        return tuple(_freeze(v) for v in value)
+        if type(value) is tuple and all(type(v) in _SCALARS for v in value):
+            return value  # already immutable all the way down (the common case: short tuples)
+        return tuple([_freeze(v) for v in value])
     return value
 
 

@@ -82,7 +82,8 @@ def closest_pair(rows: list[list[float]]) -> tuple[float, int, int]:
                     t /= vv
                     ex, ey = ex - t * vx, ey - t * vy
             e = ex * ex + ey * ey
-            d = min(d, e)
+            if e < d:  # noqa: PLR1730 (a builtin call per endpoint costs 10 % here)
+                d = e
             ex, ey = qx - ax, qy - ay
             t = ex * vx + ey * vy
             if t > 0.0:
@@ -92,7 +93,8 @@ def closest_pair(rows: list[list[float]]) -> tuple[float, int, int]:
                     t /= vv
                     ex, ey = ex - t * vx, ey - t * vy
             e = ex * ex + ey * ey
-            d = min(d, e)
+            if e < d:  # noqa: PLR1730 (a builtin call per endpoint costs 10 % here)
+                d = e
             ex, ey = ax - px, ay - py
             t = ex * ux + ey * uy
             if t > 0.0:
@@ -102,7 +104,8 @@ def closest_pair(rows: list[list[float]]) -> tuple[float, int, int]:
                     t /= uu
                     ex, ey = ex - t * ux, ey - t * uy
             e = ex * ex + ey * ey
-            d = min(d, e)
+            if e < d:  # noqa: PLR1730 (a builtin call per endpoint costs 10 % here)
+                d = e
             ex, ey = bx - px, by - py
             t = ex * ux + ey * uy
             if t > 0.0:
@@ -112,7 +115,8 @@ def closest_pair(rows: list[list[float]]) -> tuple[float, int, int]:
                     t /= uu
                     ex, ey = ex - t * ux, ey - t * uy
             e = ex * ex + ey * ey
-            d = min(d, e)
+            if e < d:  # noqa: PLR1730 (a builtin call per endpoint costs 10 % here)
+                d = e
             if d < best2:
                 best2, best, bi, bj = d, math.sqrt(d), i, j
     return best, bi, bj

@@ -11,7 +11,8 @@ from collections.abc import Callable, Mapping
 from .bezier import solve
 from .ccd import ccd
 from .errors import InvalidOptionError
-from .fabrik import fabrik, fabrik_obstacles
+from .fabrik import fabrik
+from .fabrik_obstacles import fabrik_obstacles
 from .jacobian import jacobian_dls, jacobian_pinv, jacobian_transpose
 from .paper import solve_paper_binary, solve_paper_linear
 from .result import IKResult

@@ -79,9 +79,23 @@ def floor_gap(joints: np.ndarray) -> float:
     return float(joints[1:, 1].min()) - LINK_RADIUS - FLOOR
 
 
+def relative(joints: np.ndarray) -> np.ndarray:
+    """``bezier_ik.relative_angles`` without its validation (a failed pose may be degenerate)."""
+    delta = np.diff(joints, axis=0)
+    absolute = np.arctan2(delta[:, 1], delta[:, 0])
+    wrapped = (np.diff(np.concatenate([[math.pi / 2], absolute])) + math.pi) % (2 * math.pi)
+    wrapped -= math.pi
+    return np.where(wrapped <= -math.pi, wrapped + 2 * math.pi, wrapped)
+
+
 def limit_excess(joints: np.ndarray, limits: np.ndarray) -> float:
-    angles = relative_angles(joints)
+    angles = relative(joints)
     return float(np.max(np.maximum(limits[:, 0] - angles, angles - limits[:, 1])))
+
+
+def _check_relative() -> None:
+    pose = forward_kinematics((0.0, 0.0), np.ones(5), [0.3, -2.0, 3.1, -3.1, 1.0])
+    assert np.allclose(relative(pose), relative_angles(pose))
 
 
 def takes_limits(name: str) -> bool:
@@ -208,11 +222,17 @@ def bench_limits(args) -> None:
 
 
 def cost_workloads(n: int, seed: int) -> dict[str, list]:
+    """(target, obstacles, options) per workload; limits only where the checkout takes them."""
     rng = np.random.default_rng(seed + 3)
+    floor = (Floor(FLOOR),)
+    limits = {"joint_limits": ARM5.tolist()} if takes_limits("bezier") else {}
     return {
-        "free space": [(t, ()) for t in fk_targets(rng, np.ones(5), n)],
-        "free space + floor": [(t, (Floor(FLOOR),)) for t in fk_targets(rng, np.ones(5), n)],
-        "near base + floor": [(t, (Floor(FLOOR),)) for t in near_base_targets(rng, n, 0.0, 1.0)],
+        "free space": [(t, (), {}) for t in fk_targets(rng, np.ones(5), n)],
+        "free space + floor": [(t, floor, {}) for t in fk_targets(rng, np.ones(5), n)],
+        "near base + floor": [(t, floor, {}) for t in near_base_targets(rng, n, 0.0, 1.0)],
+        "arm5 in-limit targets (+ limits if taken)": [
+            (t, (), limits) for t in fk_targets(rng, np.ones(5), n, ARM5)
+        ],
     }
 
 
@@ -224,8 +244,10 @@ def time_workloads(n: int, seed: int, rounds: int) -> dict[str, float]:
         means = []
         for _ in range(rounds):
             t0 = time.perf_counter()
-            for target, obstacles in items:
-                SOLVERS["bezier"](PAPER, target, obstacles=obstacles, link_radius=LINK_RADIUS)
+            for target, obstacles, options in items:
+                SOLVERS["bezier"](
+                    PAPER, target, obstacles=obstacles, link_radius=LINK_RADIUS, **options
+                )
             means.append((time.perf_counter() - t0) / len(items))
         out[name] = float(np.median(means))
     return out
@@ -292,6 +314,7 @@ def main() -> None:
           f"{os.path.dirname(bezier_ik.__file__)} ({rev})")  # fmt: skip
     print(f"settings: n={args.n} per set, seed={args.seed}, sets={args.sets}, "
           f"paper modes at n={PAPER_FAST['n']}, k={PAPER_FAST['k']}")  # fmt: skip
+    _check_relative()
     sets = args.sets.split(",")
     for key, bench in (
         ("self", bench_self),

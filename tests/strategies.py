@@ -32,6 +32,42 @@ def chains(draw, min_links: int = 2, max_links: int = 10, lengths=LENGTHS) -> np
     return forward_kinematics(base, values, angles)
 
 
+@st.composite
+def limited_chains(draw, min_links: int = 2, max_links: int = 7):
+    """A start pose within random joint limits: ``(start, limits (n, 2) [rad])``.
+
+    Each joint's limits are a random interval within [-pi, pi] (at least 0.2 rad wide, at
+    times the whole circle); the start angles are drawn inside them.
+    """
+    m = draw(st.integers(min_links, max_links))
+    lengths = [draw(LENGTHS) for _ in range(m)]
+    base = [draw(COORDS), draw(COORDS)]
+    limits, angles = [], []
+    for _ in range(m):
+        if draw(st.integers(0, 4)) == 0:
+            low, high = -math.pi, math.pi
+        else:
+            low = draw(st.floats(-math.pi, math.pi - 0.2))
+            high = draw(st.floats(low + 0.2, math.pi))
+        limits.append((low, high))
+        # Off +-pi: there rounding can wrap a start angle to the other end of the circle.
+        angles.append(draw(st.floats(max(low, -math.pi + 1e-6), min(high, math.pi - 1e-6))))
+    return forward_kinematics(base, lengths, angles), np.array(limits)
+
+
+def within_limits(joints: np.ndarray, limits: np.ndarray, base_angle: float = math.pi / 2) -> bool:
+    """Whether every relative angle of a pose lies within its limits (to 1e-9 rad)."""
+    delta = np.diff(np.asarray(joints, dtype=float), axis=0)
+    absolute = np.arctan2(delta[:, 1], delta[:, 0])
+    relative = np.diff(np.concatenate([[base_angle], absolute]))
+    wrapped = (relative + math.pi) % (2.0 * math.pi) - math.pi
+    inside = np.zeros(len(wrapped), dtype=bool)
+    for turn in (-2.0 * math.pi, 0.0, 2.0 * math.pi):  # +pi and -pi are the same position
+        a = wrapped + turn
+        inside |= (a >= limits[:, 0] - 1e-9) & (a <= limits[:, 1] + 1e-9)
+    return bool(inside.all())
+
+
 def at_distance(start: np.ndarray, radius: float, phi: float) -> np.ndarray:
     """The point at ``radius`` from the base of ``start`` in direction ``phi``."""
     return start[0] + radius * np.array([math.cos(phi), math.sin(phi)])

@@ -12,7 +12,8 @@ import pytest
 
 from bezier_ik import Capsule, Floor, InvalidOptionError, Status
 from bezier_ik.chain import forward_kinematics, link_lengths
-from bezier_ik.fabrik import fabrik, fabrik_obstacles
+from bezier_ik.fabrik import fabrik
+from bezier_ik.fabrik_obstacles import fabrik_obstacles
 from bezier_ik.scenes import PAPER_JOINTS, PAPER_OBSTACLE_SCENES, PAPER_TARGETS
 
 SOLVES = {"fabrik": fabrik, "fabrik-obstacles": fabrik_obstacles}

@@ -13,6 +13,8 @@ import pytest
 from bezier_ik import InvalidOptionError, Status
 from bezier_ik.chain import forward_kinematics, link_lengths, relative_angles
 from bezier_ik.jacobian import jacobian_dls, jacobian_pinv, jacobian_transpose
+from bezier_ik.jacobian_steps import DLS, PINV, Method, _clamped_step, _direction
+from bezier_ik.limits import JointLimits
 from bezier_ik.scenes import PAPER_JOINTS, PAPER_TARGETS
 
 SOLVES = {
@@ -149,3 +151,30 @@ def test_one_step_moves_the_tip_by_about_max_step_at_most(name):
     assert result.iterations == 1
     moved = float(np.hypot(*(result.joints[-1] - BENT[-1])))
     assert moved <= 1.1 * 0.01
+
+
+@pytest.mark.parametrize("kind", [PINV, DLS])
+def test_the_clamping_loop_stops_a_joint_at_its_limit_and_the_free_joints_take_over(kind):
+    # One step from BENT toward a nearby tip: the joint that would move most gets a limit
+    # halfway along its move. It must land exactly on the limit, and the other joints must
+    # make up what it no longer does (to first order the tip still moves by the error).
+    xs, ys = BENT[:, 0].tolist(), BENT[:, 1].tolist()
+    x, y = xs[-1], ys[-1]
+    jx = [ys[j] - y for j in range(5)]
+    jy = [x - xs[j] for j in range(5)]
+    ex, ey = 0.02, -0.01
+    method = Method(kind, 1e-12 if kind == DLS else 0.0, math.inf, math.pi)
+    angles = relative_angles(BENT).tolist()
+    free = _direction(method, jx, jy, ex, ey, None)
+    k = int(np.argmax(np.abs(free)))
+    bound = angles[k] + 0.5 * free[k]
+    pairs = [(-math.pi, math.pi)] * 5
+    pairs[k] = (bound, math.pi) if free[k] < 0 else (-math.pi, bound)
+    limits = JointLimits(tuple(p[0] for p in pairs), tuple(p[1] for p in pairs))
+    d = _clamped_step(method, jx, jy, ex, ey, angles, limits)
+    assert angles[k] + d[k] == pytest.approx(bound, abs=1e-15)
+    moved = (
+        sum(a * b for a, b in zip(jx, d, strict=True)),
+        sum(a * b for a, b in zip(jy, d, strict=True)),
+    )
+    assert math.hypot(moved[0] - ex, moved[1] - ey) <= 1e-9

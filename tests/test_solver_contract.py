@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from strategies import chains, independent_self_gap
+from strategies import chains, independent_self_gap, limited_chains, within_limits
 
 import bezier_ik
 from bezier_ik import SOLVERS, BezierIKError, Capsule, Floor, Status, get_solver
@@ -108,6 +108,13 @@ def test_every_solver_has_the_shared_signature(name):
 
 
 @pytest.mark.parametrize("name", NAMES)
+def test_every_solver_takes_joint_limits_and_a_base_angle(name):
+    limits = [(-math.pi, math.pi)] * 5
+    result = run(name, PAPER_JOINTS, (3.0, 2.0), joint_limits=limits, base_angle=math.pi / 2)
+    assert result.status is run(name, PAPER_JOINTS, (3.0, 2.0)).status
+
+
+@pytest.mark.parametrize("name", NAMES)
 def test_the_public_module_exports_every_solver_by_its_function(name):
     assert SOLVERS[name].__name__ in bezier_ik.__all__
 
@@ -127,6 +134,22 @@ BAD_INPUTS = {
     "option-unknown": ((PAPER_JOINTS, (3.0, 2.0)), {"tolerance": 1e-3}),
     "option-tol-negative": ((PAPER_JOINTS, (3.0, 2.0)), {"tol": -1.0}),
     "option-tol-text": ((PAPER_JOINTS, (3.0, 2.0)), {"tol": "tight"}),
+    "limits-count": ((PAPER_JOINTS, (3.0, 2.0)), {"joint_limits": [(-1.0, 1.0)] * 4}),
+    "limits-too-many": ((PAPER_JOINTS, (3.0, 2.0)), {"joint_limits": [(-1.0, 1.0)] * 6}),
+    "limits-low-above-high": (
+        (PAPER_JOINTS, (3.0, 2.0)),
+        {"joint_limits": [(-1.0, 1.0)] * 4 + [(0.5, -0.5)]},
+    ),
+    "limits-nan": ((PAPER_JOINTS, (3.0, 2.0)), {"joint_limits": [(math.nan, 1.0)] * 5}),
+    "limits-beyond-pi": ((PAPER_JOINTS, (3.0, 2.0)), {"joint_limits": [(-4.0, 4.0)] * 5}),
+    "limits-not-pairs": ((PAPER_JOINTS, (3.0, 2.0)), {"joint_limits": [1.0] * 5}),
+    "limits-not-a-list": ((PAPER_JOINTS, (3.0, 2.0)), {"joint_limits": 1.0}),
+    "limits-start-outside": (
+        (PAPER_JOINTS, (3.0, 2.0)),
+        {"joint_limits": [(0.1, 1.0)] + [(-1.0, 1.0)] * 4},  # the start's angle 0 is below
+    ),
+    "base-angle-nan": ((PAPER_JOINTS, (3.0, 2.0)), {"base_angle": math.nan}),
+    "base-angle-text": ((PAPER_JOINTS, (3.0, 2.0)), {"base_angle": "up"}),
 }
 
 
@@ -140,6 +163,20 @@ def test_bad_input_raises_a_bezier_ik_error_saying_what_was_expected_and_given(n
     message = str(info.value)
     assert "expected" in message or "valid options" in message, message
     assert "got" in message or "unknown option" in message, message
+
+
+@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("case", [c for c in BAD_INPUTS if c.startswith(("limits", "base"))])
+def test_bad_limits_are_refused_naming_the_option_and_the_joint(name, case):
+    args, kwargs = BAD_INPUTS[case]
+    with pytest.raises(BezierIKError) as info:
+        run(name, *args, **kwargs)
+    option = next(iter(kwargs))
+    assert info.value.name == option and option in str(info.value)
+    if case in ("limits-low-above-high", "limits-start-outside"):
+        assert ("joint_limits[4]" if case == "limits-low-above-high" else "joint 0") in str(
+            info.value
+        )
 
 
 @pytest.mark.parametrize("name", [n for n in NAMES if CASES[n][2]])
@@ -203,6 +240,64 @@ def assert_honest(name, result, start, target, obstacles, link_radius, bound):
     if obstacles:
         clear = float(link_clearances(joints, obstacles, link_radius).min())
         assert clear >= bound - 1e-12, (name, clear, bound)
+
+
+@pytest.mark.parametrize("name", NAMES)
+@given(case=limited_chains(), radius=st.floats(0.0, 1.1), phi=st.floats(-math.pi, math.pi))
+def test_reached_means_within_the_joint_limits(name, case, radius, phi):
+    start, limits = case
+    total = float(link_lengths(start).sum())
+    target = start[0] + radius * total * np.array([math.cos(phi), math.sin(phi)])
+    result = run(name, start, target, joint_limits=limits.tolist())
+    assert_honest(name, result, start, target, (), 0.0, 0.0)
+    if result.status is Status.REACHED:
+        assert within_limits(result.joints, limits), name
+
+
+CLAMPED = ("fabrik", "ccd", "jacobian-transpose", "jacobian-pinv", "jacobian-dls")
+
+
+@pytest.mark.parametrize("name", CLAMPED)
+@given(case=limited_chains(), radius=st.floats(0.0, 1.1), phi=st.floats(-math.pi, math.pi))
+def test_clamped_baselines_never_leave_the_limits_whatever_the_status(name, case, radius, phi):
+    # Clamped CCD and FABRIK and the clamping loop of the Jacobian methods keep every pose
+    # they visit within the limits, so even an unreached result is an in-limit pose.
+    start, limits = case
+    total = float(link_lengths(start).sum())
+    target = start[0] + radius * total * np.array([math.cos(phi), math.sin(phi)])
+    result = run(name, start, target, joint_limits=limits.tolist(), max_iter=50)
+    if result.iterations:  # the stretched pose at or beyond full reach is no iterate
+        assert within_limits(result.joints, limits), (name, result.status)
+
+
+# Measured with scripts/bench_limits.py on 400 targets: +-60 degrees on every joint, clamped
+# FABRIK, CCD, transpose and DLS reached all, the pseudo-inverse 92.5 %.
+CLAMPED_REACH = {"fabrik": 29, "ccd": 29, "jacobian-transpose": 29, "jacobian-pinv": 24,
+                 "jacobian-dls": 29}  # fmt: skip
+
+
+@pytest.mark.parametrize("name", CLAMPED)
+def test_clamped_baselines_converge_on_targets_that_have_an_in_limit_pose(name):
+    # A clamp that pushes the wrong way still returns in-limit poses; it stops converging.
+    limits = np.radians([[-60.0, 60.0]] * 5)
+    rng = np.random.default_rng(12)
+    reached = 0
+    for angles in rng.uniform(limits[:, 0], limits[:, 1], (30, 5)):
+        target = forward_kinematics((0.0, 0.0), LENGTHS, angles)[-1]
+        result = run(name, PAPER_JOINTS, target, joint_limits=limits.tolist())
+        reached += result.status is Status.REACHED
+    assert reached >= CLAMPED_REACH[name]
+
+
+@pytest.mark.parametrize("name", CLAMPED)
+def test_clamped_baselines_measure_limits_from_the_base_angle(name):
+    # The arm lying along +x with base_angle 0 has all angles 0: limits near 0 fit it.
+    start = forward_kinematics((0.0, 0.0), np.ones(4), np.zeros(4), base_angle=0.0)
+    limits = [(-0.1, 0.6)] * 4
+    result = run(name, start, (2.5, 1.5), joint_limits=limits, base_angle=0.0, max_iter=200)
+    assert within_limits(result.joints, np.array(limits), base_angle=0.0)
+    with pytest.raises(BezierIKError, match="start pose"):
+        run(name, start, (2.5, 1.5), joint_limits=limits)  # from pi/2 the start is outside
 
 
 @pytest.mark.parametrize("name", NAMES)
