@@ -253,6 +253,27 @@ def time_workloads(n: int, seed: int, rounds: int) -> dict[str, float]:
     return out
 
 
+def self_check_cost() -> None:
+    """Cost of the self-clearance measure alone, on bezier's poses of random targets."""
+    try:
+        from bezier_ik.self_collision import closest_pair  # noqa: PLC0415 (absent before)
+    except ImportError:
+        print("self-clearance check: not in this checkout\n")
+        return
+    rng = np.random.default_rng(5)
+    for label, lengths in (("paper 5x1", np.ones(5)), ("8 links", np.full(8, 0.625))):
+        start = forward_kinematics((0.0, 0.0), lengths, np.zeros(len(lengths)))
+        rows = [SOLVERS["bezier"](start, t).joints.tolist() for t in fk_targets(rng, lengths, 200)]
+        best = math.inf
+        for _ in range(5):
+            t0 = time.perf_counter()
+            for r in rows:
+                closest_pair(r)
+            best = min(best, (time.perf_counter() - t0) / len(rows))
+        print(f"self-clearance check, {label}: {best * 1e6:.1f} us per pose (best of 5 rounds)")
+    print()
+
+
 def bench_cost(args) -> None:
     print("\n## cost: bezier per call (paper arm, link radius 0.05)")
     rounds = 5
@@ -274,6 +295,7 @@ def bench_cost(args) -> None:
                 env=env, capture_output=True, text=True, check=True,
             )  # fmt: skip
             base.append(json.loads(out.stdout.strip().splitlines()[-1]))
+    self_check_cost()
     print("| workload | this [us] | baseline [us] | ratio this / baseline |")
     print("|---|---:|---:|---:|")
     for name in mine[0]:

@@ -164,17 +164,15 @@ def test_the_anchored_stage_takes_the_first_admissible_direction_in_its_document
         angle = start + (k + 1) // 2 * ANCHOR_STEP * (1 if k % 2 else -1)
         joint = np.array([math.cos(angle), math.sin(angle)])
         away = -1 if cross(np.asarray(target) - joint, -joint) > 0 else 1
-        found = None
         for side in (away, -away):
             cand = anchored_candidate(problem, angle, side, along=0.5, curve="auto", max_iter=100)
             if cand.joints is not None and check.measure(cand.joints).admissible:
-                found = angle
-                break
-        if found is not None:
-            assert math.remainder(found - result.info["anchor"]["angle"], 2 * math.pi) == (
-                pytest.approx(0.0, abs=1e-12)
-            )
-            return
+                anchor = result.info["anchor"]
+                assert math.remainder(angle - anchor["angle"], 2 * math.pi) == pytest.approx(
+                    0.0, abs=1e-12
+                )
+                assert anchor["side"] == side
+                return
     pytest.fail("no admissible direction, yet the solver reached")
 
 
