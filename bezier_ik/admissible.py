@@ -21,8 +21,7 @@ free pose).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -36,9 +35,8 @@ if TYPE_CHECKING:
 __all__ = ["Admissible", "Measure"]
 
 
-@dataclass(frozen=True)
-class Measure:
-    """How one pose fares against the acceptance rule.
+class Measure(NamedTuple):
+    """How one pose fares against the acceptance rule (a named tuple: made for every candidate).
 
     Attributes:
         clearance: Smallest link-obstacle gap [link units]; ``inf`` without obstacles.

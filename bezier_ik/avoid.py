@@ -16,7 +16,11 @@ Search order (the documented selection rule):
    directions are both tried and the freer admissible pose (larger obstacle clearance, then
    larger self-clearance) wins. Then the circular arc and the exact fold on that side. A
    direction stops once it has left the interval of P1 positions where the parabola holds
-   the chain.
+   the chain. The shifts are tried only when the default pose is on the parabola: where it
+   is an arc or a fold (near the base) the parabola cannot hold the chain at the default P1,
+   and on 187 near-base and joint-limit searches that needed more than the default, no
+   shifted one ever gave the answer (the anchored stage did), while trying them cost ~60
+   failed root finds per search.
 3. The same on the reflected side (the paper's reflection), unless the side was fixed.
 4. Anchored poses (:mod:`bezier_ik.anchor`): the first link turned from the default pose's
    direction by ``0, +ANCHOR_STEP, -ANCHOR_STEP, +2 ANCHOR_STEP, ...`` (36 directions), the
@@ -138,11 +142,14 @@ class Search:
         return cand, label
 
 
-def _shift_groups(side: int, s: int, along: float, curve: str) -> list[list[tuple]]:
-    """Groups of (label, family, P1 along, shift direction) for one side, in the rule's order."""
+def _shift_groups(side: int, s: int, along: float, curve: str, parabola: bool) -> list[list[tuple]]:
+    """Groups of (label, family, P1 along, shift direction) for one side, in the rule's order.
+
+    The parabola's groups only when ``parabola`` (the default pose is on it).
+    """
     steps = round(MAX_SHIFT / SHIFT_STEP)
     groups: list[list[tuple[str, str, float, float]]] = []
-    if curve in ("auto", "quadratic"):
+    if parabola and curve in ("auto", "quadratic"):
         if s != side:
             groups.append([(f"reflected side={s:+d} along={along:g}", "q", along, 1.0)])
         for j in range(1, steps + 1):
@@ -261,6 +268,18 @@ def search_pose(
         )
 
     default_free = search.best_measure.admissible
+    if default_free and not problem.obstacles and problem.limits is None:
+        # Nothing was searched for: the plain result, without the search's bookkeeping.
+        return candidate_result(
+            problem,
+            default,
+            solver=solver,
+            tol=tol,
+            check=check,
+            evaluations=evaluations,
+            tried=tried,
+            measure=search.best_measure,
+        )
     if default_free:
         return result(default, measure=search.best_measure)
     search.reject(default, search.best_measure, f"default side={side:+d} along={along:g}")
@@ -269,7 +288,8 @@ def search_pose(
         return result(default, blocked=True, reason=reason)
     sides = (side,) if fixed_side else (side, -side)
     for s in sides:
-        chosen = _shift_stage(search, s, _shift_groups(side, s, along, curve), max_iter)
+        groups = _shift_groups(side, s, along, curve, default.curve == "quadratic")
+        chosen = _shift_stage(search, s, groups, max_iter)
         if chosen is not None:
             return result(chosen[0], chosen=chosen[1])
     if problem.n_links >= 2:

@@ -423,6 +423,7 @@ def test_near_base_search_work_is_bounded():
 
 def test_without_the_floor_the_near_base_pose_is_the_unobstructed_arc():
     free = solve(PAPER_JOINTS, (0.0, 0.8))
-    assert free.curve == "arc" and free.info["default_free"]
+    assert free.curve == "arc" and free.status is Status.REACHED
     far = solve(PAPER_JOINTS, (0.0, 0.8), obstacles=[Floor(-5.0)], link_radius=0.05)
+    assert far.info["default_free"]
     np.testing.assert_array_equal(far.joints, free.joints)
