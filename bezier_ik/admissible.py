@@ -73,7 +73,7 @@ class Admissible:
     def __init__(self, problem: Problem, min_clearance: float = 0.0) -> None:
         self.min_clearance = float(min_clearance)
         self.link_radius = problem.link_radius
-        self.base = tuple(problem.base.tolist())
+        self.base = problem.base_xy
         self.limits = problem.limits
         self.base_angle = problem.base_angle
         self.field = (

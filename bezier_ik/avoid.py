@@ -230,7 +230,7 @@ def search_pose(
     ``evaluations`` counts the residual evaluations already spent on ``default`` and on the
     families tried before it (``tried``); the result's ``iterations`` adds the search's own.
     """
-    if default.joints[0].tolist() != problem.base.tolist():
+    if tuple(default.joints[0].tolist()) != problem.base_xy:
         # The base is fixed exactly in the result: measure that very pose, once.
         joints = np.array(default.joints)
         joints[0] = problem.base

@@ -232,7 +232,7 @@ def candidate_result(
     when the curve put the base exactly where it belongs (the joints are then the same).
     """
     joints = np.array(cand.joints)
-    if measure is not None and joints[0].tolist() != problem.base.tolist():
+    if measure is not None and tuple(joints[0].tolist()) != problem.base_xy:
         measure = None
     joints[0] = problem.base  # the base is fixed exactly, whatever rounding the curve did
     info: dict[str, Any] = dict(cand.info or {})

@@ -8,6 +8,7 @@ link drift, clearance and self-clearance the same way and assigns statuses by th
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
@@ -74,6 +75,12 @@ class Problem:
     def base(self) -> np.ndarray:
         """The fixed base joint (2,)."""
         return self.joints[0]
+
+    @functools.cached_property
+    def base_xy(self) -> tuple[float, float]:
+        """The base as Python floats (for the inner loops)."""
+        x, y = self.joints[0].tolist()
+        return x, y
 
     @property
     def distance(self) -> float:

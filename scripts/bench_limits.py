@@ -18,14 +18,14 @@ self-collision or limits. Sets, all seeded:
              +-60 deg on every joint: the share REACHED within the limits and the false
              REACHED (REACHED but outside), per solver; a checkout whose solvers refuse
              ``joint_limits`` is solved without them and its in-limit poses counted;
-  cost       per-call time of ``bezier`` on the same targets, and with ``--baseline`` the
-             same timing run by another interpreter/checkout in alternating rounds, with the
-             ratio.
+  cost       per-call time of ``bezier`` (and of the self-clearance check alone), and with
+             ``--baseline`` the same rounds timed by another interpreter/checkout in a child
+             process, alternating round by round; the best round of each side and the ratio.
 
 Usage:
 
     .venv/bin/python scripts/bench_limits.py [--n 400] [--seed 0]
-        [--sets self,near-base,limits,cost] [--repeats 3]
+        [--sets self,near-base,limits,cost] [--repeats 15]
         [--baseline "PYTHONPATH=/work/main /work/main/.venv/bin/python"]
 """
 
@@ -236,21 +236,20 @@ def cost_workloads(n: int, seed: int) -> dict[str, list]:
     }
 
 
-def time_workloads(n: int, seed: int, rounds: int) -> dict[str, float]:
-    """Per-call time of bezier [s], the median over rounds of each round's mean."""
+def time_round(items: list) -> float:
+    """One round: every target of a workload once; mean time per call [s]."""
+    t0 = time.perf_counter()
+    for target, obstacles, options in items:
+        SOLVERS["bezier"](PAPER, target, obstacles=obstacles, link_radius=LINK_RADIUS, **options)
+    return (time.perf_counter() - t0) / len(items)
+
+
+def serve(n: int, seed: int) -> None:
+    """Time one round of the named workload per line on stdin (the baseline's side)."""
     work = cost_workloads(n, seed)
-    out = {}
-    for name, items in work.items():
-        means = []
-        for _ in range(rounds):
-            t0 = time.perf_counter()
-            for target, obstacles, options in items:
-                SOLVERS["bezier"](
-                    PAPER, target, obstacles=obstacles, link_radius=LINK_RADIUS, **options
-                )
-            means.append((time.perf_counter() - t0) / len(items))
-        out[name] = float(np.median(means))
-    return out
+    print("ready", flush=True)
+    for line in sys.stdin:
+        print(json.dumps(time_round(work[line.strip()])), flush=True)
 
 
 def self_check_cost() -> None:
@@ -276,35 +275,43 @@ def self_check_cost() -> None:
 
 def bench_cost(args) -> None:
     print("\n## cost: bezier per call (paper arm, link radius 0.05)")
-    rounds = 5
-    print(f"{args.n} targets per workload, median of {rounds} rounds (each round: every target")
-    print("once), this checkout and the baseline alternating in the same run\n")
-    mine: list[dict[str, float]] = []
-    base: list[dict[str, float]] = []
-    for _ in range(args.repeats):
-        mine.append(time_workloads(args.n, args.seed, rounds))
-        if args.baseline:
-            cmd = shlex.split(args.baseline)
-            env = dict(os.environ)
-            while cmd and "=" in cmd[0]:
-                key, value = cmd.pop(0).split("=", 1)
-                env[key] = value
-            out = subprocess.run(
-                [*cmd, os.path.abspath(__file__), "--time-only", "--n", str(args.n),
-                 "--seed", str(args.seed)],
-                env=env, capture_output=True, text=True, check=True,
-            )  # fmt: skip
-            base.append(json.loads(out.stdout.strip().splitlines()[-1]))
+    rounds = args.repeats
+    print(f"{args.n} targets per workload; {rounds} rounds each, this checkout and the baseline")
+    print("alternating round by round (the baseline in a child process); best round each\n")
     self_check_cost()
+    work = cost_workloads(args.n, args.seed)
+    child = None
+    if args.baseline:
+        cmd = shlex.split(args.baseline)
+        env = dict(os.environ)
+        while cmd and "=" in cmd[0]:
+            key, value = cmd.pop(0).split("=", 1)
+            env[key] = value
+        child = subprocess.Popen(
+            [*cmd, os.path.abspath(__file__), "--serve", "--n", str(args.n), "--seed",
+             str(args.seed)],
+            env=env, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+        )  # fmt: skip
+        assert child.stdout.readline().strip() == "ready"
     print("| workload | this [us] | baseline [us] | ratio this / baseline |")
     print("|---|---:|---:|---:|")
-    for name in mine[0]:
-        this = float(np.median([m[name] for m in mine]))
+    for name, items in work.items():
+        mine, base = [], []
+        for _ in range(rounds):
+            mine.append(time_round(items))
+            if child is not None:
+                child.stdin.write(name + "\n")
+                child.stdin.flush()
+                base.append(json.loads(child.stdout.readline()))
+        this = min(mine)
         if base:
-            other = float(np.median([b[name] for b in base]))
+            other = min(base)
             print(f"| {name} | {this * 1e6:.1f} | {other * 1e6:.1f} | {this / other:.2f} |")
         else:
             print(f"| {name} | {this * 1e6:.1f} | - | - |")
+    if child is not None:
+        child.stdin.close()
+        child.wait()
 
 
 # --------------------------------------------------------------------------- main
@@ -316,11 +323,11 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--sets", default="self,near-base,limits,cost")
     parser.add_argument("--baseline", default="", help="interpreter command for the ratio")
-    parser.add_argument("--repeats", type=int, default=3, help="alternating timing repeats")
-    parser.add_argument("--time-only", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--repeats", type=int, default=15, help="alternating timing rounds")
+    parser.add_argument("--serve", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
-    if args.time_only:
-        print(json.dumps(time_workloads(args.n, args.seed, 5)))
+    if args.serve:
+        serve(args.n, args.seed)
         return
     try:
         rev = subprocess.run(
