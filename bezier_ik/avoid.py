@@ -210,6 +210,18 @@ def _shift_stage(
     return None
 
 
+def _with_exact_base(problem: Problem, cand: Candidate) -> Candidate:
+    """The candidate with its base exactly on the problem's (the result fixes it so)."""
+    if tuple(cand.joints[0].tolist()) == problem.base_xy:
+        return cand
+    joints = np.array(cand.joints)
+    joints[0] = problem.base
+    return Candidate(
+        joints, cand.curve, cand.control_points, cand.weight, cand.evaluations, cand.converged,
+        cand.info,
+    )  # fmt: skip
+
+
 def search_pose(
     problem: Problem,
     default: Candidate,
@@ -230,72 +242,40 @@ def search_pose(
     ``evaluations`` counts the residual evaluations already spent on ``default`` and on the
     families tried before it (``tried``); the result's ``iterations`` adds the search's own.
     """
-    if tuple(default.joints[0].tolist()) != problem.base_xy:
-        # The base is fixed exactly in the result: measure that very pose, once.
-        joints = np.array(default.joints)
-        joints[0] = problem.base
-        default = Candidate(
-            joints,
-            default.curve,
-            default.control_points,
-            default.weight,
-            default.evaluations,
-            default.converged,
-            default.info,
-        )
+    default = _with_exact_base(problem, default)  # measured once, as the result will be
     search = Search(problem, check, default, evaluations)
-
-    def result(
-        cand: Candidate, *, blocked: bool = False, measure: Measure | None = None, **extra: Any
-    ) -> IKResult:
-        rejected = tuple(a for a in search.attempts if a["joints"] is not cand.joints)
-        return candidate_result(
-            problem,
-            cand,
-            solver=solver,
-            tol=tol,
-            check=check,
-            evaluations=search.evaluations,
-            tried=tried,
-            blocked=blocked,
-            measure=measure,
-            extra={
-                "attempts": rejected,
-                "rejected": search.rejected,
-                "default_free": default_free,
-                **extra,
-            },
-        )
-
     default_free = search.best_measure.admissible
+    plain = {"solver": solver, "tol": tol, "check": check, "tried": tried}
+
+    def result(cand: Candidate, *, blocked: bool = False, **extra: Any) -> IKResult:
+        rejected = tuple(a for a in search.attempts if a["joints"] is not cand.joints)
+        book = {"attempts": rejected, "rejected": search.rejected, "default_free": default_free}
+        measure = search.best_measure if cand is default else None
+        return candidate_result(
+            problem, cand, evaluations=search.evaluations, blocked=blocked, measure=measure,
+            extra={**book, **extra}, **plain,
+        )  # fmt: skip
+
     if default_free and not problem.obstacles and problem.limits is None:
         # Nothing was searched for: the plain result, without the search's bookkeeping.
         return candidate_result(
-            problem,
-            default,
-            solver=solver,
-            tol=tol,
-            check=check,
-            evaluations=evaluations,
-            tried=tried,
-            measure=search.best_measure,
+            problem, default, evaluations=evaluations, measure=search.best_measure, **plain
         )
     if default_free:
-        return result(default, measure=search.best_measure)
+        return result(default)
     search.reject(default, search.best_measure, f"default side={side:+d} along={along:g}")
     reason = hopeless(problem, check)
     if reason is not None:
         return result(default, blocked=True, reason=reason)
     sides = (side,) if fixed_side else (side, -side)
+    chosen = None
     for s in sides:
         groups = _shift_groups(side, s, along, curve, default.curve == "quadratic")
-        chosen = _shift_stage(search, s, groups, max_iter)
-        if chosen is not None:
-            return result(chosen[0], chosen=chosen[1])
-    if problem.n_links >= 2:
+        chosen = chosen or _shift_stage(search, s, groups, max_iter)
+    if chosen is None and problem.n_links >= 2:
         chosen = anchor_stage(search, sides, along=along, curve=curve, max_iter=max_iter)
-        if chosen is not None:
-            return result(chosen[0], chosen=chosen[1])
+    if chosen is not None:
+        return result(chosen[0], chosen=chosen[1])
     return result(
         search.best,
         reason=f"no admissible pose found by the search; the least-violating one: "

@@ -18,7 +18,7 @@ import numpy.typing as npt
 
 from .fabrik import at_or_beyond_reach, settings, solve_passes, stretched
 from .obstacles import Capsule, Floor, Obstacle, _segment_distance
-from .problem import BASELINE_TOL, make_problem, option, tolerance
+from .problem import BASELINE_TOL, Problem, make_problem, option, tolerance
 from .result import IKResult, Status
 
 __all__ = ["fabrik_obstacles"]
@@ -182,6 +182,11 @@ def fabrik_obstacles(
     tol = tolerance(name, tol, problem, BASELINE_TOL)
     if at_or_beyond_reach(problem):
         return stretched(problem, name, tol)
+    return _attempts(problem, name, tol, max_iter, margin)
+
+
+def _attempts(problem: Problem, name: str, tol: float, max_iter: int, margin: float) -> IKResult:
+    """Up to three attempts (nearest escape, then counter-clockwise, then clockwise); the best."""
     avoid = _compile_obstacles(problem.obstacles)
     best: IKResult | None = None
     chosen = _SIDES[0][0]

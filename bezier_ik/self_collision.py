@@ -31,6 +31,18 @@ _VECTORISE_LINKS = 40
 """Chains with more links than this are measured with numpy (the pair count grows as n^2)."""
 
 
+def _link_table(rows: list[list[float]]) -> list[tuple[float, ...]]:
+    """Per link: ends, direction, squared length, midpoint and half length (Python floats)."""
+    links = []
+    for (px, py), (qx, qy) in zip(rows, rows[1:], strict=False):
+        ux, uy = qx - px, qy - py
+        uu = ux * ux + uy * uy
+        links.append(
+            (px, py, qx, qy, ux, uy, uu, px + 0.5 * ux, py + 0.5 * uy, 0.5 * math.sqrt(uu))
+        )
+    return links
+
+
 def closest_pair(rows: list[list[float]]) -> tuple[float, int, int]:
     """Smallest distance between non-adjacent link segments and the pair attaining it.
 
@@ -45,14 +57,7 @@ def closest_pair(rows: list[list[float]]) -> tuple[float, int, int]:
         return math.inf, -1, -1
     if n > _VECTORISE_LINKS:
         return _closest_pair_numpy(np.asarray(rows, dtype=float))
-    links = []
-    for k in range(n):
-        (px, py), (qx, qy) = rows[k], rows[k + 1]
-        ux, uy = qx - px, qy - py
-        uu = ux * ux + uy * uy
-        links.append(
-            (px, py, qx, qy, ux, uy, uu, px + 0.5 * ux, py + 0.5 * uy, 0.5 * math.sqrt(uu))
-        )
+    links = _link_table(rows)
     hypot = math.hypot
     best, best2, bi, bj = math.inf, math.inf, -1, -1
     for i in range(n - 2):
