@@ -27,7 +27,7 @@ import numpy.typing as npt
 
 from .batch import DEFAULT_CHUNK_SIZE, solve_with
 from .batch_input import Chunk
-from .batch_measure import measure, status_codes
+from .batch_measure import measure, self_clearances, status_codes
 from .batch_result import BatchArrays, BatchResult
 from .fabrik import _STALL_FRACTION, fabrik
 from .problem import BASELINE_TOL, make_problem
@@ -188,9 +188,15 @@ def fabrik_rows(
     unreachable = np.where(far, distance - total > tol, g["r_min"] - distance > tol)
     converged = far | (error <= tol)
     out.joints[rows] = joints
+    # The acceptance rule's self checks (bezier_ik.admissible): no two non-adjacent links
+    # touch, and on chains of three or more links the target is not within two link radii of
+    # the base (the first and last links would touch whatever the pose).
+    self_gap = self_clearances(joints, chunk.link_radius)
+    touching = (joints.shape[1] >= 4) & (distance <= 2.0 * chunk.link_radius)
     out.status[rows] = status_codes(
-        err, drift, gap, tol, unreachable=unreachable, converged=converged
-    )
+        err, drift, gap, tol, unreachable=unreachable, converged=converged,
+        self_gap=self_gap, touching=touching,
+    )  # fmt: skip
     out.error[rows], out.link_error[rows], out.clearance[rows] = err, drift, gap
     out.iterations[rows] = iterations
     out.curve_code[rows] = out.curves.code(None)

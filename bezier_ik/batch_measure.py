@@ -18,7 +18,7 @@ from .batch_result import STATUS_CODES
 from .obstacles import Capsule, Floor, Obstacle, segment_distances
 from .result import Status
 
-__all__ = ["clearances", "measure", "status_codes"]
+__all__ = ["clearances", "measure", "self_clearances", "status_codes"]
 
 _PASS_ROWS = 4096
 # Rows per pass of the capsule distances: their temporaries are ~40 floats per row, link and
@@ -50,6 +50,27 @@ def clearances(
         p, q = joints[rows, :-1, None, :], joints[rows, 1:, None, :]
         nearest = segment_distances(p, q, a, b).min(axis=1)  # (rows, K): nearest link
         gap[rows] = np.minimum(gap[rows], (nearest - reach).min(axis=1))
+    return gap
+
+
+def self_clearances(joints: np.ndarray, link_radius: float = 0.0) -> np.ndarray:
+    """Smallest gap between non-adjacent link capsules of each pose (k,) [link units].
+
+    The vectorised :func:`bezier_ik.self_clearance`: 0 where two segments cross or touch with
+    ``link_radius`` 0, negative where capsules overlap, ``inf`` below three links.
+    """
+    links = joints.shape[1] - 1
+    pairs = [(i, j) for i in range(links) for j in range(i + 2, links)]
+    gap = np.full(len(joints), np.inf)
+    if not pairs:
+        return gap
+    first = np.array([i for i, _ in pairs])
+    second = np.array([j for _, j in pairs])
+    for start in range(0, len(joints), _PASS_ROWS):
+        rows = joints[start : start + _PASS_ROWS]
+        p, q = rows[:, :-1], rows[:, 1:]
+        d = segment_distances(p[:, first], q[:, first], p[:, second], q[:, second])
+        gap[start : start + _PASS_ROWS] = d.min(axis=1) - 2.0 * link_radius
     return gap
 
 
@@ -88,15 +109,23 @@ def status_codes(
     unreachable: np.ndarray,
     converged: np.ndarray,
     min_clearance: float = 0.0,
+    self_gap: np.ndarray | None = None,
+    touching: np.ndarray | None = None,
 ) -> np.ndarray:
     """Status codes (k,) int8 by ``finish``'s rule, in its order.
 
     UNREACHABLE first; then NOT_CONVERGED unless converged with tip and links within ``tol``;
-    then BLOCKED unless the clearance is at least ``min_clearance`` (a NaN gap proves no free
-    pose); else REACHED.
+    then BLOCKED unless the pose is admissible (:mod:`bezier_ik.admissible`: the clearance at
+    least ``min_clearance``, a positive ``self_gap``, not ``touching`` — a target within two
+    link radii of the base of a chain of three or more links; a NaN measure proves nothing);
+    else REACHED.
     """
     close = converged & (error <= tol) & (drift <= tol)
     free = gap >= min_clearance
+    if self_gap is not None:
+        free &= self_gap > 0.0
+    if touching is not None:
+        free &= ~touching
     code = STATUS_CODES
     return np.select(
         [unreachable, ~close, ~free],

@@ -99,7 +99,8 @@ from typing import Any
 
 import numpy.typing as npt
 
-from .avoid import avoid_obstacles
+from .admissible import Admissible
+from .avoid import search_pose
 from .errors import InvalidOptionError
 from .families import (
     bend_side,
@@ -108,7 +109,15 @@ from .families import (
     folded_candidate,
     straight_candidate,
 )
-from .problem import Problem, finish, make_problem, option, unknown_options
+from .problem import (
+    LIMIT_OPTIONS,
+    Problem,
+    finish,
+    limit_options,
+    make_problem,
+    option,
+    unknown_options,
+)
 from .result import IKResult
 
 __all__ = ["solve", "solve_exact"]
@@ -190,8 +199,9 @@ def solve_exact(
             curve=None,
             info={"side": chosen_side, "reason": f"curve {curve!r} cannot hold this chain"},
         )
-    if problem.obstacles and search:
-        return avoid_obstacles(
+    check = Admissible(problem, min_clearance)
+    if search:
+        return search_pose(
             problem,
             cand,
             side=chosen_side,
@@ -199,16 +209,18 @@ def solve_exact(
             curve=curve,
             max_iter=max_iter,
             tol=tol_abs,
-            min_clearance=min_clearance,
+            check=check,
             solver=solver,
             fixed_side=bend is not None,
+            evaluations=evaluations,
+            tried=tuple(c.curve for c in tried),
         )
     return candidate_result(
         problem,
         cand,
         solver=solver,
         tol=tol_abs,
-        min_clearance=min_clearance,
+        check=check,
         evaluations=evaluations,
         tried=[c.curve for c in tried],
     )
@@ -228,14 +240,19 @@ def solve(
         joints: Current joint positions (m, 2), m >= 2; row 0 is the fixed base [link units].
         target: Target position (2,) [link units].
         obstacles: :class:`~bezier_ik.Capsule` and :class:`~bezier_ik.Floor` obstacles; when the
-            default pose collides, P1 is searched for a collision-free exact pose.
+            default pose is not admissible (it collides, crosses itself, or leaves the joint
+            limits), P1, the side, the family and the first link's direction are searched
+            for an admissible exact pose (:mod:`bezier_ik.avoid`).
         link_radius: Radius of the link capsules for clearance [link units].
         **options: ``tol`` (tip and link tolerance for REACHED [link units], default 1e-12 times
             the chain length), ``max_iter`` (residual evaluations per root find, default 100),
             ``side`` ('auto', 'left', 'right'), ``p1_along`` (P1's position along the
             base->target line as a fraction of the distance, default 0.5), ``min_clearance``
             (clearance REACHED requires, >= 0 [link units], default 0), ``curve`` ('auto',
-            'quadratic', 'arc', 'fold': force one family), ``search`` (obstacle search on/off).
+            'quadratic', 'arc', 'fold': force one family), ``search`` (the pose search on/off),
+            ``joint_limits`` (one ``(low, high)`` pair per link on the relative angles [rad];
+            the search then looks for an exact pose within them) and ``base_angle`` (the
+            direction of the first link at angle 0 [rad], default pi/2).
 
     Returns:
         The result; ``iterations`` counts residual evaluations (each one a full joint placement).
@@ -243,8 +260,8 @@ def solve(
     Raises:
         BezierIKError: Bad joints, target, obstacles, link radius or options.
     """
-    unknown_options("bezier", options, _OPTIONS)
-    problem = make_problem(joints, target, obstacles, link_radius)
+    unknown_options("bezier", options, (*_OPTIONS, *LIMIT_OPTIONS))
+    problem = make_problem(joints, target, obstacles, link_radius, **limit_options(options))
     return solve_exact(problem, **_parse_options(options))
 
 

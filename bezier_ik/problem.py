@@ -2,11 +2,13 @@
 
 Solvers validate once here, run their inner loops on clean arrays, and build their
 :class:`~bezier_ik.IKResult` with :func:`finish`, so that every solver measures error,
-link drift and clearance the same way and assigns statuses by the same rule.
+link drift, clearance and self-clearance the same way and assigns statuses by the same rule
+(the acceptance checks themselves live in :mod:`bezier_ik.admissible`).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
@@ -15,20 +17,28 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from .admissible import Admissible, Measure
 from .chain import as_point, chain_and_lengths, max_link_error
-from .errors import InvalidObstacleError, InvalidOptionError
-from .obstacles import ClearanceFunction, Obstacle, as_obstacles
+from .errors import InvalidObstacleError
+from .limits import JointLimits, as_base_angle, as_joint_limits
+from .obstacles import Obstacle, as_obstacles
+from .options import option, unknown_options
 from .result import IKResult, Status
 
 __all__ = [
     "BASELINE_TOL",
+    "LIMIT_OPTIONS",
     "Problem",
     "finish",
+    "limit_options",
     "make_problem",
     "option",
     "tolerance",
     "unknown_options",
 ]
+
+LIMIT_OPTIONS = ("base_angle", "joint_limits")
+"""Options every solver takes and passes to :func:`make_problem`."""
 
 BASELINE_TOL = 2e-7
 """Default tip tolerance of the iterative baselines, as a fraction of the chain's length (1e-6
@@ -47,6 +57,8 @@ class Problem:
         r_min: Inner radius of the reachable annulus [link units].
         obstacles: Validated obstacles.
         link_radius: Radius of the link capsules [link units].
+        limits: Joint limits on the relative angles, or ``None`` (no limits).
+        base_angle: Direction of the first link at relative angle 0 [rad].
     """
 
     joints: np.ndarray
@@ -56,11 +68,19 @@ class Problem:
     r_min: float
     obstacles: tuple[Obstacle, ...]
     link_radius: float
+    limits: JointLimits | None = None
+    base_angle: float = math.pi / 2
 
     @property
     def base(self) -> np.ndarray:
         """The fixed base joint (2,)."""
         return self.joints[0]
+
+    @functools.cached_property
+    def base_xy(self) -> tuple[float, float]:
+        """The base as Python floats (for the inner loops)."""
+        x, y = self.joints[0].tolist()
+        return x, y
 
     @property
     def distance(self) -> float:
@@ -86,13 +106,27 @@ def make_problem(
     target: npt.ArrayLike,
     obstacles: Iterable[object] | None = (),
     link_radius: float = 0.0,
+    *,
+    joint_limits: Any = None,
+    base_angle: Any = math.pi / 2,
 ) -> Problem:
     """Validate a solver's inputs.
+
+    Args:
+        joints: Start pose (m, 2) [link units].
+        target: Target (2,) [link units].
+        obstacles: Capsules and floors.
+        link_radius: Radius of the link capsules, >= 0 [link units].
+        joint_limits: ``[(low, high), ...]``, one pair per link on the relative angles
+            [rad], or ``None``; see :mod:`bezier_ik.limits` for the rules.
+        base_angle: Direction of the first link at relative angle 0 [rad].
 
     Raises:
         InvalidChainError: Bad joint positions.
         InvalidTargetError: Bad target.
         InvalidObstacleError: Bad obstacle or negative/non-finite ``link_radius``.
+        InvalidOptionError: Bad ``joint_limits`` or ``base_angle``, or a start pose outside
+            its limits.
     """
     chain, values = chain_and_lengths(joints)
     point = as_point(target)
@@ -112,64 +146,18 @@ def make_problem(
         array.setflags(write=False)
     total = math.fsum(values)
     r_min = max(0.0, 2.0 * max(values) - total)
-    return Problem(chain, point, lengths, total, r_min, items, radius)
+    angle = base_angle if type(base_angle) is float else as_base_angle(base_angle)
+    if not math.isfinite(angle):
+        angle = as_base_angle(angle)  # raises, naming the option
+    limits = None
+    if joint_limits is not None:
+        limits = as_joint_limits(joint_limits, len(values), chain.tolist(), angle)
+    return Problem(chain, point, lengths, total, r_min, items, radius, limits, angle)
 
 
-def unknown_options(solver: str, options: Mapping[str, Any], valid: Iterable[str]) -> None:
-    """Reject options a solver does not know.
-
-    Raises:
-        InvalidOptionError: Naming the unknown option and listing the valid ones.
-    """
-    valid = sorted(valid)
-    for name in options:
-        if name not in valid:
-            raise InvalidOptionError(
-                f"{solver}: unknown option {name!r}; valid options: {', '.join(valid)}",
-                name,
-                options[name],
-                valid,
-            )
-
-
-def option(
-    solver: str,
-    name: str,
-    value: Any,
-    kind: type,
-    *,
-    low: float | None = None,
-    high: float | None = None,
-    low_open: bool = False,
-) -> Any:
-    """Check one numeric option's type and range and return it converted.
-
-    Raises:
-        InvalidOptionError: Wrong type, NaN, or out of range.
-    """
-    expected = "an integer" if kind is int else "a number"
-    bounds = []
-    if low is not None:
-        bounds.append(f"{'>' if low_open else '>='} {low}")
-    if high is not None:
-        bounds.append(f"<= {high}")
-    wanted = expected + (" " + " and ".join(bounds) if bounds else "")
-    if isinstance(value, bool) or (kind is int and not isinstance(value, int | np.integer)):
-        raise InvalidOptionError(f"{solver}: {name} expected {wanted}, got {value!r}", name, value)
-    try:
-        converted = kind(value)
-    except (TypeError, ValueError) as exc:
-        raise InvalidOptionError(
-            f"{solver}: {name} expected {wanted}, got {value!r}", name, value
-        ) from exc
-    bad = (
-        (kind is float and not math.isfinite(converted))
-        or (low is not None and (converted <= low if low_open else converted < low))
-        or (high is not None and converted > high)
-    )
-    if bad:
-        raise InvalidOptionError(f"{solver}: {name} expected {wanted}, got {value!r}", name, value)
-    return converted
+def limit_options(options: Mapping[str, Any]) -> dict[str, Any]:
+    """The :data:`LIMIT_OPTIONS` among a solver's options, for :func:`make_problem`."""
+    return {name: options[name] for name in LIMIT_OPTIONS if name in options}
 
 
 def tolerance(solver: str, tol: Any, problem: Problem, fraction: float) -> float:
@@ -197,30 +185,40 @@ def finish(
     control_points: np.ndarray | None = None,
     curve: str | None = None,
     info: Mapping[str, Any] | None = None,
+    check: Admissible | None = None,
+    measure: Measure | None = None,
 ) -> IKResult:
-    """Measure a pose and give it its honest status.
+    """Measure a pose and give it its honest status: the one status rule of every solver.
 
-    ``REACHED`` needs the tip within ``tol`` of the target, every link within ``tol`` of its
-    length, ``converged`` and, with obstacles, clearance >= ``min_clearance``. A pose that
-    reaches but collides (or that the caller declares ``blocked``) is ``BLOCKED``; an
-    unreachable target stays ``UNREACHABLE``.
+    In order: an ``unreachable`` target is ``UNREACHABLE``; a pose the caller declares
+    ``blocked`` is ``BLOCKED``; a pose that is not ``converged``, or whose tip or any link is
+    more than ``tol`` off, is ``NOT_CONVERGED``; a reaching pose that is not admissible
+    (:class:`~bezier_ik.admissible.Admissible`: obstacle clearance below ``min_clearance``,
+    two non-adjacent links overlapping, or a joint angle outside its limits) is ``BLOCKED``
+    with the failed check in
+    ``info["reason"]``; every other pose is ``REACHED``.
+
+    ``check`` is the acceptance rule if the caller already built it for this problem (its own
+    ``min_clearance`` then applies); otherwise it is built here from ``min_clearance``.
+    ``measure`` is ``check``'s measure of these very joints, if the caller has it already.
     """
     tip = joints[-1].tolist()
     error = math.hypot(tip[0] - problem.target[0], tip[1] - problem.target[1])
     drift = max_link_error(joints, problem.lengths)
-    gap = (
-        ClearanceFunction(problem.obstacles, problem.link_radius)(joints)
-        if problem.obstacles
-        else math.inf
-    )
+    if measure is None:
+        if check is None:
+            check = Admissible(problem, min_clearance)
+        measure = check.measure(joints)
+    extra = dict(info) if info else {}
     if unreachable:
         status = Status.UNREACHABLE
     elif blocked:
         status = Status.BLOCKED
     elif not (converged and error <= tol and drift <= tol):
         status = Status.NOT_CONVERGED
-    elif not gap >= min_clearance:  # a NaN gap is no proof of a free pose
+    elif not measure.admissible:
         status = Status.BLOCKED
+        extra["reason"] = measure.reason
     else:
         status = Status.REACHED
     return IKResult(
@@ -229,9 +227,10 @@ def finish(
         error=error,
         iterations=iterations,
         link_error=drift,
-        clearance=gap,
+        clearance=measure.clearance,
         control_points=control_points,
         curve=curve,
         solver=solver,
-        info=info or {},
+        info=extra,
+        self_clearance=measure.self_clearance,
     )

@@ -14,6 +14,7 @@ from hypothesis import assume
 from hypothesis import strategies as st
 
 from bezier_ik.chain import forward_kinematics
+from bezier_ik.obstacles import segment_distances
 from bezier_ik.problem import Problem, make_problem
 
 ANGLES = st.floats(-math.pi, math.pi, allow_nan=False)
@@ -29,6 +30,42 @@ def chains(draw, min_links: int = 2, max_links: int = 10, lengths=LENGTHS) -> np
     base = [draw(COORDS), draw(COORDS)]
     angles = [draw(ANGLES) for _ in range(m)]
     return forward_kinematics(base, values, angles)
+
+
+@st.composite
+def limited_chains(draw, min_links: int = 2, max_links: int = 7):
+    """A start pose within random joint limits: ``(start, limits (n, 2) [rad])``.
+
+    Each joint's limits are a random interval within [-pi, pi] (at least 0.2 rad wide, at
+    times the whole circle); the start angles are drawn inside them.
+    """
+    m = draw(st.integers(min_links, max_links))
+    lengths = [draw(LENGTHS) for _ in range(m)]
+    base = [draw(COORDS), draw(COORDS)]
+    limits, angles = [], []
+    for _ in range(m):
+        if draw(st.integers(0, 4)) == 0:
+            low, high = -math.pi, math.pi
+        else:
+            low = draw(st.floats(-math.pi, math.pi - 0.2))
+            high = draw(st.floats(low + 0.2, math.pi))
+        limits.append((low, high))
+        # Off +-pi: there rounding can wrap a start angle to the other end of the circle.
+        angles.append(draw(st.floats(max(low, -math.pi + 1e-6), min(high, math.pi - 1e-6))))
+    return forward_kinematics(base, lengths, angles), np.array(limits)
+
+
+def within_limits(joints: np.ndarray, limits: np.ndarray, base_angle: float = math.pi / 2) -> bool:
+    """Whether every relative angle of a pose lies within its limits (to 1e-9 rad)."""
+    delta = np.diff(np.asarray(joints, dtype=float), axis=0)
+    absolute = np.arctan2(delta[:, 1], delta[:, 0])
+    relative = np.diff(np.concatenate([[base_angle], absolute]))
+    wrapped = (relative + math.pi) % (2.0 * math.pi) - math.pi
+    inside = np.zeros(len(wrapped), dtype=bool)
+    for turn in (-2.0 * math.pi, 0.0, 2.0 * math.pi):  # +pi and -pi are the same position
+        a = wrapped + turn
+        inside |= (a >= limits[:, 0] - 1e-9) & (a <= limits[:, 1] + 1e-9)
+    return bool(inside.all())
 
 
 def at_distance(start: np.ndarray, radius: float, phi: float) -> np.ndarray:
@@ -56,6 +93,33 @@ def reachable(draw, chain=None) -> tuple[np.ndarray, np.ndarray, Problem]:
     problem = make_problem(start, target)
     assume(problem.r_min <= problem.distance <= problem.total)
     return start, target, problem
+
+
+def has_free_pose(problem: Problem) -> bool:
+    """Whether a pose free of self-collision exists for sure (link radius 0).
+
+    Strictly inside the reachable annulus the convex polygon of the links and the base-target
+    chord is such a pose; on the inner boundary (the target on the base, for chains without
+    a dominant link) the only poses are flat and may touch themselves. Chains of fewer than
+    three links have no non-adjacent links.
+    """
+    return problem.n_links < 3 or problem.r_min + 1e-9 * problem.total < problem.distance
+
+
+def independent_self_gap(joints: np.ndarray, link_radius: float = 0.0) -> float:
+    """Smallest gap between non-adjacent link capsules, by numpy over every pair.
+
+    A code path apart from the solvers' own (Python floats with pruning): ``inf`` below three
+    links, every pair ``(i, j)`` with ``j >= i + 2`` measured, none skipped.
+    """
+    joints = np.asarray(joints, dtype=float)
+    n = len(joints) - 1
+    pairs = [(i, j) for i in range(n) for j in range(n) if j >= i + 2]
+    if not pairs:
+        return math.inf
+    i, j = np.array(pairs).T
+    d = segment_distances(joints[i], joints[i + 1], joints[j], joints[j + 1])
+    return float(d.min()) - 2.0 * link_radius
 
 
 def cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:

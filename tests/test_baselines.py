@@ -115,8 +115,10 @@ def test_a_pose_outside_the_limits_is_not_reached_even_on_target():
 def test_mink_keeps_joints_inside_their_ranges_beyond_the_qp_tolerance():
     # Unclipped, daqp's 1e-6 primal tolerance left this pose 1.9e-7 rad past a range.
     result = solve("mink", (0.3432478057084485, -1.976051340378242), lm_damping=0.0)
-    assert result.status is Status.REACHED and result.info["within_limits"]
+    assert result.error <= 1e-6 and result.info["within_limits"]
     assert within(sim.joint_angles(result.joints), ARM5_RANGES)
+    # The pose reaches; it also folds a link across another, which REACHED does not allow.
+    assert result.status is Status.BLOCKED and "self-collision" in result.info["reason"]
 
 
 @pytest.mark.skipif(not installed["mink"], reason="mink is not installed")

@@ -1,4 +1,7 @@
-"""Cyclic coordinate descent: reach, honest statuses, option checks."""
+"""Cyclic coordinate descent: convergence, budgets, obstacles measured (contract: elsewhere).
+
+The promises every solver shares are tested once, in test_solver_contract.py.
+"""
 
 from __future__ import annotations
 
@@ -7,22 +10,27 @@ import math
 import numpy as np
 import pytest
 
-from bezier_ik import SOLVERS, Capsule, InvalidOptionError, Status
+from bezier_ik import Capsule, Status
 from bezier_ik.ccd import ccd
-from bezier_ik.chain import forward_kinematics, link_lengths, stretched_pose
+from bezier_ik.chain import forward_kinematics, link_lengths
 from bezier_ik.scenes import PAPER_JOINTS, PAPER_TARGETS
 
 LENGTHS = link_lengths(PAPER_JOINTS)
 
 
-def test_registered_under_its_name():
-    assert SOLVERS["ccd"] is ccd
+def _self_blocked(result) -> bool:
+    """A reaching pose that crosses itself: BLOCKED, with the reason."""
+    return (
+        result.status is Status.BLOCKED
+        and result.self_clearance <= 0.0
+        and "self-collision" in result.info["reason"]
+    )
 
 
 @pytest.mark.parametrize("target", PAPER_TARGETS.tolist())
 def test_reaches_every_paper_target_within_tol_keeping_links(target):
     result = ccd(PAPER_JOINTS, target)
-    assert result.status is Status.REACHED
+    assert result.status is Status.REACHED or _self_blocked(result)
     assert math.dist(result.joints[-1], target) <= 1e-6
     np.testing.assert_allclose(link_lengths(result.joints), LENGTHS, atol=1e-12)
     np.testing.assert_array_equal(result.joints[0], PAPER_JOINTS[0])
@@ -33,7 +41,7 @@ def test_reaches_seeded_random_reachable_targets_at_tight_tol():
     for _ in range(40):
         target = forward_kinematics((0, 0), LENGTHS, rng.uniform(-np.pi, np.pi, 5))[-1]
         result = ccd(PAPER_JOINTS, target, tol=1e-10)
-        assert result.reached, (target, result.status, result.error)
+        assert result.reached or _self_blocked(result), (target, result.status, result.error)
         assert math.dist(result.joints[-1], target) <= 1e-10
         assert result.link_error <= 1e-12
 
@@ -43,14 +51,6 @@ def test_one_sweep_budget_is_not_converged_not_reached():
     assert result.status is Status.NOT_CONVERGED
     assert result.iterations == 1
     assert result.error > 1e-6
-
-
-def test_target_beyond_reach_is_unreachable_with_arm_stretched_toward_it():
-    target = np.array([-6.0, 8.0])
-    result = ccd(PAPER_JOINTS, target)
-    assert result.status is Status.UNREACHABLE
-    np.testing.assert_allclose(result.joints, stretched_pose(np.zeros(2), LENGTHS, target / 10))
-    assert result.error == pytest.approx(5.0)
 
 
 def test_inner_disc_target_is_unreachable_with_best_folded_pose():
@@ -68,22 +68,3 @@ def test_obstacles_are_measured_not_avoided():
     np.testing.assert_array_equal(result.joints, plain.joints)
     assert result.clearance < 0
     assert result.status is Status.BLOCKED
-
-
-def test_unknown_option_raises_naming_valid_options():
-    with pytest.raises(InvalidOptionError, match="max_iter"):
-        ccd(PAPER_JOINTS, (3.0, 2.0), damping=0.1)
-
-
-@pytest.mark.parametrize("bad", [{"tol": -1.0}, {"tol": math.nan}, {"max_iter": 0}])
-def test_bad_option_values_raise(bad):
-    with pytest.raises(InvalidOptionError):
-        ccd(PAPER_JOINTS, (3.0, 2.0), **bad)
-
-
-def test_result_owns_its_arrays_and_leaves_input_alone():
-    start = np.array(PAPER_JOINTS)
-    result = ccd(start, (3.0, 2.0))
-    np.testing.assert_array_equal(start, PAPER_JOINTS)
-    assert not np.shares_memory(result.joints, start)
-    assert not result.joints.flags.writeable

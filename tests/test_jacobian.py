@@ -1,4 +1,7 @@
-"""Jacobian transpose, pseudo-inverse and damped least squares: reach, clamps, honesty."""
+"""Jacobian transpose, pseudo-inverse and DLS: reach, clamps, damping, scaling.
+
+The promises every solver shares are tested once, in test_solver_contract.py.
+"""
 
 from __future__ import annotations
 
@@ -7,9 +10,11 @@ import math
 import numpy as np
 import pytest
 
-from bezier_ik import SOLVERS, InvalidOptionError, Status
-from bezier_ik.chain import forward_kinematics, link_lengths, relative_angles, stretched_pose
+from bezier_ik import InvalidOptionError, Status
+from bezier_ik.chain import forward_kinematics, link_lengths, relative_angles
 from bezier_ik.jacobian import jacobian_dls, jacobian_pinv, jacobian_transpose
+from bezier_ik.jacobian_steps import DLS, PINV, Method, _clamped_step, _direction
+from bezier_ik.limits import JointLimits
 from bezier_ik.scenes import PAPER_JOINTS, PAPER_TARGETS
 
 SOLVES = {
@@ -23,11 +28,6 @@ DEFAULT_MAX_ANGLE = {
     "jacobian-pinv": math.radians(5),
     "jacobian-dls": math.radians(45),
 }
-
-
-@pytest.mark.parametrize("name", SOLVES)
-def test_registered_under_its_name(name):
-    assert SOLVERS[name] is SOLVES[name]
 
 
 @pytest.mark.parametrize("name", SOLVES)
@@ -48,14 +48,15 @@ def test_reaches_seeded_random_reachable_targets(name):
         target = forward_kinematics((0, 0), LENGTHS, rng.uniform(-np.pi, np.pi, 5))[-1]
         result = SOLVES[name](PAPER_JOINTS, target)
         assert result.link_error <= 1e-12
-        assert result.reached == (math.dist(result.joints[-1], target) <= 1e-6)
+        close = math.dist(result.joints[-1], target) <= 1e-6
+        assert result.reached == (close and result.self_clearance > 0.0)
         results.append(result)
-    reached = sum(r.reached for r in results)
+    reached = sum(r.reached or r.self_clearance <= 0.0 for r in results)
     # The pseudo-inverse's singular-value cut-off stalls, or crawls, from the straight start
     # pose when the target lies near the arm's line (by design, and reported honestly).
     assert reached >= (36 if name == "jacobian-pinv" else 40)
     for r in results:
-        if not r.reached:
+        if not r.reached and r.self_clearance > 0.0:
             assert r.status is Status.NOT_CONVERGED
             assert r.info["stalled"] or r.iterations == 1000
 
@@ -75,17 +76,6 @@ def test_custom_max_angle_bounds_each_step(name):
     result = SOLVES[name](PAPER_JOINTS, (3.0, 2.0), max_iter=1, max_angle=0.01)
     change = np.abs(relative_angles(result.joints) - relative_angles(PAPER_JOINTS))
     assert change.max() == pytest.approx(0.01)
-
-
-@pytest.mark.parametrize("name", SOLVES)
-def test_target_beyond_reach_is_unreachable_with_arm_stretched_toward_it(name):
-    target = np.array([0.0, -7.0])
-    result = SOLVES[name](PAPER_JOINTS, target)
-    assert result.status is Status.UNREACHABLE
-    np.testing.assert_allclose(
-        result.joints, stretched_pose(np.zeros(2), LENGTHS, np.array([0.0, -1.0])), atol=1e-15
-    )
-    assert result.iterations == 0
 
 
 @pytest.mark.parametrize("name", SOLVES)
@@ -109,16 +99,10 @@ def test_straight_arm_asked_to_shorten_stalls_honestly(name):
 
 
 @pytest.mark.parametrize("name", SOLVES)
-def test_unknown_option_raises_naming_valid_options(name):
-    with pytest.raises(InvalidOptionError, match="max_step"):
-        SOLVES[name](PAPER_JOINTS, (3.0, 2.0), lam=0.1)
-
-
-@pytest.mark.parametrize("name", SOLVES)
 @pytest.mark.parametrize(
-    "bad", [{"tol": 0.0}, {"max_iter": -1}, {"max_step": 0.0}, {"max_angle": 4.0}]
+    "bad", [{"max_step": 0.0}, {"max_step": -1.0}, {"max_angle": 4.0}, {"max_angle": 0.0}]
 )
-def test_bad_common_option_values_raise(name, bad):
+def test_bad_step_clamps_are_refused(name, bad):
     with pytest.raises(InvalidOptionError):
         SOLVES[name](PAPER_JOINTS, (3.0, 2.0), **bad)
 
@@ -146,15 +130,6 @@ def test_heavier_damping_takes_more_steps():
     assert heavy.iterations > light.iterations
 
 
-@pytest.mark.parametrize("name", SOLVES)
-def test_result_owns_its_arrays_and_leaves_input_alone(name):
-    start = np.array(PAPER_JOINTS)
-    result = SOLVES[name](start, (3.0, 2.0))
-    np.testing.assert_array_equal(start, PAPER_JOINTS)
-    assert not np.shares_memory(result.joints, start)
-    assert not result.joints.flags.writeable
-
-
 BENT = forward_kinematics((0.0, 0.0), np.ones(5), [0.3, -0.2, 0.4, 0.1, -0.3])
 
 
@@ -176,3 +151,30 @@ def test_one_step_moves_the_tip_by_about_max_step_at_most(name):
     assert result.iterations == 1
     moved = float(np.hypot(*(result.joints[-1] - BENT[-1])))
     assert moved <= 1.1 * 0.01
+
+
+@pytest.mark.parametrize("kind", [PINV, DLS])
+def test_the_clamping_loop_stops_a_joint_at_its_limit_and_the_free_joints_take_over(kind):
+    # One step from BENT toward a nearby tip: the joint that would move most gets a limit
+    # halfway along its move. It must land exactly on the limit, and the other joints must
+    # make up what it no longer does (to first order the tip still moves by the error).
+    xs, ys = BENT[:, 0].tolist(), BENT[:, 1].tolist()
+    x, y = xs[-1], ys[-1]
+    jx = [ys[j] - y for j in range(5)]
+    jy = [x - xs[j] for j in range(5)]
+    ex, ey = 0.02, -0.01
+    method = Method(kind, 1e-12 if kind == DLS else 0.0, math.inf, math.pi)
+    angles = relative_angles(BENT).tolist()
+    free = _direction(method, jx, jy, ex, ey, None)
+    k = int(np.argmax(np.abs(free)))
+    bound = angles[k] + 0.5 * free[k]
+    pairs = [(-math.pi, math.pi)] * 5
+    pairs[k] = (bound, math.pi) if free[k] < 0 else (-math.pi, bound)
+    limits = JointLimits(tuple(p[0] for p in pairs), tuple(p[1] for p in pairs))
+    d = _clamped_step(method, jx, jy, ex, ey, angles, limits)
+    assert angles[k] + d[k] == pytest.approx(bound, abs=1e-15)
+    moved = (
+        sum(a * b for a, b in zip(jx, d, strict=True)),
+        sum(a * b for a, b in zip(jy, d, strict=True)),
+    )
+    assert math.hypot(moved[0] - ex, moved[1] - ey) <= 1e-9
