@@ -14,7 +14,7 @@ from sim.pipeline.scene import build_scene
 from sim.pipeline.setpoints import joint_angles, joint_positions
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def arm():
     return Arm(build_scene(PAPER_JOINTS, obstacle_slots=2))
 
@@ -195,3 +195,45 @@ def test_a_touching_contact_between_near_miss_samples_is_still_recorded():
     for event in arm.contacts():
         assert event.kind == "obstacle" and event.depth > COLLISION_DEPTH and event.duration > 0
         assert arm.geom_distance(*event.geoms) > NEAR_MISS_GAP  # swept past: clear at the end
+
+
+def test_reset_at_angles_holds_the_arm_there():
+    arm = Arm(build_scene(PAPER_JOINTS))
+    q = np.array([0.6, -0.4, 0.3, 0.2, -0.1])
+    arm.reset(q)
+    np.testing.assert_array_equal(arm.qpos, q)
+    arm.step(200)  # 0.4 s with the servos holding their setpoints
+    np.testing.assert_allclose(arm.qpos, q, atol=1e-6)
+    assert arm.time == pytest.approx(0.4)
+    arm.reset()
+    np.testing.assert_array_equal(arm.qpos, 0.0)
+    assert arm.time == 0.0
+
+
+def test_only_events_deeper_than_collision_depth_are_collisions():
+    overlap = 1e-4
+    disc = Capsule.disc((0.05 + 0.1 - overlap, 2.5), 0.1)  # overlaps link 3 by 1e-4
+    lenient = Arm(build_scene(PAPER_JOINTS, [disc]), collision_depth=1e-3)
+    strict = Arm(build_scene(PAPER_JOINTS, [disc]), collision_depth=1e-5)
+    for arm in (lenient, strict):
+        (event,) = arm.events()
+        assert event.depth == pytest.approx(overlap, abs=1e-9)
+    assert lenient.contacts() == () and len(lenient.near_misses()) == 1
+    assert len(strict.contacts()) == 1 and strict.near_misses() == ()
+
+
+def test_a_touch_is_stamped_with_the_time_of_the_pose_that_touched():
+    # mj_step detects contacts at the pose it starts from: the event time is that pose's time.
+    disc = [Capsule.disc((1.2, 2.8), 0.1)]
+    probe = Arm(build_scene(PAPER_JOINTS, disc))
+    probe.set_setpoints([-0.8, 0, 0, 0, 0])
+    first = None
+    for _ in range(300):
+        probe.step(1)
+        if first is None and probe.obstacle_distances().min() < 0:
+            first = probe.time
+    assert first is not None
+    arm = Arm(build_scene(PAPER_JOINTS, disc), near_gap=0.0)  # touching only
+    arm.set_setpoints([-0.8, 0, 0, 0, 0])
+    arm.step(300)  # one call: near pairs sampled once, at its end
+    assert arm.contacts()[0].time == pytest.approx(first, abs=1e-12)
