@@ -282,3 +282,33 @@ def test_shipped_and_built_scenes_have_the_same_gradient_skybox():
         assert sky.type[0] == mujoco.mjtTexture.mjTEXTURE_SKYBOX
         assert (sky.width[0], sky.height[0]) == (params.SKYBOX_SIZE, 6 * params.SKYBOX_SIZE)
     np.testing.assert_array_equal(shipped().tex_data, built_paper().tex_data)
+
+
+def test_the_default_target_marker_is_the_home_tip_whatever_pose_is_given():
+    from sim.pipeline.setpoints import joint_positions
+
+    lengths = np.array([1.5, 1.0, 0.5])
+    bent = joint_positions([0.5, -0.3, 0.9], lengths, base=(1.0, 0.5))
+    m = scene.build_scene(bent)
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+    mujoco.mj_forward(m, d)
+    np.testing.assert_allclose(d.site("target").xpos, [1.0, 0.0, 0.5 + 3.0], atol=1e-12)
+    np.testing.assert_allclose(d.site("tip").xpos, [1.0, 0.0, 0.5 + 3.0], atol=1e-12)  # home
+    placed = scene.build_scene(bent, target=(2.0, 1.0))
+    np.testing.assert_allclose(placed.key_mpos[0], [2.0, 0.0, 1.0])
+
+
+def test_each_joint_gets_the_servo_tuned_on_its_own_inertia():
+    lengths = np.array([1.5, 1.0, 0.5])
+    m = scene.build_scene(np.column_stack([np.zeros(4), np.concatenate([[0], np.cumsum(lengths)])]))
+    kp, damping, force = params.servo_parameters(lengths)
+    assert len(set(damping)) == 3  # three different joints, three different servos
+    np.testing.assert_allclose(m.dof_damping, damping)
+    np.testing.assert_allclose(m.actuator_gainprm[:, 0], kp)
+    np.testing.assert_allclose(m.actuator_biasprm[:, 1], -kp)
+    np.testing.assert_allclose(m.actuator_forcerange, np.column_stack([-force, force]))
+    for k, length in enumerate(lengths):
+        mass, inertia = params.link_inertial(length, params.LINK_RADIUS)
+        assert m.body(f"link{k + 1}").mass[0] == pytest.approx(mass)
+        np.testing.assert_allclose(m.body(f"link{k + 1}").inertia, inertia)

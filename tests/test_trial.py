@@ -1,25 +1,26 @@
 """Reach trials: the paper's targets in MuJoCo, collisions, motions, reports, the CLI."""
 
+import functools
 import json
+import math
 import pickle
 
 import numpy as np
 import pytest
 
-from bezier_ik import SOLVERS, Capsule
+from bezier_ik import Capsule, Floor
 from bezier_ik.problem import finish, make_problem
 from bezier_ik.scenes import PAPER_JOINTS, PAPER_TARGETS
+from sim.pipeline import trial
+from sim.pipeline.params import JOINT_RANGE, floor_height
 from sim.pipeline.result import TrialResult
 from sim.pipeline.runner import run_trials
-from sim.pipeline.setpoints import joint_positions
-from sim.pipeline.trial import run_trial
+from sim.pipeline.setpoints import joint_angles, joint_positions
+from sim.pipeline.trial import CONTROL_DT, MIN_MOVE_TIME, SETTLE_HOLD, arm_for, run_trial
 from sim.reports.trials import write as write_report
 
-# The Bezier solver when it is registered, else FABRIK at a tight tolerance.
+# The Bezier solver, and FABRIK at a tight tolerance (both must be registered).
 SOLVER_OPTIONS = {"bezier": {}, "fabrik": {"tol": 1e-9}}
-AVAILABLE = [name for name in SOLVER_OPTIONS if name in SOLVERS]
-FALLBACK = AVAILABLE[0] if AVAILABLE else None
-needs_solver = pytest.mark.skipif(not AVAILABLE, reason="no bezier or fabrik solver registered")
 
 
 def rotate_base(joints, target, *, obstacles=(), link_radius=0.0, angle=-0.8):
@@ -30,8 +31,7 @@ def rotate_base(joints, target, *, obstacles=(), link_radius=0.0, angle=-0.8):
     return finish(problem, pose, solver="rotate-base", iterations=1, tol=10.0, unreachable=far)
 
 
-@needs_solver
-@pytest.mark.parametrize("solver", AVAILABLE)
+@pytest.mark.parametrize("solver", sorted(SOLVER_OPTIONS))
 @pytest.mark.parametrize("target", [tuple(t) for t in PAPER_TARGETS], ids=str)
 def test_paper_targets_settle_within_1e_5_without_contact(solver, target):
     result = run_trial(target, solver=solver, **SOLVER_OPTIONS[solver])
@@ -83,9 +83,8 @@ def test_recording_follows_record_hz():
     assert result.ik_frames == (result.ik,)
 
 
-@needs_solver
 def test_track_motion_re_solves_every_control_step():
-    result = run_trial((4.0, 3.0), solver=FALLBACK, motion="track", **SOLVER_OPTIONS[FALLBACK])
+    result = run_trial((4.0, 3.0), solver="fabrik", motion="track", tol=1e-9)
     assert result.ik_solves > 50
     assert len(result.ik_frames) == len(result.times)
     assert result.reach_error <= 1e-5 and result.settled
@@ -199,3 +198,127 @@ def test_a_failing_trial_in_a_worker_process_raises_instead_of_hanging():
 
     with pytest.raises(InvalidOptionError, match="tol"):
         run_trials([{"target": (3.0, 2.0), "tol": -1.0}], processes=2, progress=False)
+
+
+def pointing(joints, target, *, obstacles=(), link_radius=0.0, calls=None, **options):
+    """A stand-in solver: the straight arm pointing at the target; records what it was given."""
+    problem = make_problem(joints, target, obstacles, link_radius)
+    if calls is not None:
+        calls.append((np.array(problem.joints), np.array(problem.target), tuple(obstacles)))
+    d = problem.target - problem.base
+    pose = joint_positions([math.atan2(-d[0], d[1]), 0, 0, 0, 0], problem.lengths)
+    far = problem.distance > problem.total
+    return finish(problem, pose, solver="pointing", iterations=1, tol=10.0, unreachable=far)
+
+
+def folded(joints, target, *, obstacles=(), link_radius=0.0, **options):
+    """A stand-in solver whose pose needs joint 5 beyond its range (3.1 > 170 deg)."""
+    problem = make_problem(joints, target, obstacles, link_radius)
+    pose = joint_positions([0, 0, 0, 0, 3.1], problem.lengths)
+    return finish(problem, pose, solver="folded", iterations=1, tol=10.0)
+
+
+def test_the_settle_hold_lasts_settle_hold_after_the_motion(monkeypatch):
+    result = run_trial((3.0, 2.0), solver=rotate_base, motion="step")
+    assert result.settled
+    held = result.sim_time - result.settle_time
+    assert SETTLE_HOLD - 1e-9 <= held <= SETTLE_HOLD + CONTROL_DT + 1e-9
+    monkeypatch.setattr(trial, "SETTLE_HOLD", 0.3)
+    longer = run_trial((3.0, 2.0), solver=rotate_base, motion="step")
+    assert longer.settled and longer.settle_time >= longer.motion_time
+    assert longer.sim_time - longer.settle_time == pytest.approx(0.3, abs=CONTROL_DT + 1e-9)
+    still = longer.qpos[longer.times >= longer.settle_time]
+    assert len(still) >= 8 and np.ptp(still, axis=0).max() < 1e-4
+
+
+def test_track_motion_reports_setpoints_out_of_range_on_the_way():
+    goal = joint_positions([-0.5, 0, 0, 0, 0], np.ones(5))[-1]
+
+    def wild(joints, target, **kwargs):  # out of range on the way, fine at both ends
+        if math.dist(target, goal) < 1e-9:
+            return rotate_base(joints, target, angle=-0.5, **kwargs)
+        if math.dist(target, PAPER_JOINTS[-1]) < 1e-9:
+            return rotate_base(joints, target, angle=0.0, **kwargs)
+        return folded(joints, target, **kwargs)
+
+    result = run_trial(goal, solver=wild, motion="track")
+    low, high = -JOINT_RANGE, JOINT_RANGE
+    assert np.all((result.setpoints[1:] >= low) & (result.setpoints[1:] <= high))
+    assert result.out_of_range == (4,)
+    assert result.outcome == "out_of_range"
+
+
+def test_the_reach_error_is_measured_in_mujoco_not_taken_from_the_solver():
+    # The solver's pose is exact (IK error 0) but needs joint 5 beyond its range: MuJoCo clamps
+    # the setpoint, and the tip ends up elsewhere.
+    target = joint_positions([0, 0, 0, 0, 3.1], np.ones(5))[-1]
+    result = run_trial(target, solver=folded, motion="step")
+    assert result.ik.error < 1e-12 and result.out_of_range == (4,)
+    tip = joint_positions(result.qpos[-1], np.ones(5))[-1]
+    assert result.reach_error == pytest.approx(math.dist(tip, target), abs=1e-9)
+    assert result.reach_error > 0.1
+
+
+def test_recorded_frames_are_the_first_control_instants_at_each_record_period():
+    result = run_trial((3.0, 2.0), solver=rotate_base, record_hz=30.0)
+    expected = [0.0]
+    for k in range(1, 1000):  # the first control instant at or after k / 30 s, until the end
+        t = math.ceil(round(k / 30.0 / CONTROL_DT, 6)) * CONTROL_DT
+        if t > result.sim_time + 1e-9:
+            break
+        expected.append(t)
+    if expected[-1] < result.sim_time - 1e-9:
+        expected.append(result.sim_time)  # and the last instant
+    np.testing.assert_allclose(result.times, expected, atol=1e-9)
+    assert result.qpos.shape == (len(expected), 5)
+
+
+def test_track_re_solves_from_the_pose_mujoco_measures():
+    calls = []
+    result = run_trial((3.0, 2.0), solver=functools.partial(pointing, calls=calls), motion="track")
+    assert result.ik_solves == len(calls) > 20
+    np.testing.assert_allclose(calls[0][0], PAPER_JOINTS, atol=1e-12)  # from the start pose
+    lags = []
+    for (given, _, _), (_, previous_target, _) in zip(calls[2:], calls[1:], strict=False):
+        asked = pointing(PAPER_JOINTS, previous_target)  # what the previous solve returned
+        lags.append(np.abs(given - asked.joints).max())
+        np.testing.assert_allclose(np.hypot(*np.diff(given, axis=0).T), 1.0, atol=1e-9)
+    # The servos lag the moving setpoints: the measured pose is not the last solution.
+    assert np.median(lags) > 1e-4
+
+
+def test_a_short_motion_lasts_min_move_time():
+    result = run_trial((0.05, 5.0), solver=functools.partial(rotate_base, angle=-0.01))
+    assert result.motion_time == pytest.approx(MIN_MOVE_TIME)
+    assert result.settled and result.settle_time >= MIN_MOVE_TIME
+
+
+def test_the_scene_cache_keys_on_base_lengths_radius_and_slots():
+    chain = np.array(PAPER_JOINTS, dtype=float)
+    thin, thick = arm_for(chain, 0.05, 0), arm_for(chain, 0.1, 0)
+    assert thin is arm_for(chain, 0.05, 0) and thin is not thick
+    assert thin.model.geom("link1").size[0] == 0.05
+    assert thick.model.geom("link1").size[0] == 0.1
+    assert len(arm_for(chain, 0.05, 5).index.slots) == 8  # slots come in fours
+    assert arm_for(chain + [1.0, 0.0], 0.05, 0).joint_positions()[0].tolist() == [1.0, 0.0]
+
+
+def test_the_solver_sees_the_floor_unless_told_not_to():
+    disc = Capsule.disc((-2.0, 2.0), 0.2)
+    for avoid, expected in ((True, (disc, Floor(floor_height(0.05)))), (False, (disc,))):
+        calls = []
+        run_trial(
+            (3.0, 2.0),
+            obstacles=[disc],
+            solver=functools.partial(pointing, calls=calls),
+            motion="step",
+            avoid_floor=avoid,
+        )
+        assert calls[0][2] == expected
+
+
+def test_the_reported_setpoints_are_the_final_solutions_angles():
+    result = run_trial((3.0, 2.0), solver=rotate_base, motion="step")
+    np.testing.assert_allclose(result.setpoints, joint_angles(result.ik.joints), atol=1e-12)
+    np.testing.assert_allclose(result.setpoints, [-0.8, 0, 0, 0, 0], atol=1e-12)
+    np.testing.assert_allclose(result.qpos[-1], result.setpoints, atol=1e-5)
