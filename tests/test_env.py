@@ -13,7 +13,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import sim
-from bezier_ik import SOLVERS, Capsule, clearance
+from bezier_ik import Capsule, clearance
 from bezier_ik.chain import link_lengths
 from bezier_ik.obstacles import point_segment_distance
 from sim.gym.env import OBSTACLE_FEATURES, PlanarArmReachEnv, human_render_available
@@ -22,7 +22,6 @@ from sim.gym.policy import SolverPolicy
 # Policy mechanics are tested with a baseline that has no modes of its own; the Bezier solver
 # is tested where the shared brief asks for it ("once": solve, then let the servos carry it).
 BASELINE = "fabrik"
-needs_baseline = pytest.mark.skipif(BASELINE not in SOLVERS, reason="'fabrik' is not in SOLVERS")
 
 
 @pytest.fixture
@@ -159,8 +158,40 @@ def test_reward_terms_sum_to_the_reward(env):
         terms = info["reward_dist"] + info["reward_collision"] + info["reward_ctrl"]
         assert reward == pytest.approx(terms, abs=1e-12)
         assert info["reward_dist"] == pytest.approx(-info["distance"])
+        assert info["reward_collision"] == (-10.0 if info["collided"] else 0.0)
         if terminated:
             break
+
+
+def test_the_observation_holds_each_block_where_the_table_says(env):
+    obstacles = [Capsule((1.5, 1.0), (2.0, 1.2), 0.2), Capsule.disc((-2.0, 2.0), 0.15)]
+    env.reset(seed=0, options={"target": (1.0, 2.0), "obstacles": obstacles})
+    obs, *_ , info = env.step(np.array([0.5, -0.4, 0.3, 0.2, -0.1], dtype=np.float32))
+    n, data = 5, env.unwrapped.data
+    assert np.abs(data.qvel).min() > 1e-3  # moving: joint angles and speeds differ
+    np.testing.assert_array_equal(obs[:n], data.qpos)
+    np.testing.assert_array_equal(obs[n : 2 * n], data.qvel)
+    np.testing.assert_array_equal(obs[2 * n : 2 * n + 2], info["chain"][-1])
+    np.testing.assert_array_equal(obs[2 * n + 2 : 2 * n + 4], (1.0, 2.0))
+    slots = obs[2 * n + 4 :].reshape(3, OBSTACLE_FEATURES)
+    np.testing.assert_array_equal(slots[0], (1.5, 1.0, 2.0, 1.2, 0.2, 1.0))
+    np.testing.assert_array_equal(slots[1], (-2.0, 2.0, -2.0, 2.0, 0.15, 1.0))
+    np.testing.assert_array_equal(slots[2], np.zeros(OBSTACLE_FEATURES))
+
+
+def test_the_control_cost_charges_each_jump_from_the_previous_setpoints():
+    environment = PlanarArmReachEnv(reset_noise_scale=0.1, reward_control_weight=0.5)
+    _, info = environment.reset(seed=3, options={"obstacles": []})
+    start = environment.unwrapped.data.qpos.copy()
+    assert np.abs(start).max() > 0.01  # the noisy reset pose, not zero
+    actions = [start, start + 0.2, start + 0.2, start - 0.1]
+    previous = start
+    for action in actions:
+        *_, info = environment.step(action.astype(np.float32))
+        expected = -0.5 * float(np.sum((action.astype(np.float32) - previous) ** 2))
+        assert info["reward_ctrl"] == pytest.approx(expected, rel=1e-6, abs=1e-12)
+        previous = action.astype(np.float32).astype(float)
+    environment.close()
 
 
 def test_steps_under_random_setpoints_raise_no_mujoco_warning(env):
@@ -190,6 +221,76 @@ def test_a_collision_terminates_the_episode_and_is_penalised():
         environment.close()
 
 
+def test_folding_the_arm_onto_itself_is_a_self_collision(env):
+    env.reset(seed=0, options={"target": (3.0, 3.0), "obstacles": []})
+    for _ in range(60):
+        *_, terminated, _, info = env.step(np.array([0, 0, 2.6, 2.6, 2.6], dtype=np.float32))
+        if info["collided"]:
+            break
+    assert info["collided"] and terminated
+    assert info["collision_kind"] == "self"
+
+
+def test_collisions_shallower_than_collision_depth_do_not_count():
+    # The sweep of test_a_collision_terminates_the_episode_and_is_penalised, counted at 1.0.
+    environment = PlanarArmReachEnv(collision_depth=1.0)
+    obstacle = Capsule.disc((-1.3, 1.9), 0.2)
+    environment.reset(seed=0, options={"target": (3.0, 3.0), "obstacles": [obstacle]})
+    for _ in range(50):
+        *_, info = environment.step(np.array([0.6, 0.0, 0.0, 0.0, 0.0], dtype=np.float32))
+        assert not info["collided"] and info["collision_kind"] == ""
+    environment.close()
+
+
+def test_setpoints_outside_the_range_are_counted_on_either_side(env):
+    env.reset(seed=0, options={"obstacles": []})
+    low, high = env.action_space.low, env.action_space.high
+    for action, count in [(np.zeros(5), 0), (high + 0.1, 5), (low - 0.1, 5)]:
+        *_, info = env.step(action.astype(np.float32))
+        assert info["out_of_range"] == count
+    mixed = np.array([low[0] - 0.1, 0.0, high[2] + 0.1, 0.0, 0.0], dtype=np.float32)
+    *_, info = env.step(mixed)
+    assert info["out_of_range"] == 2
+
+
+def test_settled_needs_the_tip_on_target_and_the_joints_at_rest():
+    environment = PlanarArmReachEnv(settle_speed=1e-4, terminate_on_reach=False)
+    home_tip = (0.0, 5.0)
+    environment.reset(seed=0, options={"target": home_tip, "obstacles": []})
+    *_, terminated, _, info = environment.step(np.zeros(5, dtype=np.float32))
+    assert info["settled"] and not terminated  # at rest on the target; no termination asked
+    spin = np.zeros(5)
+    spin[4] = 0.3
+    environment.unwrapped.set_state(np.zeros(5), spin)  # on the target, but turning
+    *_, info = environment.step(np.zeros(5, dtype=np.float32))
+    assert info["distance"] <= environment.unwrapped.reach_tolerance
+    assert np.abs(environment.unwrapped.data.qvel).max() > 1e-4
+    assert not info["settled"]
+    environment.close()
+
+
+def test_reaching_terminates_only_when_asked():
+    for terminate in (True, False):
+        environment = PlanarArmReachEnv(terminate_on_reach=terminate)
+        environment.reset(seed=0, options={"target": (0.0, 5.0), "obstacles": []})
+        *_, terminated, _, info = environment.step(np.zeros(5, dtype=np.float32))
+        assert info["settled"] and terminated is terminate
+        environment.close()
+
+
+def test_drawn_targets_are_uniform_by_area_over_the_annulus(env):
+    # target_distance (0.2, 0.95) of a reach of 5; the floor cut keeps the upper half plane,
+    # which leaves the distance distribution as it is.
+    lo, hi = 0.2 * env.reach, 0.95 * env.reach
+    median = math.sqrt((lo**2 + hi**2) / 2)  # half the annulus's area lies inside it
+    distances = []
+    for seed in range(300):
+        _, info = env.reset(seed=seed, options={"obstacles": []})
+        distances.append(math.hypot(*info["target"]))
+    inside = np.mean(np.array(distances) < median)
+    assert abs(inside - 0.5) < 0.08  # uniform in distance would put 65 % inside
+
+
 def test_lying_the_arm_on_the_floor_is_a_floor_collision(env):
     env.reset(seed=0, options={"target": (3.0, 3.0), "obstacles": []})
     action = env.action_space.high * np.array([1, 0, 0, 0, 0], dtype=np.float32)
@@ -200,7 +301,6 @@ def test_lying_the_arm_on_the_floor_is_a_floor_collision(env):
     assert info["collision_kind"] == "floor"
 
 
-@needs_baseline
 @pytest.mark.parametrize("mode", ["once", "track"])
 def test_a_solver_policy_reaches_a_seeded_target(env, mode):
     policy = SolverPolicy(BASELINE, mode)
@@ -210,7 +310,6 @@ def test_a_solver_policy_reaches_a_seeded_target(env, mode):
     assert policy.solves == (1 if mode == "once" else steps)
 
 
-@pytest.mark.skipif("bezier" not in SOLVERS, reason="'bezier' is not in SOLVERS yet")
 def test_the_bezier_policy_reaches_seeded_targets(env):
     for seed in range(3):
         policy = SolverPolicy("bezier")
@@ -218,7 +317,6 @@ def test_the_bezier_policy_reaches_seeded_targets(env):
         assert terminated and info["settled"] and not info["collided"], seed
 
 
-@needs_baseline
 def test_a_once_policy_solves_again_when_the_target_changes(env):
     policy = SolverPolicy(BASELINE)
     run_episode(env, policy, seed=4, options={"obstacles": []})
@@ -270,7 +368,6 @@ def test_vector_envs_step_in_sync_and_async_modes(vectorization_mode, vector_kwa
         envs.close()
 
 
-@pytest.mark.skipif("bezier" not in SOLVERS, reason="'bezier' is not in SOLVERS yet")
 def test_a_plan_policy_reaches_behind_the_papers_obstacle_where_a_jump_collides(env):
     # Fig. 10 a): the straight joint-space move to the collision-free pose sweeps link 5
     # through the disc; the planned path goes around it.
