@@ -14,6 +14,7 @@ import pytest
 
 from bezier_ik import Status
 from bezier_ik.chain import link_lengths
+from bezier_ik.problem import finish, make_problem
 from bezier_ik.scenes import PAPER_JOINTS
 from bezier_ik.solvers import _REGISTRY
 from sim.cli import main
@@ -124,3 +125,28 @@ def test_bench_command_imports_no_mujoco():
         [sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=60
     )
     assert done.stdout.strip() == "[]"
+
+
+def test_success_needs_every_link_kept_not_only_the_tip_on_target(monkeypatch):
+    def stretch(joints, target, *, obstacles=(), link_radius=0.0, **options):
+        # The tip on the target by stretching the last link: an exact tip, a wrong arm.
+        problem = make_problem(joints, target, obstacles, link_radius)
+        pose = problem.joints.copy()
+        pose[-1] = problem.target
+        return finish(problem, pose, solver="stretch", iterations=1, tol=10.0)
+
+    monkeypatch.setitem(_REGISTRY, "stretch", stretch)
+    report = bench.run_bench(["stretch"], n=4, seed=0, quick=True, progress=False)
+    row = next(r for r in report["rows"] if r["set"] == "random")
+    assert row["err_max"] == 0.0 and row["drift_max"] > bench.BENCH_TOL
+    assert row["statuses"] == {"reached": 4} and row["success"] == 0.0
+
+
+def test_time_ratios_are_each_solvers_median_over_the_references_on_the_same_set():
+    report = bench.run_bench(["fabrik", "ccd"], n=4, seed=3, quick=True, progress=False)
+    rows = {(r["solver"], r["set"]): r for r in report["rows"]}
+    for name in BENCH_SETS:
+        ref, other = rows["fabrik", name], rows["ccd", name]
+        assert ref["t_reference"] == other["t_reference"] == "fabrik"
+        assert ref["t_ratio"] == pytest.approx(1.0)
+        assert other["t_ratio"] == pytest.approx(other["t_median_ms"] / ref["t_median_ms"])

@@ -4,16 +4,15 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 
 import pytest
 
-from bezier_ik import SOLVERS
 from sim.cli import main
 from sim.reports.compare import write as write_report
-from sim.studies.compare import SCENARIOS, draw_episodes, run_comparison
+from sim.studies.compare import SCENARIOS, EpisodeResult, _summarise, draw_episodes, run_comparison
 
 BASELINE = "fabrik"
-needs_baseline = pytest.mark.skipif(BASELINE not in SOLVERS, reason="'fabrik' is not in SOLVERS")
 
 
 def test_episodes_drawn_with_the_same_seed_are_the_same():
@@ -26,7 +25,6 @@ def test_episodes_drawn_with_the_same_seed_are_the_same():
     assert (shifted.target, shifted.obstacles) == (first[1].target, first[1].obstacles)
 
 
-@needs_baseline
 def test_compare_runs_end_to_end_and_reports_a_missing_solver_as_skipped(tmp_path):
     comparison = run_comparison(
         [BASELINE, "no-such-solver"], episodes=2, seed=0, obstacles=2, progress=False
@@ -55,9 +53,8 @@ def test_compare_runs_end_to_end_and_reports_a_missing_solver_as_skipped(tmp_pat
         assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-@needs_baseline
 def test_every_solver_faces_the_same_targets_in_both_scenarios():
-    other = next((name for name in ("ccd", "jacobian-dls") if name in SOLVERS), BASELINE)
+    other = "ccd"
     comparison = run_comparison([BASELINE, other], episodes=2, seed=5, progress=False)
     keys = {
         name: sorted(
@@ -68,7 +65,6 @@ def test_every_solver_faces_the_same_targets_in_both_scenarios():
     assert keys[BASELINE] == keys[other]
 
 
-@needs_baseline
 def test_the_compare_command_writes_its_outputs(tmp_path, capsys):
     code = main(
         [
@@ -100,3 +96,31 @@ def test_the_compare_command_fails_cleanly_when_no_solver_is_known(tmp_path):
     )
     assert code == 1
     assert "nope" in (tmp_path / "compare.md").read_text()
+
+
+def _episode(k, *, success, collided=False, steps_to_reach=None, error=0.01, solves=2):
+    return EpisodeResult(
+        solver="fabrik", scenario="free", episode=k, seed=k, success=success,
+        final_error=error, collided=collided, collision_kind="obstacle" if collided else "",
+        steps=50, steps_to_reach=steps_to_reach, ik_time=1e-3 * solves, solves=solves,
+        tip_path=1.0 + k, status="reached", out_of_range=0,
+    )  # fmt: skip
+
+
+def test_a_summary_averages_steps_over_successes_and_counts_every_collision():
+    results = [
+        _episode(0, success=False, collided=True, steps_to_reach=5, error=0.4),  # settled, hit
+        _episode(1, success=True, steps_to_reach=10, error=0.001),
+        _episode(2, success=True, steps_to_reach=20, error=0.003),
+        _episode(3, success=False, error=0.2, solves=4),
+    ]
+    summary = _summarise(results)
+    assert (summary.solver, summary.scenario, summary.episodes) == ("fabrik", "free", 4)
+    assert summary.success_rate == 0.5
+    assert summary.collision_rate == 0.25
+    assert summary.mean_steps_to_reach == 15.0  # successes only: the hit that settled is not one
+    assert summary.median_error == pytest.approx((0.003 + 0.2) / 2)
+    assert summary.max_error == 0.4
+    assert summary.ik_time_per_solve == pytest.approx(1e-3)
+    assert summary.mean_tip_path == pytest.approx(2.5)
+    assert math.isnan(_summarise([_episode(0, success=False)]).mean_steps_to_reach)

@@ -17,10 +17,9 @@ from sim.studies import paper
 PAPER_MODES = ("bezier", "bezier-paper-linear", "bezier-paper-binary")
 
 
-def _need(*names):
-    missing = [n for n in names if n not in SOLVERS]
-    if missing:
-        pytest.skip(f"solver(s) not registered yet: {', '.join(missing)}")
+def test_every_paper_mode_is_registered():
+    # A broken registry must fail here, not skip the paper's tests.
+    assert set(PAPER_MODES) <= set(SOLVERS)
 
 
 def test_iteration_formulas_are_the_papers():
@@ -46,7 +45,6 @@ def test_summarize_reports_mean_median_and_reached_fraction():
 
 
 def test_solve_timed_keeps_the_result_and_the_fastest_of_the_repeats(monkeypatch):
-    _need("fabrik")
     # A fake clock: the three calls take 3, 1 and 2 s, so the fastest kept is 1 s.
     ticks = iter([0.0, 3.0, 10.0, 11.0, 20.0, 22.0])
     monkeypatch.setattr(paper.time, "perf_counter", lambda: next(ticks))
@@ -57,7 +55,6 @@ def test_solve_timed_keeps_the_result_and_the_fastest_of_the_repeats(monkeypatch
 
 
 def test_report_engine_writes_figures_and_tables_with_any_solver(tmp_path):
-    _need("fabrik")
     settings = paper.Settings.quick(modes=("fabrik", "no-such-solver"), figure_solver="fabrik")
     report = write_paper(paper.run_paper(settings), tmp_path)
     text = report.read_text()
@@ -74,7 +71,6 @@ def test_report_engine_writes_figures_and_tables_with_any_solver(tmp_path):
 
 
 def test_figure10_draws_both_scenes_with_collision_free_final_poses(tmp_path):
-    _need("bezier")
     study = paper.run_paper(paper.Settings.quick(modes=("bezier",)))
     path = figure10(tmp_path / "fig10.png", study.fig10, "bezier")
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -83,7 +79,6 @@ def test_figure10_draws_both_scenes_with_collision_free_final_poses(tmp_path):
 
 
 def test_paper_command_quick_runs_end_to_end(tmp_path, capsys):
-    _need(*PAPER_MODES)
     assert main(["paper", "--quick", "--out", str(tmp_path)]) == 0
     assert capsys.readouterr().out.strip().endswith("report.md")
     text = (tmp_path / "report.md").read_text()
