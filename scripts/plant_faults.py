@@ -9,7 +9,10 @@ original snippet is no longer found exactly once is reported as ``stale`` (the c
 update the snippet) and not counted.
 
 Run: .venv/bin/python scripts/plant_faults.py [--only N,M|TEXT] [--jobs J] [--timeout S]
-                                             [--list] [-- PYTEST ARGS (default: tests)]
+                                             [--list] [--natural-order] [-- PYTEST ARGS]
+
+By default every test file runs, those that import ``sim`` first (the whole suite either way;
+a fault is caught sooner); ``-- tests/test_env.py`` runs only that file.
 
 Prints one markdown row per fault (caught / survived / timeout, and the first failing test),
 then the catch rate over the faults that applied. Exit status 0, or 2 when the unmodified copy
@@ -596,6 +599,14 @@ def _run(tree: Path, pytest_args: list[str], timeout: float) -> tuple[int | None
         return None, out
 
 
+def _harness_first(tree: Path) -> list[str]:
+    """Every test file, those that import ``sim`` first: the same suite, faults caught sooner."""
+    files = sorted((tree / "tests").glob("test_*.py"))
+    uses_sim = [f for f in files if re.search(r"^(from|import) sim\b", f.read_text(), re.M)]
+    rest = [f for f in files if f not in uses_sim]
+    return [str(f.relative_to(tree)) for f in uses_sim + rest]
+
+
 def _first_failure(output: str) -> str:
     for line in output.splitlines():
         match = re.match(r"(FAILED|ERROR) (\S+)", line)
@@ -660,7 +671,12 @@ def main() -> int:
     parser.add_argument("--jobs", type=int, default=1, help="faults run in parallel (copies)")
     parser.add_argument("--timeout", type=float, default=600.0, help="per fault [s]")
     parser.add_argument("--list", action="store_true", help="list the faults and exit")
-    parser.add_argument("pytest", nargs="*", default=["tests"], help="pytest arguments")
+    parser.add_argument(
+        "--natural-order",
+        action="store_true",
+        help="run tests/ in pytest's order (default: files that import sim first)",
+    )
+    parser.add_argument("pytest", nargs="*", help="pytest arguments (default: every test file)")
     args = parser.parse_args()
     chosen = _select(args.only)
     if args.list:
@@ -676,7 +692,10 @@ def main() -> int:
             trees.put(tree)
         first = trees.queue[0]
         _check_imports(first)
-        print(f"plant_faults: baseline: pytest {' '.join(args.pytest)} on an unmodified copy")
+        if not args.pytest:
+            args.pytest = ["tests"] if args.natural_order else _harness_first(first)
+        shown = " ".join(args.pytest) if len(args.pytest) < 6 else f"{len(args.pytest)} test files"
+        print(f"plant_faults: baseline: pytest {shown} on an unmodified copy")
         tic = time.perf_counter()
         code, output = _run(first, args.pytest, args.timeout)
         if code != 0:
