@@ -542,6 +542,97 @@ FAULTS: tuple[Fault, ...] = (
 )
 
 
+# Planted after the suite above was written, without writing a test for them first: how the
+# suite does on faults it was not aimed at ("blind" in the description; --only blind).
+BLIND: tuple[Fault, ...] = (
+    F(
+        "sim/pipeline/trial.py",
+        "steps = max(1, round(CONTROL_DT / arm.model.opt.timestep))",
+        "steps = max(1, round(CONTROL_DT / arm.model.opt.timestep)) + 1",
+        "blind: control period one physics step too long",
+    ),
+    F(
+        "sim/pipeline/trial.py",
+        "float(np.abs(arm.data.qvel).max()) < SETTLE_JOINT_SPEED",
+        "float(np.abs(arm.data.qvel).min()) < SETTLE_JOINT_SPEED",
+        "blind: settled when the slowest joint is slow, not every joint",
+    ),
+    F(
+        "sim/pipeline/trial.py",
+        "if t - motion.duration >= timeout:",
+        "if t >= timeout:",
+        "blind: settle timeout counted from the trial's start, not the motion's end",
+    ),
+    F(
+        "sim/pipeline/arm.py",
+        "        self._check_warnings()\n        self._kinematics()\n",
+        "        self._check_warnings()\n",
+        "blind: positions not refreshed after stepping (near misses one step stale)",
+    ),
+    F(
+        "sim/gym/env.py",
+        "        set_target(self.model, self.data, target, self._scene)\n",
+        "",
+        "blind: the env's target marker never moves",
+    ),
+    F(
+        "sim/gym/policy.py",
+        "self.ik_time += time.perf_counter() - start",
+        "self.ik_time = time.perf_counter() - start",
+        "blind: policy IK time keeps only the last solve",
+    ),
+    F(
+        "sim/pipeline/contacts.py",
+        "out.append(Contact(time, self._kind(pair), names, -dist))",
+        "out.append(Contact(time, self._kind(pair), names, dist))",
+        "blind: current contacts' depth has the wrong sign",
+    ),
+    F(
+        "sim/pipeline/plan.py",
+        "        if j - i < 2:",
+        "        if j - i < 1:",
+        "blind: shortcut tries neighbouring waypoints too",
+    ),
+    F(
+        "sim/reports/trials.py",
+        'return a if o.is_disc else f"{a}-({o.b[0]:g}, {o.b[1]:g})"',
+        'return a if not o.is_disc else f"{a}-({o.b[0]:g}, {o.b[1]:g})"',
+        "blind: trials markdown writes discs as segments and capsules as discs",
+    ),
+    F(
+        "sim/studies/compare.py",
+        'out_of_range += info["out_of_range"] > 0',
+        'out_of_range += info["out_of_range"]',
+        "blind: compare counts out-of-range setpoints, not steps",
+    ),
+    F(
+        "sim/records.py",
+        '"b": value.b.tolist()',
+        '"b": value.a.tolist()',
+        "blind: a capsule's JSON has its first end twice",
+    ),
+    F(
+        "sim/render/frames.py",
+        "return t[0] + np.arange(count) / fps",
+        "return np.arange(count) / fps",
+        "blind: frame times start at 0, not at the first sample",
+    ),
+    F(
+        "sim/problems.py",
+        "min(a[1], b[1]) - radius >= self.floor",
+        "min(a[1], b[1]) + radius >= self.floor",
+        "blind: drawn obstacles may sink into the floor",
+    ),
+    F(
+        "sim/pipeline/index.py",
+        "collidable = (model.geom_contype != 0) | (model.geom_conaffinity != 0)",
+        "collidable = model.geom_contype != 0",
+        "blind: link geoms recognised by contype alone",
+    ),
+)
+FAULTS += BLIND
+
+
 @dataclass
 class Outcome:
     """What the suite did with one fault."""
