@@ -237,3 +237,20 @@ def test_a_touch_is_stamped_with_the_time_of_the_pose_that_touched():
     arm.set_setpoints([-0.8, 0, 0, 0, 0])
     arm.step(300)  # one call: near pairs sampled once, at its end
     assert arm.contacts()[0].time == pytest.approx(first, abs=1e-12)
+
+
+def test_near_misses_are_measured_at_the_pose_after_each_step():
+    q = np.array([0.3, -0.5, 0.8, 0.1, -0.4])
+    arm = Arm(build_scene(PAPER_JOINTS, [_beside(joint_positions(q, np.ones(5)), 3, 0.009)]))
+    arm.reset(q)
+    arm.set_setpoints(q + [0.0, 0.0, 0.0, 0.012, 0.0])  # link 4 turns toward the disc
+    previous, checked = math.inf, 0
+    for _ in range(15):
+        arm.step(5)
+        gap = arm.geom_distance("link4", "obstacle0")
+        if gap >= previous:
+            break  # the approach is over (the servo overshoots a little)
+        previous, checked = gap, checked + 1
+        (miss,) = [e for e in arm.events() if e.geoms == ("link4", "obstacle0")]
+        assert miss.depth == pytest.approx(-gap, abs=1e-12)  # the closest gap is the latest
+    assert checked >= 5 and 0 < previous < 0.004

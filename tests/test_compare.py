@@ -124,3 +124,24 @@ def test_a_summary_averages_steps_over_successes_and_counts_every_collision():
     assert summary.ik_time_per_solve == pytest.approx(1e-3)
     assert summary.mean_tip_path == pytest.approx(2.5)
     assert math.isnan(_summarise([_episode(0, success=False)]).mean_steps_to_reach)
+
+
+def test_out_of_range_counts_the_steps_with_a_setpoint_out_of_range(monkeypatch):
+    from bezier_ik.problem import finish, make_problem
+    from bezier_ik.solvers import _REGISTRY
+    from sim.pipeline.setpoints import joint_positions
+
+    def two_out(joints, target, *, obstacles=(), link_radius=0.0, **options):
+        # Joints 2 and 4 at 3.1 rad, beyond their 170 degree range: two setpoints per step.
+        problem = make_problem(joints, target, obstacles, link_radius)
+        pose = joint_positions([0, 3.1, 0, 3.1, 0], problem.lengths, base=problem.base)
+        return finish(problem, pose, solver="two-out", iterations=1, tol=10.0)
+
+    monkeypatch.setitem(_REGISTRY, "two-out", two_out)
+    comparison = run_comparison(
+        ["two-out"], episodes=1, seed=0, obstacles=1, max_steps=4, progress=False,
+        env_kwargs={"terminate_on_collision": False},
+    )  # fmt: skip
+    assert comparison.results and not comparison.skipped
+    for result in comparison.results:
+        assert result.out_of_range == result.steps == 4

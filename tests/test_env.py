@@ -179,6 +179,17 @@ def test_the_observation_holds_each_block_where_the_table_says(env):
     np.testing.assert_array_equal(slots[2], np.zeros(OBSTACLE_FEATURES))
 
 
+def test_the_scene_shows_the_episodes_target_and_obstacles(env):
+    obstacles = [Capsule((1.5, 1.0), (2.0, 1.2), 0.2), Capsule.disc((-2.0, 2.0), 0.15)]
+    env.reset(seed=0, options={"target": (1.0, 2.0), "obstacles": obstacles})
+    model, data = env.unwrapped.model, env.unwrapped.data
+    np.testing.assert_allclose(data.site("target").xpos, [1.0, 0.0, 2.0])
+    np.testing.assert_allclose(data.geom("obstacle0").xpos, [1.75, 0.0, 1.1])
+    np.testing.assert_allclose(data.geom("obstacle1").xpos, [-2.0, 0.0, 2.0])
+    assert model.geom("obstacle1").size[0] == pytest.approx(0.15)
+    assert model.geom("obstacle2").contype[0] == 0  # the empty slot collides with nothing
+
+
 def test_the_control_cost_charges_each_jump_from_the_previous_setpoints():
     environment = PlanarArmReachEnv(reset_noise_scale=0.1, reward_control_weight=0.5)
     _, info = environment.reset(seed=3, options={"obstacles": []})

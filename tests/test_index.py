@@ -78,6 +78,18 @@ def test_every_geom_has_its_role_and_links_their_index(built):
     ]  # fmt: skip
 
 
+def test_a_geom_that_can_only_be_collided_with_is_still_a_link():
+    # contype 0, conaffinity 1: it collides with geoms whose contype matches; a link all the same.
+    model = mujoco.MjModel.from_xml_string(
+        TWO_LINKS.replace(
+            '<geom name="link2" type="capsule"', '<geom name="link2" contype="0" type="capsule"'
+        ).replace("{tip}", '<site name="tip" pos="0 0 1"/>')
+    )
+    scene = SceneIndex(model)
+    assert model.geom("link2").contype[0] == 0 and model.geom("link2").conaffinity[0] == 1
+    assert scene.role[geom(model, "link2")] == LINK and scene.link_of[geom(model, "link2")] == 1
+
+
 def test_a_model_without_a_link_body_or_a_tip_is_refused():
     with pytest.raises(ValueError, match=r"expected a site named 'tip'"):
         SceneIndex(two_links(tip=""))

@@ -115,6 +115,17 @@ def test_counters_count_solves_and_time_and_reset_forgets_them(pointing):
     assert policy.solves == 1
 
 
+def test_ik_time_adds_up_the_wall_time_of_every_solve(pointing, monkeypatch):
+    import sim.gym.policy as module
+
+    clock = iter(np.arange(0.0, 100.0, 0.5))  # every solve takes 0.5 s by this clock
+    monkeypatch.setattr(module.time, "perf_counter", lambda: float(next(clock)))
+    policy = SolverPolicy("test-pointing", "track")
+    for _ in range(4):
+        policy(None, info((1.0, 1.0)))
+    assert policy.ik_time == pytest.approx(4 * 0.5)
+
+
 def run_plan(policy, step_info, calls):
     return np.array([policy(None, step_info) for _ in range(calls)], dtype=float)
 

@@ -165,6 +165,7 @@ def test_rejected_attempts_are_drawn():
 def test_frame_times_cover_the_recording_at_the_requested_rate():
     assert len(rf.frame_times(np.arange(10) / 30, 30)) == 10
     assert len(rf.frame_times(np.arange(31) / 30, 10)) == 11
+    np.testing.assert_allclose(rf.frame_times([1.0, 1.4, 2.0], 4), [1.0, 1.25, 1.5, 1.75, 2.0])
     with pytest.raises(ValueError, match="fps"):
         rf.frame_times([0.0], 0)
 

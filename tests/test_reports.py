@@ -59,7 +59,8 @@ def trials(tmp_path_factory):
                      ik_time=2.5e-4, near_misses=(contact(depth=-0.004),)),
         trial_result(name="hit", reach_error=3.2e-3, ik_error=2e-12, collided=True,
                      contacts=(contact(), contact(kind="floor", depth=0.01)), settle_time=0.3456,
-                     obstacles=(Capsule.disc((1.0, 2.0), 0.1),), ik_time=1.25e-3, ik_solves=5,
+                     obstacles=(Capsule.disc((1.0, 2.0), 0.1), Capsule((2, 1), (2.5, 1.5), 0.2)),
+                     ik_time=1.25e-3, ik_solves=5,
                      planned=True, path_clearance=0.0123),
         trial_result(name="drift", reach_error=0.02, ik_error=4e-9, settled=False,
                      settle_time=math.nan, out_of_range=(1, 3), ik_time=7e-5),
@@ -88,7 +89,10 @@ def test_trials_json_rows_carry_mujocos_reach_error_and_the_ik_error_apart(trial
     assert rows[1]["contacts"][1] == {"time": 0.1, "kind": "floor",
                                       "geoms": ["link3", "floor"], "depth": 0.01,
                                       "duration": 0.05}  # fmt: skip
-    assert rows[1]["obstacles"] == [{"a": [1.0, 2.0], "b": [1.0, 2.0], "radius": 0.1}]
+    assert rows[1]["obstacles"] == [
+        {"a": [1.0, 2.0], "b": [1.0, 2.0], "radius": 0.1},
+        {"a": [2.0, 1.0], "b": [2.5, 1.5], "radius": 0.2},
+    ]
 
 
 def test_trials_csv_columns_hold_the_same_values(trials):
@@ -125,7 +129,7 @@ def test_trials_markdown_cells_are_the_values_at_their_stated_precision(trials):
     assert [r["path"] for r in rows] == ["straight", "planned", "straight"]
     assert float(rows[1]["path clearance"]) == pytest.approx(0.0123, abs=5e-4)
     assert [r["out of range"] for r in rows] == ["-", "-", "1 3"]
-    assert rows[1]["obstacles"] == "(1, 2) r 0.1"
+    assert rows[1]["obstacles"] == "(1, 2) r 0.1; (2, 1)-(2.5, 1.5) r 0.2"
 
 
 def test_trials_summary_counts_outcomes_and_summarises_errors(trials):

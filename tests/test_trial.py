@@ -322,3 +322,32 @@ def test_the_reported_setpoints_are_the_final_solutions_angles():
     np.testing.assert_allclose(result.setpoints, joint_angles(result.ik.joints), atol=1e-12)
     np.testing.assert_allclose(result.setpoints, [-0.8, 0, 0, 0, 0], atol=1e-12)
     np.testing.assert_allclose(result.qpos[-1], result.setpoints, atol=1e-5)
+
+
+@pytest.mark.parametrize("criterion", ["joints", "tip"])
+def test_each_settle_criterion_alone_holds_over_the_whole_hold(monkeypatch, criterion):
+    # With the other criterion switched off, the one left must still make "settled" mean at
+    # rest: every joint (or the tip) slower than its bound from the settle time on.
+    other = "SETTLE_TIP_SPEED" if criterion == "joints" else "SETTLE_JOINT_SPEED"
+    monkeypatch.setattr(trial, other, math.inf)
+    result = run_trial((3.0, 2.0), solver=rotate_base, motion="step", record_hz=100.0)
+    assert result.settled
+    held = result.times[:-1] >= result.settle_time - 1e-9  # frame intervals in the hold
+    assert held.sum() >= 4
+    dt = np.diff(result.times)[held]
+    if criterion == "joints":
+        speeds = np.abs(np.diff(result.qpos, axis=0))[held].max(axis=1) / dt
+        assert speeds.max() < trial.SETTLE_JOINT_SPEED
+    else:
+        tips = np.array([joint_positions(q, np.ones(5))[-1] for q in result.qpos])
+        speeds = np.hypot(*np.diff(tips, axis=0)[held].T) / dt
+        assert speeds.max() < trial.SETTLE_TIP_SPEED
+
+
+def test_a_trial_that_never_settles_gives_up_timeout_after_the_motion(monkeypatch):
+    monkeypatch.setattr(trial, "SETTLE_JOINT_SPEED", 0.0)  # nothing is ever that slow
+    result = run_trial((3.0, 2.0), solver=rotate_base, timeout=0.3)
+    assert not result.settled and math.isnan(result.settle_time)
+    assert result.motion_time > 0.3  # the timeout counts from the motion's end, not the start
+    assert result.sim_time == pytest.approx(result.motion_time + 0.3, abs=CONTROL_DT + 1e-9)
+    assert result.outcome == "not_settled"
