@@ -69,5 +69,7 @@ def trial_result(**overrides: Any) -> TrialResult:
         path=np.zeros((2, 5)),
         planned=False,
         path_clearance=0.5,
+        path_certified=0.01,
+        tracking_error=0.001,
     )
     return dataclasses.replace(base, **overrides)

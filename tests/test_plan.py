@@ -97,21 +97,21 @@ def test_the_lipschitz_bound_holds_and_is_tight_for_the_straight_arm():
         dq = rng.uniform(-1e-3, 1e-3, 3)
         moved = np.abs(np.array(checker.positions(q + dq)) - checker.positions(q))
         worst = max(worst, float(np.hypot(*moved.T).max()) / float(np.abs(dq).max()))
-    assert worst <= checker.lipschitz
+    assert worst <= checker.reach.sum()
     # Every joint turning the same way moves the straight arm's tip by the whole bound.
     dq = np.full(3, 1e-6)
     tip = math.dist(checker.positions(dq)[-1], checker.positions(np.zeros(3))[-1])
-    assert tip / 1e-6 == pytest.approx(checker.lipschitz, rel=1e-4)
+    assert tip / 1e-6 == pytest.approx(checker.reach.sum(), rel=1e-4)
 
 
 def test_a_sweep_through_a_thin_obstacle_is_never_certified():
     thin = Capsule.disc((2.0 * math.sin(0.3), 2.0 * math.cos(0.3)), 0.01)  # on the tip's arc
     checker = two_link(obstacles=(thin,))
     assert dense_min(checker, START, np.array([-0.6, 0.0])) < 0
-    assert checker.segment(START, np.array([-0.6, 0.0]), PLAN_MARGIN) < PLAN_MARGIN
+    assert not checker.certify(START, np.array([-0.6, 0.0]), PLAN_MARGIN)
 
 
-def test_a_certified_segment_keeps_half_the_margin_under_dense_sampling():
+def test_a_certified_segment_keeps_the_margin_under_dense_sampling():
     rng = np.random.default_rng(3)
     certified = 0
     for _ in range(60):
@@ -119,9 +119,9 @@ def test_a_certified_segment_keeps_half_the_margin_under_dense_sampling():
         checker = two_link(obstacles=(*discs, FLOOR))
         a = rng.uniform(-1.5, 1.5, 2)
         b = a + rng.uniform(-1.5, 1.5, 2)
-        if checker.segment(a, b, PLAN_MARGIN) >= PLAN_MARGIN:
+        if checker.certify(a, b, PLAN_MARGIN):
             certified += 1
-            assert dense_min(checker, a, b, 501) >= PLAN_MARGIN / 2
+            assert dense_min(checker, a, b, 501) >= PLAN_MARGIN
     assert certified >= 10
 
 
@@ -149,15 +149,15 @@ def planned() -> JointPath:
 
 def test_plan_path_goes_around_the_obstacle_the_straight_ramp_hits(planned):
     checker = two_link()
-    assert checker.segment(START, GOAL, PLAN_MARGIN) < PLAN_MARGIN
+    assert not checker.certify(START, GOAL, PLAN_MARGIN)
     assert planned.planned and planned.direct_clearance < 0 and planned.nodes > 0
     np.testing.assert_array_equal(planned.waypoints[0], START)
     np.testing.assert_array_equal(planned.waypoints[-1], GOAL)
     assert len(planned.waypoints) > 2
     assert planned.clearance >= PLAN_MARGIN
     for a, b in zip(planned.waypoints, planned.waypoints[1:], strict=False):
-        assert checker.segment(a, b, PLAN_MARGIN) >= PLAN_MARGIN
-        assert dense_min(checker, a, b, 301) >= PLAN_MARGIN / 2
+        assert checker.certify(a, b, PLAN_MARGIN)
+        assert dense_min(checker, a, b, 301) >= planned.certified >= PLAN_MARGIN
     low, high = joint_ranges(2).T
     assert np.all(planned.waypoints >= low) and np.all(planned.waypoints <= high)
 

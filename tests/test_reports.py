@@ -81,7 +81,7 @@ def test_trials_json_rows_carry_mujocos_reach_error_and_the_ik_error_apart(trial
         assert row["near_misses"] == len(result.near_misses)
         assert len(row["contacts"]) == len(result.contacts)
         assert row["out_of_range"] == list(result.out_of_range)
-        assert row["target"] == result.target.tolist()
+        assert [row["target_x"], row["target_y"]] == result.target.tolist()
         assert row["setpoints"] == result.setpoints.tolist()
     assert [r["outcome"] for r in rows] == ["success", "collided", "out_of_range"]
     assert rows[2]["settle_time"] is None  # NaN is written as null
@@ -100,16 +100,16 @@ def test_trials_csv_columns_hold_the_same_values(trials):
     with (out / "trials.csv").open(encoding="utf-8") as handle:
         rows = list(csv.DictReader(handle))
     for row, result in zip(rows, results, strict=True):
-        assert float(row["reach_error"]) == result.reach_error
-        assert float(row["ik_error"]) == result.ik.error
+        assert float(row["reach_error [link units]"]) == result.reach_error
+        assert float(row["ik_error [link units]"]) == result.ik.error
         assert row["outcome"] == result.outcome
         assert int(row["obstacles"]) == len(result.obstacles)
         assert int(row["contacts"]) == len(result.contacts)
         assert int(row["near_misses"]) == len(result.near_misses)
-        assert row["target"] == "3 2"
+        assert (row["target_x [link units]"], row["target_y [link units]"]) == ("3.0", "2.0")
         assert row["settled"] == str(result.settled)
     assert [r["out_of_range"] for r in rows] == ["", "", "1 3"]
-    assert rows[2]["settle_time"] == ""  # NaN: an empty cell
+    assert rows[2]["settle_time [s]"] == ""  # NaN: an empty cell
 
 
 def test_trials_markdown_cells_are_the_values_at_their_stated_precision(trials):
@@ -118,8 +118,8 @@ def test_trials_markdown_cells_are_the_values_at_their_stated_precision(trials):
     rows = table(text, "trial")
     assert [r["trial"] for r in rows] == ["ok", "hit", "drift"]
     for row, result in zip(rows, results, strict=True):
-        assert float(row["reach error"]) == pytest.approx(result.reach_error, rel=5e-3)
-        assert float(row["IK error"]) == pytest.approx(result.ik.error, rel=5e-3)
+        assert float(row["reach error [link units]"]) == pytest.approx(result.reach_error, rel=5e-3)
+        assert float(row["IK error [link units]"]) == pytest.approx(result.ik.error, rel=5e-3)
         assert float(row["IK time [ms]"]) == pytest.approx(result.ik_time * 1e3, abs=5e-4)
         assert row["outcome"] == result.outcome and row["IK status"] == result.status
         assert int(row["contacts"]) == len(result.contacts)
@@ -127,7 +127,7 @@ def test_trials_markdown_cells_are_the_values_at_their_stated_precision(trials):
         assert row["settled"] == ("yes" if result.settled else "no")
     assert [r["settle time [s]"] for r in rows] == ["0.123", "0.346", "-"]
     assert [r["path"] for r in rows] == ["straight", "planned", "straight"]
-    assert float(rows[1]["path clearance"]) == pytest.approx(0.0123, abs=5e-4)
+    assert float(rows[1]["path clearance [link units]"]) == pytest.approx(0.0123, abs=5e-4)
     assert [r["out of range"] for r in rows] == ["-", "-", "1 3"]
     assert rows[1]["obstacles"] == "(1, 2) r 0.1; (2, 1)-(2.5, 1.5) r 0.2"
 
@@ -144,8 +144,7 @@ def test_trials_summary_counts_outcomes_and_summarises_errors(trials):
     median, largest = map(float, re.search(r"reach error: median (\S+), max (\S+) ", text).groups())
     assert median == pytest.approx(statistics.median(reach), rel=5e-3)
     assert largest == pytest.approx(max(reach), rel=5e-3)
-    assert "solver status REACHED: 3; settled: 2; collided: 1" in text
-    assert "with out-of-range setpoints: 1" in text
+    assert "solver status (the IK's own verdict, not the trial's): reached 3" in text
 
 
 def test_an_empty_sweep_writes_headers_and_no_summary(tmp_path):
@@ -158,7 +157,7 @@ def test_an_empty_sweep_writes_headers_and_no_summary(tmp_path):
 # ---- the bench report ----------------------------------------------------------------------
 
 STATIC_COLUMNS = {
-    "err med": "err_median", "err max": "err_max", "drift max": "drift_max",
+    "err med [lu]": "err_median", "err max [lu]": "err_max", "drift max [lu]": "drift_max",
     "t med [ms]": "t_median_ms", "t p95 [ms]": "t_p95_ms", "t max [ms]": "t_max_ms",
     "t/ref": "t_ratio", "iter med": "iter_median", "iter max": "iter_max",
     "bend max [deg]": "bend_max_deg", "bend std [deg]": "bend_std_deg",
@@ -243,11 +242,11 @@ def test_compare_markdown_rows_carry_each_summarys_numbers(compared):
         assert row["solver"] == summary.solver
         assert row["success"] == f"{round(100 * summary.success_rate)}%"
         assert row["collisions"] == f"{round(100 * summary.collision_rate)}%"
-        assert float(row["median error"]) == pytest.approx(summary.median_error, rel=5e-3)
-        assert float(row["max error"]) == pytest.approx(summary.max_error, rel=5e-3)
+        assert float(row["median error [lu]"]) == pytest.approx(summary.median_error, rel=5e-3)
+        assert float(row["max error [lu]"]) == pytest.approx(summary.max_error, rel=5e-3)
         ik_ms = float(row["IK time / solve [ms]"])
         assert ik_ms == pytest.approx(summary.ik_time_per_solve * 1e3, abs=5e-4)
-        assert float(row["tip path"]) == pytest.approx(summary.mean_tip_path, abs=5e-3)
+        assert float(row["tip path [lu]"]) == pytest.approx(summary.mean_tip_path, abs=5e-3)
         steps = row["steps to reach"]
         if math.isnan(summary.mean_steps_to_reach):
             assert steps == "-"
@@ -262,12 +261,12 @@ def test_compare_csv_and_json_hold_every_episode_result(compared):
         rows = list(csv.DictReader(handle))
     assert len(rows) == len(comparison.results)
     for row, result in zip(rows, comparison.results, strict=True):
-        assert (row["scenario"], int(row["episode"]), int(row["seed"])) == (
+        assert (row["scenario"], int(row["episode [index]"]), int(row["seed"])) == (
             result.scenario, result.episode, result.seed
         )  # fmt: skip
-        assert float(row["final_error"]) == result.final_error
+        assert float(row["final_error [link units]"]) == result.final_error
         assert row["success"] == str(result.success)
-        assert row["steps_to_reach"] == ("" if result.steps_to_reach is None else "12")
+        assert row["steps_to_reach [steps]"] == ("" if result.steps_to_reach is None else "12")
     payload = strict_json(out / "compare.json")
     assert payload["summaries"][1]["mean_steps_to_reach"] is None  # NaN
     np.testing.assert_allclose(

@@ -14,7 +14,7 @@ from sim.pipeline.result import OUTCOMES, REACH_TOLERANCE
 FAILURES = {
     "no_valid_pose": {"status": Status.BLOCKED},
     "out_of_range": {"out_of_range": (3,)},
-    "no_free_path": {"path_clearance": -0.01},
+    "no_free_path": {"path_certified": -math.inf},
     "collided": {"collided": True, "contacts": (contact(),)},
     "not_settled": {"settled": False, "settle_time": math.nan},
     "missed": {"reach_error": 2 * REACH_TOLERANCE},
@@ -45,7 +45,9 @@ def test_outcomes_are_listed_in_verdict_order():
 
 
 def test_paths_without_a_clearance_pass_and_a_nan_reach_error_is_a_miss():
-    assert trial_result(path_clearance=math.nan).outcome == "success"  # track and step
+    assert trial_result(path_certified=math.nan).outcome == "success"  # track and step
+    # The certificate decides, not the sampled estimate.
+    assert trial_result(path_clearance=-0.01, path_certified=0.01).outcome == "success"
     assert trial_result(reach_error=math.nan).outcome == "missed"
 
 

@@ -11,7 +11,7 @@ import pytest
 from bezier_ik import Capsule, Floor
 from bezier_ik.problem import finish, make_problem
 from bezier_ik.scenes import PAPER_JOINTS, PAPER_TARGETS
-from sim.pipeline import trial
+from sim.pipeline import loop, trial
 from sim.pipeline.params import JOINT_RANGE, floor_height
 from sim.pipeline.result import TrialResult
 from sim.pipeline.runner import run_trials
@@ -223,7 +223,7 @@ def test_the_settle_hold_lasts_settle_hold_after_the_motion(monkeypatch):
     assert result.settled
     held = result.sim_time - result.settle_time
     assert SETTLE_HOLD - 1e-9 <= held <= SETTLE_HOLD + CONTROL_DT + 1e-9
-    monkeypatch.setattr(trial, "SETTLE_HOLD", 0.3)
+    monkeypatch.setattr(loop, "SETTLE_HOLD", 0.3)
     longer = run_trial((3.0, 2.0), solver=rotate_base, motion="step")
     assert longer.settled and longer.settle_time >= longer.motion_time
     assert longer.sim_time - longer.settle_time == pytest.approx(0.3, abs=CONTROL_DT + 1e-9)
@@ -329,7 +329,7 @@ def test_each_settle_criterion_alone_holds_over_the_whole_hold(monkeypatch, crit
     # With the other criterion switched off, the one left must still make "settled" mean at
     # rest: every joint (or the tip) slower than its bound from the settle time on.
     other = "SETTLE_TIP_SPEED" if criterion == "joints" else "SETTLE_JOINT_SPEED"
-    monkeypatch.setattr(trial, other, math.inf)
+    monkeypatch.setattr(loop, other, math.inf)
     result = run_trial((3.0, 2.0), solver=rotate_base, motion="step", record_hz=100.0)
     assert result.settled
     held = result.times[:-1] >= result.settle_time - 1e-9  # frame intervals in the hold
@@ -337,15 +337,15 @@ def test_each_settle_criterion_alone_holds_over_the_whole_hold(monkeypatch, crit
     dt = np.diff(result.times)[held]
     if criterion == "joints":
         speeds = np.abs(np.diff(result.qpos, axis=0))[held].max(axis=1) / dt
-        assert speeds.max() < trial.SETTLE_JOINT_SPEED
+        assert speeds.max() < loop.SETTLE_JOINT_SPEED
     else:
         tips = np.array([joint_positions(q, np.ones(5))[-1] for q in result.qpos])
         speeds = np.hypot(*np.diff(tips, axis=0)[held].T) / dt
-        assert speeds.max() < trial.SETTLE_TIP_SPEED
+        assert speeds.max() < loop.SETTLE_TIP_SPEED
 
 
 def test_a_trial_that_never_settles_gives_up_timeout_after_the_motion(monkeypatch):
-    monkeypatch.setattr(trial, "SETTLE_JOINT_SPEED", 0.0)  # nothing is ever that slow
+    monkeypatch.setattr(loop, "SETTLE_JOINT_SPEED", 0.0)  # nothing is ever that slow
     result = run_trial((3.0, 2.0), solver=rotate_base, timeout=0.3)
     assert not result.settled and math.isnan(result.settle_time)
     assert result.motion_time > 0.3  # the timeout counts from the motion's end, not the start
