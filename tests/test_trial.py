@@ -11,7 +11,7 @@ import pytest
 from bezier_ik import Capsule, Floor
 from bezier_ik.problem import finish, make_problem
 from bezier_ik.scenes import PAPER_JOINTS, PAPER_TARGETS
-from sim.pipeline import loop, trial
+from sim.pipeline import loop
 from sim.pipeline.params import JOINT_RANGE, floor_height
 from sim.pipeline.result import TrialResult
 from sim.pipeline.runner import run_trials
