@@ -220,9 +220,9 @@ def test_a_plan_policy_given_its_env_follows_the_path_where_plain_setpoints_coll
 
     env = gymnasium.make(ENV_ID)
     try:
-        # Seed 47: the planned path clears a disc, but setpoints stepped at 4 rad/s without the
+        # Seed 32: the planned path clears a disc, but setpoints stepped at 4 rad/s without the
         # motion's dynamics let the distal links swing into it.
-        assert _episode(env, SolverPolicy("bezier", "plan"), 47) == (True, False)
-        assert _episode(env, SolverPolicy("bezier", "plan", env=env), 47) == (False, True)
+        assert _episode(env, SolverPolicy("bezier", "plan"), 32) == (True, False)
+        assert _episode(env, SolverPolicy("bezier", "plan", env=env), 32) == (False, True)
     finally:
         env.close()

@@ -5,7 +5,8 @@ ramp from the start to a collision-free goal can sweep a link through an obstacl
 Fig. 10 scenes do exactly that). :func:`plan_path` checks the straight ramp and, when it cannot
 be certified, searches joint space with RRT-Connect (Kuffner & LaValle 2000) followed by random
 shortcutting, so that the harness drives the arm along a path that provably keeps a stated
-margin from every obstacle, the floor and the arm itself.
+margin from every obstacle, the floor and the arm itself. The trees check their edges lazily:
+only the edges of a path found are certified, and an edge that fails is cut out.
 
 **The certificate** of every segment is :meth:`sim.pipeline.clearance.PathChecker.certify`:
 a Lipschitz bound from the chain's reach beyond each joint, proven by interval halving.
@@ -161,30 +162,79 @@ def _shortcut(
 
 
 class _Trees:
-    """The two RRT-Connect trees, rooted at the start (0) and the goal (1)."""
+    """The two RRT-Connect trees, rooted at the start (0) and the goal (1), with lazy edges.
+
+    A node is added once its configuration keeps the margin; the edge to its parent is
+    certified only when a path through it is found (:meth:`certify_path`), and a node whose
+    edge fails is removed with every node that hangs from it (Bohlin & Kavraki's lazy
+    checking: most edges of a tree are never on the path, and certifying an edge costs tens
+    of clearance evaluations).
+    """
 
     def __init__(self, start: np.ndarray, goal: np.ndarray) -> None:
         self.nodes: tuple[list[np.ndarray], list[np.ndarray]] = ([start], [goal])
         self.parents: tuple[list[int], list[int]] = ([-1], [-1])
+        self.children: tuple[list[list[int]], list[list[int]]] = ([[]], [[]])
+        self.alive: tuple[list[bool], list[bool]] = ([True], [True])
+        self.certified: tuple[list[bool], list[bool]] = ([True], [True])
+        self.grown = 2
 
     def __len__(self) -> int:
-        return len(self.nodes[0]) + len(self.nodes[1])
+        return self.grown
 
     def add(self, k: int, node: np.ndarray, parent: int) -> int:
         self.nodes[k].append(node)
         self.parents[k].append(parent)
+        self.children[k].append([])
+        self.alive[k].append(True)
+        self.certified[k].append(False)
+        self.children[k][parent].append(len(self.nodes[k]) - 1)
+        self.grown += 1
         return len(self.nodes[k]) - 1
 
-    def trace(self, k: int, index: int) -> list[np.ndarray]:
+    def nearest(self, k: int, target: np.ndarray) -> int:
+        """The live node of tree ``k`` nearest to ``target`` in the max-norm."""
+        distance = np.abs(np.array(self.nodes[k]) - target).max(axis=1)
+        distance[~np.array(self.alive[k])] = np.inf
+        return int(np.argmin(distance))
+
+    def remove(self, k: int, index: int) -> None:
+        """Remove a node and every node that hangs from it."""
+        stack = [index]
+        while stack:
+            i = stack.pop()
+            self.alive[k][i] = False
+            stack.extend(self.children[k][i])
+        self.children[k][self.parents[k][index]].remove(index)
+
+    def trace(self, k: int, index: int) -> list[int]:
         out = []
         while index >= 0:
-            out.append(self.nodes[k][index])
+            out.append(index)
             index = self.parents[k][index]
         return out
 
-    def join(self, k: int, new: int, other: int) -> list[np.ndarray]:
-        """The path start -> goal through node ``new`` of tree ``k`` = node ``other``."""
-        mine, theirs = self.trace(k, new), self.trace(1 - k, other)
+    def certify_path(
+        self, k: int, new: int, other: int, checker: PathChecker, margin: float, budget: int
+    ) -> list[np.ndarray] | None:
+        """Certify the edges of the path through ``new`` (tree ``k``) = ``other`` (tree 1-k).
+
+        Returns:
+            The path start -> goal when every edge certifies; else None, after removing the
+            first failing edge's node (and its subtree) from its tree.
+        """
+        for tree, index in ((k, new), (1 - k, other)):
+            for i in self.trace(tree, index)[:-1]:  # every node but the root
+                if self.certified[tree][i]:
+                    continue
+                parent = self.parents[tree][i]
+                if not checker.certify(self.nodes[tree][parent], self.nodes[tree][i], margin,
+                                       budget):  # fmt: skip
+                    self.remove(tree, i)
+                    return None
+                self.certified[tree][i] = True
+        mine = [self.nodes[k][i] for i in self.trace(k, new)]
+        theirs = [self.nodes[1 - k][i] for i in self.trace(1 - k, other)]
         return mine[::-1] + theirs[1:] if k == 0 else theirs[::-1] + mine[1:]
 
 
@@ -194,11 +244,11 @@ def plan_path(
     checker: PathChecker,
     *,
     margin: float = PLAN_MARGIN,
-    step: float = 0.25,
+    step: float = 0.5,
     max_nodes: int = 3000,
     max_checks: int = MAX_CHECKS,
     seed: int = 0,
-    shortcuts: int = 150,
+    shortcuts: int = 40,
 ) -> JointPath:
     """A joint-space path from ``start`` to ``goal`` certified to keep ``margin`` from everything.
 
@@ -207,7 +257,9 @@ def plan_path(
         goal: Goal joint angles (n,) [rad].
         checker: The configuration and segment checker.
         margin: Clearance every configuration of the path must keep [link units].
-        step: RRT extension step in the max-norm [rad].
+        step: RRT extension step in the max-norm [rad]. On the random obstacle scenes (128
+            planned), 0.5 with 40 shortcuts spent a median 1494 clearance evaluations against
+            3334 at 0.25 with 150 (paths 8 % longer); edges are certified lazily either way.
         max_nodes: Bound on the nodes of both trees together.
         max_checks: Effort budget: clearance evaluations for the whole plan.
         seed: Seed of the sampler (the plan is deterministic for a seed).
@@ -240,12 +292,14 @@ def plan_path(
     trees = _Trees(a, b)
 
     def extend(k: int, target: np.ndarray) -> int | None:
-        nodes = trees.nodes[k]
-        near = int(np.argmin(np.abs(np.array(nodes) - target).max(axis=1)))
-        delta = target - nodes[near]
+        near = trees.nearest(k, target)
+        base = trees.nodes[k][near]
+        delta = target - base
         dist = float(np.abs(delta).max())
-        new = target if dist <= step else nodes[near] + delta * (step / dist)
-        if not checker.certify(nodes[near], new, margin, budget):
+        new = target if dist <= step else base + delta * (step / dist)
+        # Lazy: the new configuration and the edge's midpoint now, the whole edge only when a
+        # path runs through it.
+        if checker.clearances(np.array([new, 0.5 * (base + new)])).min() < margin:
             return None
         return trees.add(k, new, near)
 
@@ -261,8 +315,10 @@ def plan_path(
             if reached is None:
                 break
             if float(np.abs(trees.nodes[other][reached] - target).max()) < 1e-12:
-                path = _shortcut(trees.join(grow, new, reached), checker, margin, rng,
-                                 shortcuts, budget)  # fmt: skip
+                joined = trees.certify_path(grow, new, reached, checker, margin, budget)
+                if joined is None:
+                    break  # an edge failed and was removed: grow on
+                path = _shortcut(joined, checker, margin, rng, shortcuts, budget)
                 worst = min(checker.sampled(p, q) for p, q in zip(path, path[1:], strict=False))
                 certified = _best_floor(checker, path, margin, worst, budget)
                 checks = checker.checks - first
