@@ -122,26 +122,42 @@ def expect_files(folder: Path, *names: str) -> None:
         raise RuntimeError(f"{folder} lacks {missing}")
 
 
+def wait_for_rows(stream: Path, proc: subprocess.Popen, rows: int, timeout: float) -> None:
+    """Wait until `stream` holds `rows` finished lines: the run is under way, workers included."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if proc.poll() is not None:
+            raise RuntimeError(f"trials ended (exit {proc.returncode}) before the interrupt")
+        if stream.exists() and stream.read_text().count("\n") >= rows:
+            return
+        time.sleep(0.2)
+    proc.kill()
+    raise RuntimeError(f"{stream} held fewer than {rows} rows after {timeout:.0f} s")
+
+
 def interrupt_trials(work: Path, env: dict[str, str], bin_dir: Path) -> str:
     out = work / "interrupted"
-    cmd = [str(bin_dir / "bezier-ik"), "trials", "--targets", "random:400", "--processes", "2",
-           "--out", str(out)]  # fmt: skip
-    proc = subprocess.Popen(cmd, cwd=work, env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)  # fmt: skip
-    time.sleep(6.0)  # workers started and some trials done (about 2 s of start-up here)
-    os.killpg(proc.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole process group
-    _, err = proc.communicate(timeout=60)
+    total = 100_000  # far more than any machine finishes before the interrupt
+    cmd = [str(bin_dir / "bezier-ik"), "trials", "--targets", f"random:{total}", "--processes",
+           "2", "--out", str(out)]  # fmt: skip
+    log = work / "interrupted.stderr"  # a file, not a pipe: the progress bar cannot fill it
+    with log.open("w") as stderr:
+        proc = subprocess.Popen(cmd, cwd=work, env=env, stdout=subprocess.DEVNULL, stderr=stderr,
+                                text=True, start_new_session=True)  # fmt: skip
+        wait_for_rows(out / "trials.jsonl", proc, rows=20, timeout=120.0)
+        os.killpg(proc.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole process group
+        proc.wait(timeout=60)
+    err = log.read_text()
     lines = err.strip().splitlines()
     if proc.returncode != 130 or "Traceback" in err or "SpawnPoolWorker" in err:
         raise RuntimeError(f"exit {proc.returncode}, stderr tail {lines[-5:]!r}")
     if "interrupted" not in lines[-1]:
         raise RuntimeError(f"last line {lines[-1]!r} does not say interrupted")
-    stream = out / "trials.jsonl"
-    if stream.exists():
-        rows = [json.loads(line) for line in stream.read_text().splitlines(keepends=True)
-                if line.endswith("\n")]  # fmt: skip
-        return f"{lines[-1]} ({len(rows)} rows read back)"
-    return lines[-1]
+    rows = [json.loads(line) for line in (out / "trials.jsonl").read_text().splitlines(True)
+            if line.endswith("\n")]  # fmt: skip
+    if not 0 < len(rows) < total:
+        raise RuntimeError(f"{len(rows)} rows read back, expected some of {total}")
+    return f"{lines[-1]} ({len(rows)} rows read back)"
 
 
 class Installed:

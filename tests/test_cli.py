@@ -181,25 +181,31 @@ def test_ctrl_c_prints_the_commands_summary_and_exits_130(monkeypatch, capsys, t
 
 
 def test_ctrl_c_while_the_trials_run_stops_the_workers_quietly(tmp_path):
-    out = tmp_path / "out"
-    proc = subprocess.Popen(
-        [*CLI, "trials", "--targets", "random:300", "--processes", "2", "--out", str(out)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        start_new_session=True,
-    )
-    # Wait for the progress bar: the parent has started its pool and is waiting on results.
-    seen, deadline = b"", time.monotonic() + 60
-    while b"trials:" not in seen and time.monotonic() < deadline:
-        seen += os.read(proc.stderr.fileno(), 256)
-    time.sleep(1.0)  # into the workers' start-up (imports) or first trials
-    os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole group
-    _, rest = proc.communicate(timeout=60)
-    err = (seen + rest).decode()
+    out, total = tmp_path / "out", 100_000  # more than any machine finishes before the interrupt
+    log = tmp_path / "stderr"  # a file, not a pipe: the progress bar cannot fill it
+    with log.open("wb") as stderr:
+        proc = subprocess.Popen(
+            [*CLI, "trials", "--targets", f"random:{total}", "--processes", "2", "--out", str(out)],
+            stdout=subprocess.DEVNULL,
+            stderr=stderr,
+            start_new_session=True,
+        )
+        # Wait for finished rows: the pool is up and the workers are mid-trial.
+        stream, deadline = out / "trials.jsonl", time.monotonic() + 120
+        while time.monotonic() < deadline and proc.poll() is None:
+            if stream.exists() and stream.read_bytes().count(b"\n") >= 10:
+                break
+            time.sleep(0.1)
+        assert proc.poll() is None, log.read_text()
+        os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole group
+        proc.wait(timeout=60)
+    err = log.read_text()
     assert proc.returncode == 130, err
     assert "Traceback" not in err and "SpawnPoolWorker" not in err and "Process " not in err
     last = err.strip().splitlines()[-1]
     assert last.startswith("trials: interrupted: ") and "trials.jsonl" in last  # kept, and where
+    kept = stream.read_text().splitlines()
+    assert 10 <= len(kept) < total and f": {len(kept)} of {total} trials finished" in last
 
 
 @pytest.mark.parametrize("buffered", [True, False])

@@ -273,8 +273,15 @@ def _schedule(
         certified = margin if checker.certify(start_angles, goal, margin) else -math.inf
         waypoints = np.array([start_angles, goal])
         path = JointPath(waypoints, clear, False, clear, certified=certified, checks=checker.checks)
+    # The servos stray up to ~0.005 from the path at full speed (less at rest, and in
+    # proportion to speed and acceleration): a path certified with less room than the margin
+    # is driven slower, down to a quarter of full speed.
+    scale = min(1.0, max(0.25, path.certified / PLAN_MARGIN)) if path.certified > 0 else 1.0
     schedule = RestToRest.along(
-        path.waypoints, MAX_JOINT_SPEED, max_accel=MAX_JOINT_ACCEL, min_time=MIN_MOVE_TIME
+        path.waypoints,
+        scale * MAX_JOINT_SPEED,
+        max_accel=scale**2 * MAX_JOINT_ACCEL,
+        min_time=MIN_MOVE_TIME,
     )
     return _Interpolate(schedule, path, ik, Feedforward(arm.model), checker)
 
