@@ -92,6 +92,16 @@ def test_the_nearest_path_configuration_is_exact_on_every_segment():
         assert np.abs(found - q) @ weights <= best.min() + 1e-9
 
 
+def test_the_nearest_configurations_of_many_angles_are_those_of_each_alone():
+    rng = np.random.default_rng(2)
+    path = JointPath(rng.uniform(-1, 1, (3, 5)), 0.0, True, 0.0)
+    weights = np.array([5.0, 4.0, 3.0, 2.0, 1.0])
+    many = rng.uniform(-1, 1, (30, 5))
+    one_by_one = np.array([path.nearest(q, weights) for q in many])
+    assert np.array_equal(path.nearest(many, weights), one_by_one)
+    assert not np.array_equal(one_by_one[0], one_by_one[1])  # each row its own answer
+
+
 def test_a_plan_out_of_budget_is_honest_not_certified():
     checker = _checker()
     start, goal = np.zeros(5), np.array([-1.2, 0.3, 0.2, -0.2, 0.1])
@@ -150,6 +160,27 @@ def test_feedforward_keeps_the_arm_on_a_fast_path_where_plain_servos_stray():
     plain, shaped = _deviation(False), _deviation(True)
     assert plain > 0.02
     assert shaped < 0.25 * plain
+
+
+def test_tracking_error_is_the_largest_stray_of_every_observed_pose():
+    waypoints = np.array([np.zeros(5), [-1.0, 0.8, -0.6, 0.9, -0.5]])
+    path = JointPath(waypoints, 0.0, False, 0.0)
+    checker = PathChecker(LENGTHS, (0.0, 0.0), (), RADIUS)
+    schedule = RestToRest.along(waypoints, 4.0)
+    motion = trial_module._Interpolate(
+        schedule, path, None, Feedforward(build_scene(PAPER_JOINTS)), checker
+    )
+    on_path = waypoints[0] + np.linspace(0.1, 0.9, 6)[:, None] * (waypoints[1] - waypoints[0])
+    strays = np.zeros_like(on_path)
+    strays[3, 4], strays[1, 0] = 0.02, 0.004  # the 4th pose strays most: its tip link
+    times = np.linspace(0.0, 0.5 * schedule.duration, 6)
+    motion.observe(times, on_path + strays)
+    tips = checker.positions(on_path + strays) - checker.positions(on_path)
+    worst = float(np.hypot(tips[..., 0], tips[..., 1]).max())
+    assert motion.tracking_error == pytest.approx(worst, rel=1e-9)
+    assert motion.tracking_error == pytest.approx(0.02 * 1.0, rel=1e-3)  # the last link turned
+    motion.observe(times + 0.5 * schedule.duration, on_path[::-1])  # a later stretch, on the path
+    assert motion.tracking_error == pytest.approx(worst, rel=1e-9)  # the worst so far is kept
 
 
 def test_a_trial_on_a_certified_path_strays_less_than_its_margin_and_touches_nothing():

@@ -19,6 +19,7 @@ the same trajectory, contacts and near misses, bit for bit.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import cached_property
 
 import mujoco
 import numpy as np
@@ -28,6 +29,7 @@ from .. import _checks
 from .contacts import Contact, ContactLog
 from .index import SceneIndex
 from .params import NEAR_MISS_GAP
+from .servo import Feedforward
 from .stretch import FULL_STATE, Roller, Stretch
 
 __all__ = ["COLLISION_DEPTH", "Arm"]
@@ -92,6 +94,11 @@ class Arm:
     def near_gap(self) -> float:
         """Distance within which a link pair counts as a near miss [link units]."""
         return self.log.near_gap
+
+    @cached_property
+    def feedforward(self) -> Feedforward:
+        """The setpoint shaping on this arm's model, made once (its scratch data costs ~1 ms)."""
+        return Feedforward(self.model)
 
     @property
     def time(self) -> float:

@@ -94,14 +94,21 @@ class JointPath:
         minimum lies at an end or where one joint matches, so those candidates are exact.
         """
         q = np.asarray(angles, dtype=float)
+        if q.ndim == 2:  # many configurations (K, n) at once: (K, n) nearest
+            return self._nearest_many(q, np.asarray(weights, dtype=float))
+        return self._nearest_many(q[None], np.asarray(weights, dtype=float))[0]
+
+    def _nearest_many(self, q: np.ndarray, weights: np.ndarray) -> np.ndarray:
         a, b = self.waypoints[:-1], self.waypoints[1:]
         delta = b - a
-        with np.errstate(divide="ignore", invalid="ignore"):
-            kinks = np.where(delta != 0.0, (q - a) / delta, 0.0)
-        ends = np.ones((len(a), 1))
-        s = np.clip(np.concatenate([kinks, 0.0 * ends, ends], axis=1), 0.0, 1.0)
-        points = (a[:, None, :] + s[:, :, None] * delta[:, None, :]).reshape(-1, len(q))
-        return points[np.argmin(np.abs(points - q) @ np.asarray(weights, dtype=float))]
+        with np.errstate(divide="ignore", invalid="ignore"):  # (K, S, n): where joint j matches
+            kinks = np.where(delta != 0.0, (q[:, None, :] - a) / delta, 0.0)
+        ends = np.ones((*kinks.shape[:2], 1))
+        s = np.clip(np.concatenate([kinks, 0.0 * ends, ends], axis=2), 0.0, 1.0)  # (K, S, n+2)
+        points = a[None, :, None, :] + s[..., None] * delta[None, :, None, :]  # (K, S, n+2, n)
+        points = points.reshape(len(q), -1, q.shape[1])
+        best = np.argmin(np.abs(points - q[:, None, :]) @ weights, axis=1)
+        return points[np.arange(len(q)), best]
 
     def at(self, u: float) -> np.ndarray:
         """The joint angles at arc length ``u`` along the path (clamped to its ends) [rad]."""

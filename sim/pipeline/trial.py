@@ -207,10 +207,11 @@ class _Interpolate:
         """
         if not len(times) or times[0] > self.duration:
             return
-        for here in qpos[times <= self.duration]:
-            there = self.path.nearest(here, self.checker.reach)
-            gap = self.checker.positions(here) - self.checker.positions(there)
-            self.tracking_error = max(self.tracking_error, float(np.hypot(*gap.T).max()))
+        here = qpos[times <= self.duration]
+        there = self.path.nearest(here, self.checker.reach)
+        gap = self.checker.positions(here) - self.checker.positions(there)
+        strayed = float(np.hypot(gap[..., 0], gap[..., 1]).max())
+        self.tracking_error = max(self.tracking_error, strayed)
 
 
 @dataclass
@@ -283,7 +284,7 @@ def _schedule(
         max_accel=scale**2 * MAX_JOINT_ACCEL,
         min_time=MIN_MOVE_TIME,
     )
-    return _Interpolate(schedule, path, ik, Feedforward(arm.model), checker)
+    return _Interpolate(schedule, path, ik, arm.feedforward, checker)
 
 
 def run_trial(
