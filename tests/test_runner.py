@@ -1,5 +1,9 @@
 """The process pool: results as they finish, raising items, workers that die; run_trials."""
 
+import signal
+import threading
+import time
+
 import pytest
 from pool_helpers import die_on, fail_on_three, square
 
@@ -22,6 +26,27 @@ def test_a_raising_item_is_reported_and_the_others_finish():
         out = collect(pool, fail_on_three, list(range(6)))
     assert out[3][0] == "raised" and isinstance(out[3][1], ValueError)
     assert {k: v for k, v in out.items() if k != 3} == {k: ("ok", k) for k in range(6) if k != 3}
+
+
+def test_ctrl_c_delivered_to_another_thread_still_stops_the_wait():
+    # The kernel may hand a process's SIGINT to any thread; Python runs the handler only in the
+    # main thread, which must therefore not sleep in a lock with no timeout.
+    def ctrl_c_elsewhere() -> None:
+        signal.pthread_kill(threading.get_ident(), signal.SIGINT)  # this timer thread
+
+    naps = 20.0  # each item's length [s]: far beyond the interrupt at 1 s
+    yielded = []
+    with ProcessPool(2) as pool:
+        timer = threading.Timer(1.0, ctrl_c_elsewhere)
+        start = time.monotonic()
+        timer.start()
+        with pytest.raises(KeyboardInterrupt):
+            for item in pool.imap(time.sleep, [naps, naps]):
+                yielded.append(item)
+        stopped = time.monotonic() - start
+        timer.join()
+    # An order, not a speed: the wait ended while both items still ran, not once they ended.
+    assert yielded == [] and stopped < naps
 
 
 def test_a_worker_killed_by_its_item_loses_only_that_item_after_one_retry():

@@ -29,7 +29,7 @@ from tqdm import tqdm
 from .result import TrialResult
 from .trial import run_trial
 
-__all__ = ["DIED", "ProcessPool", "run_spec", "run_trials"]
+__all__ = ["DIED", "WAKE_INTERVAL", "ProcessPool", "run_spec", "run_trials"]
 
 DIED = "died"
 """What :meth:`ProcessPool.imap` yields for an item whose worker died on it twice."""
@@ -41,6 +41,12 @@ def run_spec(spec: Mapping[str, Any]) -> TrialResult:
     target = options.pop("target")
     return run_trial(target, **options)
 
+
+WAKE_INTERVAL = 0.2
+"""How often the parent wakes while it waits for results [s]. The kernel may deliver Ctrl-C to
+any of the parent's threads (the executor's, tqdm's); a main thread blocked in a lock without
+a timeout would then never run Python's handler, and Ctrl-C would hang the run (seen here
+under load: SIGINT sent, the parent still waiting 20 minutes later)."""
 
 # A worker ignores SIGINT (Ctrl-C reaches the whole process group): only the parent stops.
 # A partial of a builtin, so that a worker imports nothing to run it.
@@ -121,7 +127,9 @@ class ProcessPool:
             while queue and len(running) < limit:
                 k = queue.popleft()
                 running[pool.submit(fn, items[k], *args)] = k
-            done, _ = wait(running, return_when=FIRST_COMPLETED)
+            done: set[Future[Any]] = set()
+            while not done:  # woken now and then, so that Ctrl-C is always handled
+                done, _ = wait(running, timeout=WAKE_INTERVAL, return_when=FIRST_COMPLETED)
             broken = False
             for future in done:
                 k = running.pop(future)

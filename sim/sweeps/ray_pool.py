@@ -14,7 +14,7 @@ import logging
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
-from ..pipeline.runner import DIED
+from ..pipeline.runner import DIED, WAKE_INTERVAL
 
 __all__ = ["RayPool", "RayUnavailable"]
 
@@ -86,7 +86,9 @@ class RayPool:
                     running[task.remote(items[k], *args)] = k
                 if not running:
                     return
-                done, _ = ray.wait(list(running), num_returns=1)
+                done: list[Any] = []
+                while not done:  # woken now and then, so that Ctrl-C is always handled
+                    done, _ = ray.wait(list(running), num_returns=1, timeout=WAKE_INTERVAL)
                 for ref in done:
                     k = running.pop(ref)
                     try:
