@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from .batch_bezier import bezier_backend
 from .batch_input import BatchInput, Chunk, row_error, validate_batch
 from .batch_result import BatchArrays, BatchResult, CurveCodes
 from .bezier import solve
@@ -58,9 +59,9 @@ Backend = Callable[[Chunk, np.ndarray, BatchArrays, Mapping[str, Any]], np.ndarr
 chunk) into the same rows of ``out``, and return the indices it solved."""
 
 
-BEZIER_BACKENDS: tuple[Backend, ...] = ()
-"""The Bezier solver's vectorised backends, tried in order before the reference path (none
-yet: each curve family's will be added here as it is vectorised)."""
+BEZIER_BACKENDS: tuple[Backend, ...] = (bezier_backend,)
+"""The Bezier solver's vectorised backends, tried in order before the reference path
+(:mod:`bezier_ik.batch_bezier`: the boundaries, the paper's parabola and the arc)."""
 
 
 def _chunk_size(value: Any) -> int:
@@ -225,7 +226,7 @@ def solve_with(
 
 def result_bytes(n: int, m: int, *, control_points: bool = True) -> int:
     """Bytes the arrays of a result of ``n`` rows of ``m`` joints take (the chunks' are extra)."""
-    per_row = 8 * (2 * m + 4) + 8 + 1 + 1 + (48 if control_points else 0)
+    per_row = 8 * (2 * m + 5) + 8 + 1 + 1 + (48 if control_points else 0)
     return n * per_row
 
 

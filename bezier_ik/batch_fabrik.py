@@ -198,6 +198,7 @@ def fabrik_rows(
         self_gap=self_gap, touching=touching,
     )  # fmt: skip
     out.error[rows], out.link_error[rows], out.clearance[rows] = err, drift, gap
+    out.self_clearance[rows] = self_gap
     out.iterations[rows] = iterations
     out.curve_code[rows] = out.curves.code(None)
     share = (time.perf_counter() - began - seconds.sum()) / len(rows)

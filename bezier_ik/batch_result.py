@@ -15,6 +15,7 @@ million rows cost a few bytes each beyond the poses:
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -43,7 +44,7 @@ KNOWN_CURVES: tuple[str, ...] = ("straight", "quadratic", "arc", "fold", "folded
 
 
 _ARRAYS = ("joints", "status", "error", "link_error", "iterations", "clearance", "curve_code",
-           "seconds", "control_points")  # fmt: skip
+           "seconds", "control_points", "self_clearance")  # fmt: skip
 # The per-row arrays, in the order of the attributes.
 
 
@@ -87,6 +88,9 @@ class BatchResult:
         control_points: The curve's control points (N, 3, 2) [link units], NaN where a row has
             none; ``None`` for solvers that have no curve.
         solver: Name of the solver, as ``IKResult.solver``.
+        self_clearance: Smallest gap between non-adjacent link capsules per row (N,) [link
+            units], as ``IKResult.self_clearance`` (``inf`` below three links); ``None`` only
+            for results built without it.
     """
 
     joints: np.ndarray
@@ -100,6 +104,7 @@ class BatchResult:
     seconds: np.ndarray
     control_points: np.ndarray | None = None
     solver: str = ""
+    self_clearance: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = len(self.status)
@@ -170,6 +175,7 @@ class BatchResult:
         pick = index if isinstance(index, slice) else np.asarray(index)
         picked = {name: value[pick].copy() for name, value in self.arrays().items()}
         picked.setdefault("control_points", None)
+        picked.setdefault("self_clearance", None)
         return BatchResult(**picked, curve_names=self.curve_names, solver=self.solver)
 
     def _row(self, i: int) -> IKResult:
@@ -189,6 +195,7 @@ class BatchResult:
             control_points=points,
             curve=self.curve_names[int(self.curve_code[i])],
             solver=self.solver,
+            self_clearance=math.inf if self.self_clearance is None else self.self_clearance[i],
         )
 
     def __repr__(self) -> str:
@@ -232,6 +239,7 @@ class BatchArrays:
         self.curve_code = np.zeros(n, dtype=np.int8)
         self.seconds = np.zeros(n)
         self.control_points = np.full((n, 3, 2), np.nan) if control_points else None
+        self.self_clearance = np.full(n, np.nan)
 
     def __len__(self) -> int:
         return len(self.status)
@@ -255,6 +263,7 @@ class BatchArrays:
         self.link_error[i] = result.link_error
         self.iterations[i] = result.iterations
         self.clearance[i] = result.clearance
+        self.self_clearance[i] = result.self_clearance
         self.curve_code[i] = self.curves.code(result.curve)
         self.seconds[i] = seconds
         self.solver = result.solver or self.solver  # the solver's own name for itself
@@ -282,4 +291,5 @@ class BatchArrays:
             seconds=self.seconds,
             control_points=self.control_points,
             solver=self.solver,
+            self_clearance=self.self_clearance,
         )

@@ -36,6 +36,8 @@ def test_every_size_times_every_method_on_its_own_rows(measured):
         assert rows[0]["reached"] == 1.0 and rows[1]["reached"] == 1.0  # the whole disc
         assert 0.9 <= rows[2]["reached"] <= 1.0
         assert rows[3]["iterations_mean"] > rows[2]["iterations_mean"]  # the tighter tolerance
+        paths = rows[0]["paths"]  # every row took one path, most the vectorised ones
+        assert sum(paths.values()) == entry["n"] and rows[0]["vectorised"] >= 0.5
 
 
 def test_ratios_are_the_rates_of_the_same_run(measured):
@@ -58,7 +60,7 @@ def test_the_section_is_a_markdown_table_with_one_row_per_size(measured):
     table = [line for line in lines if line.startswith("| ")]
     assert len(table) == 1 + len(measured["sizes"])
     assert table[1].startswith("| 30 |") and "100.0 %" in table[1]
-    assert any("reference (solve row by row)" in line for line in lines)
+    assert any("bezier_backend" in line and "reference path" in line for line in lines)
     with pytest.raises(ValueError, match="sizes: expected integers >= 1"):
         bench_batch.run_batch_bench(sizes=(0,))
 

@@ -34,6 +34,7 @@ _HEADER = (
     "batch / fabrik 1e-6",
     "batch / fabrik 5e-12",
     "reached: batch, loop, fabrik 1e-6, fabrik 5e-12",
+    "batch rows vectorised",
 )
 
 
@@ -56,6 +57,7 @@ def markdown_section(batch: Mapping[str, Any]) -> list[str]:
                 f"{ratio['batch_over_fabrik_default']:.2f}",
                 f"{ratio['batch_over_fabrik_same_tol']:.2f}",
                 ", ".join(f"{100 * r['reached']:.1f} %" for r in order),
+                f"{100 * order[0].get('vectorised', 0.0):.1f} %",
             ]
         )
     loop_rows = s["loop_rows"]
@@ -64,7 +66,9 @@ def markdown_section(batch: Mapping[str, Any]) -> list[str]:
         "",
         f"Targets {s['targets']} (seed {s['seed']}); one wall-clock measurement per call, "
         f"validation and result included. `solve_batch`: `bezier_ik.solve_batch` on N rows "
-        f"(backends: {', '.join(s['bezier_backends'])}); loop: `bezier_ik.solve` called per "
+        f"(backends: {', '.join(s['bezier_backends'])}, then the reference path, `solve` row by "
+        "row, for the rows they leave: blends, bridge folds, rows near a status threshold); "
+        "loop: `bezier_ik.solve` called per "
         f"target, timed on min(N, {loop_rows}) rows; `fabrik_batch`: the numpy batch FABRIK at "
         "its default tolerance (1e-6) and at the Bezier solver's (5e-12). Ratios are rates "
         "measured in this run.",

@@ -3,7 +3,9 @@
 On the paper's arm, for each batch size N (1e3, 1e4, 1e5 and, in the full run, 1e6 seeded
 targets uniform by area over the reachable disc), in one run:
 
-* ``solve_batch``: :func:`bezier_ik.solve_batch` on all N rows;
+* ``solve_batch``: :func:`bezier_ik.solve_batch` on all N rows, with the share of rows its
+  vectorised backend solved (the rest took the reference path, ``solve`` row by row) and the
+  rows of each path (:data:`bezier_ik.batch_bezier.TALLY`);
 * ``loop``: the per-call loop, ``[bezier_ik.solve(joints, t) for t in targets]``, timed on the
   first ``min(N, LOOP_ROWS)`` rows (its cost per row does not depend on N);
 * ``fabrik_batch``: the numpy batch FABRIK (:func:`bezier_ik.fabrik_batch`) at its default
@@ -24,6 +26,7 @@ from typing import Any
 import numpy as np
 
 import bezier_ik
+from bezier_ik.batch_bezier import TALLY
 from bezier_ik.chain import link_lengths
 from bezier_ik.scenes import PAPER_JOINTS
 
@@ -69,8 +72,21 @@ def _measure(targets: np.ndarray, tol_same: float) -> list[dict[str, Any]]:
     """Every method on one batch of targets."""
     n = len(targets)
     joints = PAPER_JOINTS
+    TALLY.clear()
     batch, seconds = _timed(lambda: bezier_ik.solve_batch(joints, targets))
-    rows = [_row("solve_batch", n, seconds, float(batch.reached.mean()), tol="default (5e-12)")]
+    paths = dict(TALLY)
+    vectorised = sum(paths.get(k, 0) for k in ("straight", "folded", "quadratic", "arc"))
+    rows = [
+        _row(
+            "solve_batch",
+            n,
+            seconds,
+            float(batch.reached.mean()),
+            tol="default (5e-12)",
+            vectorised=vectorised / n,
+            paths=paths,
+        )
+    ]
     head = targets[: min(n, LOOP_ROWS)]
     loop, seconds = _timed(lambda: [bezier_ik.solve(joints, t) for t in head])
     share = sum(r.reached for r in loop) / len(loop)
@@ -119,7 +135,8 @@ def run_batch_bench(
 
     Returns:
         ``settings`` and ``sizes``: per N its ``rows`` (one per method: ``method``, ``n`` rows
-        timed, ``seconds``, ``rate`` [solves/s], ``reached`` share, ``tol``) and ``ratios``
+        timed, ``seconds``, ``rate`` [solves/s], ``reached`` share, ``tol``; ``solve_batch``
+        also ``vectorised``, the share of rows its backend solved, and ``paths``) and ``ratios``
         (``batch_over_loop``, ``batch_over_fabrik_default``, ``batch_over_fabrik_same_tol``).
 
     Raises:

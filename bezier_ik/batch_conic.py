@@ -1,0 +1,194 @@
+"""The chord walk on symmetric conics over many rows: :func:`bezier_ik.conic.conic_walk` in numpy.
+
+Every per-row number of the scalar walk (the step polynomials, Newton on the distance in a
+bracket, the closed-form validity cubic, the walk's margin and the implicit derivative along
+the blend's family) is an array over the rows here, computed with the same operations in the
+same order (``math.hypot`` by :func:`bezier_ik.batch_libm.hypot`), so each row's walk is the
+scalar walk's bit for bit.
+
+One branch is not vectorised: a step whose Newton finds no crossing, or one past a turn of the
+distance, is redone in the scalar walk by an exact search over the distance's monotone pieces.
+Such rows are reported (``odd``) and left to the caller (the backend hands them to
+``solve``); their other results are meaningless.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from .batch_libm import hypot
+from .batch_rows import Working, py_max, py_min
+from .frame import EPS
+
+__all__ = ["ConicWalk", "conic_walk"]
+
+_TOL = 4.0 * EPS
+
+
+class ConicWalk(NamedTuple):
+    """A chord walk along each row's conic (arrays (k,)).
+
+    Attributes:
+        t_tip: The tip's curve parameter.
+        valid: Whether every crossing is valid.
+        ts: Joint parameters, one array per joint.
+        margin: The walk's margin.
+        slope: ``d t_tip`` along the family parameter.
+        odd: Rows whose walk needs the scalar walk's exact first-crossing search.
+    """
+
+    t_tip: np.ndarray
+    valid: np.ndarray
+    ts: list[np.ndarray]
+    margin: np.ndarray
+    slope: np.ndarray
+    odd: np.ndarray
+
+
+def _coefficients(qx, qy, w, dist) -> tuple[np.ndarray, ...]:
+    """:func:`bezier_ik.conic._coefficients` over rows."""
+    n2x, n2y, w2 = dist - 2.0 * qx, -2.0 * qy, 2.0 * (1.0 - w)
+    return (2.0 * qx, 2.0 * qy, n2x, n2y, w2, -(n2x + 2.0 * qx) * w2, -(n2y + 2.0 * qy) * w2)
+
+
+def _cubic(p: tuple[np.ndarray, ...], x: np.ndarray) -> np.ndarray:
+    return p[0] + x * (p[1] + x * (p[2] + x * p[3]))
+
+
+def _cubic_min(p: tuple[np.ndarray, ...], s: np.ndarray) -> np.ndarray:
+    """:func:`bezier_ik.conic._cubic_min` over rows (the critical points in closed form)."""
+    low = py_min(p[0], _cubic(p, s))
+    a, b, c = 3.0 * p[3], 2.0 * p[2], p[1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = b * b - 4.0 * a * c
+        root = np.sqrt(disc)
+        roots = ((-b - root) / (2.0 * a), (-b + root) / (2.0 * a))
+        linear = -c / b
+    quadratic = (a != 0.0) & ~(disc < 0.0)
+    line = (a == 0.0) & (b != 0.0)
+    # sorted() puts the smaller root first; min() does not care about the order of equal values.
+    first, second = py_min(roots[0], roots[1]), py_max(roots[0], roots[1])
+    for x, has in ((first, quadratic), (second, quadratic), (linear, line)):
+        inside = has & (0.0 < x) & (x < s)
+        if inside.any():
+            low = np.where(inside, py_min(low, _cubic(p, x)), low)
+    return low
+
+
+def _newton(s, t, wt, fx0, fy0, ex, ey, hx, hy, w2, g2x, g2y, d) -> np.ndarray:
+    """The crossing step of each row by the walk's bracketed Newton (60 steps); -1 if none."""
+    out = s.copy()
+    w = Working(np.arange(len(s)), s=s.copy(), t=t, wt=wt, fx0=fx0, fy0=fy0, ex=ex, ey=ey,
+                hx=hx, hy=hy, w2=w2, g2x=g2x, g2y=g2y, d=d, lo=np.zeros(len(s)),
+                hi=np.full(len(s), np.inf))  # fmt: skip
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        for _ in range(60):
+            v = w.values
+            s, lo, hi = v["s"], v["lo"], v["hi"]
+            u = v["t"] + s
+            wu = 1.0 - v["w2"] * u * (1.0 - u)
+            fx, fy = v["fx0"] + v["ex"] * s, v["fy0"] + v["ey"] * s
+            fn = hypot(fx, fy)
+            g = s * fn / (wu * v["wt"]) - v["d"]
+            neg, pos = g < 0.0, g > 0.0
+            lo, hi = np.where(neg, s, lo), np.where(pos, s, hi)
+            gx = v["fx0"] + s * (v["hx"] + v["g2x"] * s)
+            gy = v["fy0"] + s * (v["hy"] + v["g2y"] * s)
+            slope = np.where(fn > 0.0, (fx * gx + fy * gy) / (wu * wu * fn), 0.0)
+            rising = slope > 0.0
+            new = np.where(rising, s - g / slope, -1.0)
+            converged = rising & (np.abs(new - s) <= _TOL * s)
+            outside = ~((lo < new) & (new < hi))
+            fallback = np.where(hi < np.inf, 0.5 * (lo + hi), 2.0 * py_max(s, lo))
+            lost = outside & ((fallback > 1e12) | (fallback == lo) | (fallback == hi))
+            new = np.where(outside, fallback, new)
+            keep_s = ~(neg | pos) | converged
+            stop = keep_s | (lost & ~keep_s)
+            out[w.index[stop]] = np.where(keep_s, s, -1.0)[stop]
+            w.set(s=new, lo=lo, hi=hi)
+            w.keep(~stop)
+            if not len(w):
+                return out
+    out[w.index] = -1.0  # no convergence in 60 steps
+    return out
+
+
+def _step_derivative(u, slope_t, point, coef, dq):
+    """:func:`bezier_ik.conic._step_derivative` over rows."""
+    n1x, n1y, n2x, n2y, w2, g2x, g2y = coef
+    ctx, cty, vtx, vty, mtx, mty = point
+    wu = 1.0 - w2 * u * (1.0 - u)
+    cux, cuy = u * (n1x + n2x * u) / wu, u * (n1y + n2y * u) / wu
+    wu2 = wu * wu
+    vux, vuy = (n1x + u * (2.0 * n2x + g2x * u)) / wu2, (n1y + u * (2.0 * n2y + g2y * u)) / wu2
+    b = 2.0 * u * (1.0 - u) / wu
+    mux, muy = b * (dq[0] - cux * dq[2]), b * (dq[1] - cuy * dq[2])
+    chx, chy = cux - ctx, cuy - cty
+    den = chx * vux + chy * vuy
+    num = (chx * vtx + chy * vty) * slope_t + chx * (mtx - mux) + chy * (mty - muy)
+    return np.where(den > 0.0, num / den, np.nan), (cux, cuy, vux, vuy, mux, muy)
+
+
+def conic_walk(
+    qx: np.ndarray,
+    qy: np.ndarray,
+    w: np.ndarray,
+    dist: np.ndarray,
+    lengths: Sequence[Any],
+    guesses: list[Any],
+    dq: tuple[np.ndarray, np.ndarray, np.ndarray],
+) -> ConicWalk:
+    """:func:`bezier_ik.conic.conic_walk` over rows, with the family slope ``dq``.
+
+    ``guesses`` (per link: an array of steps, or 0.0) is updated as the scalar walk does.
+    """
+    coef = _coefficients(qx, qy, w, dist)
+    n1x, n1y, n2x, n2y, w2, g2x, g2y = coef
+    k = len(qx)
+    t, ts = np.zeros(k), [np.zeros(k)]
+    margin, odd = np.ones(k), np.zeros(k, dtype=bool)
+    slope_t = np.zeros(k)
+    point = (np.zeros(k), np.zeros(k), n1x, n1y, np.zeros(k), np.zeros(k))
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        for i, d in enumerate(lengths):
+            wt = 1.0 - w2 * t * (1.0 - t)
+            ntx, nty = t * (n1x + n2x * t), t * (n1y + n2y * t)
+            ex, ey = n2x * wt - ntx * w2, n2y * wt - nty * w2
+            fx0, fy0 = n1x + t * (2.0 * n2x + g2x * t), n1y + t * (2.0 * n2y + g2y * t)
+            hx, hy = 2.0 * (n2x + g2x * t), 2.0 * (n2y + g2y * t)
+            p = (
+                fx0 * fx0 + fy0 * fy0,
+                fx0 * hx + fy0 * hy + ex * fx0 + ey * fy0,
+                fx0 * g2x + fy0 * g2y + ex * hx + ey * hy,
+                ex * g2x + ey * g2y,
+            )
+            guess = np.broadcast_to(guesses[i], (k,))
+            s = np.where(guess > 0.0, guess, 0.0)
+            s = np.where(s != 0.0, s, d * wt * wt / np.sqrt(p[0]))
+            s = _newton(s, t, wt, fx0, fy0, ex, ey, hx, hy, w2, g2x, g2y, _rows(d, k))
+            low = np.where(s > 0.0, _cubic_min(p, s) / p[0], -1.0)
+            odd |= ~(low > 0.0)
+            guesses[i] = s
+            margin = py_min(margin, low)
+            slope_t, point = _step_derivative(t + s, slope_t, point, coef, dq)
+            t = t + s
+            ts.append(t)
+    return ConicWalk(t, ~odd, ts, margin, slope_t, odd)
+
+
+def _rows(d: Any, k: int) -> np.ndarray:
+    return np.full(k, d) if isinstance(d, float) else d
+
+
+def conic_point(qx, qy, w, dist, t) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`bezier_ik.conic.conic_point` over rows: the local point ``C(t)``."""
+    b = 2.0 * t * (1.0 - t)
+    den = 1.0 - (1.0 - w) * b
+    return (b * qx + t * t * dist) / den, b * qy / den
+
+
+_ = math  # the module's arithmetic is numpy's; math stays importable for type checkers

@@ -1,0 +1,307 @@
+"""The paper's parabola over many rows: :mod:`bezier_ik.parabola`'s walks, row by row in numpy.
+
+Each function is its scalar namesake in :mod:`bezier_ik.parabola` with every per-row number an
+array over the rows (P1 ``(px, py)``, the distance ``tx``; link lengths shared floats or per-row
+arrays), written with the same operations in the same order, so that every row gets the same
+bits as the scalar function (see :mod:`bezier_ik.batch_libm`). The bracketed Newton loops stop
+each row where the scalar loop does and drop it from the working set (:mod:`bezier_ik.batch_rows`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from .batch_libm import exact
+from .batch_rows import Working, py_max, py_min
+from .frame import EPS
+
+__all__ = [
+    "chord_walk",
+    "first_crossing_walk",
+    "height_for_length",
+    "parabola_length",
+    "parabola_margin",
+]
+
+_TOL = 4.0 * EPS
+_NEWTON = ("s", "vv", "vb", "bb", "d", "lo", "hi", "going")
+
+
+def _cold_start(d: Any, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray) -> np.ndarray:
+    """The first walk's step guess (no previous step), as ``parabola.chord_walk`` makes it."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = d / np.sqrt(vv)
+        s = s * py_max(0.5, 1.0 - s * vb / vv)
+        flat = np.sqrt(d / np.sqrt(bb))
+    return np.where(vv > 0.0, s, flat)
+
+
+def _chord_newton(s: np.ndarray, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray, d: Any):
+    """The step ``s`` with ``|C(t + s) - C(t)| = d``: chord_walk's bracketed Newton (60 steps).
+
+    Rows that stop keep their step and ride along (masked) until fewer than half the working
+    set is live, then the set is compacted; the arithmetic is in place, in the scalar order.
+    """
+    out = s.copy()
+    k = len(s)
+    w = Working(np.arange(k), s=s.copy(), vv=vv, vb=vb, bb=bb, d=d, lo=np.zeros(k),
+                hi=np.full(k, np.inf), going=np.ones(k, dtype=bool))  # fmt: skip
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for _ in range(60):
+            v = w.values
+            s, vv, vb, bb, d, lo, hi, going = (v[n] for n in _NEWTON)
+            s2 = s * s
+            q = 2.0 * s  # vv + 2 s vb + s2 bb, as the scalar loop groups it
+            q *= vb
+            np.add(vv, q, out=q)
+            b = s2 * bb
+            q += b
+            q *= s2
+            dist = np.sqrt(q, out=q)
+            g = dist - d
+            neg, pos = g < 0.0, g > 0.0
+            np.copyto(lo, s, where=neg)
+            np.copyto(hi, s, where=pos)
+            slope = 3.0 * s  # s (vv + 3 s vb + 2 s2 bb) / dist
+            slope *= vb
+            np.add(vv, slope, out=slope)
+            np.multiply(2.0, s2, out=b)
+            b *= bb
+            slope += b
+            slope *= s
+            slope /= dist
+            flat = ~(dist > 0.0)
+            if flat.any():
+                slope[flat] = 0.0
+            step = g / slope
+            new = s - step
+            rising = slope > 0.0
+            np.abs(step, out=step)
+            stop = step <= _TOL * s
+            if not rising.all():
+                stop &= rising
+                new[~rising] = -1.0
+            stop |= ~(neg | pos)
+            outside = ~((lo < new) & (new < hi))
+            if outside.any():
+                bounded = hi < np.inf
+                new = np.where(
+                    outside, np.where(bounded, 0.5 * (lo + hi), 2.0 * py_max(s, lo)), new
+                )
+            stop &= going
+            if stop.any():
+                out[w.index[stop]] = s[stop]
+                going &= ~stop
+            np.copyto(s, new, where=going)
+            live = np.count_nonzero(going)
+            if not live:
+                return out
+            if 2 * live < len(going):
+                w.keep(going)
+    going = w.values["going"]
+    out[w.index[going]] = w.values["s"][going]  # the budget is spent: the last step stands
+    return out
+
+
+def chord_walk(
+    px: np.ndarray, py: np.ndarray, tx: np.ndarray, lengths: Sequence[Any], guesses: list[Any]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[np.ndarray]]:
+    """:func:`bezier_ik.parabola.chord_walk` over rows; ``guesses`` (per link) is updated.
+
+    ``guesses[i]`` is an array of the previous walk's steps, or 0.0 for a first walk.
+
+    Returns:
+        ``(t_tip, dt_tip/dpy, valid, ts)``, each per row (``ts``: one array per joint).
+    """
+    bx, by = tx - 2.0 * px, -2.0 * py
+    bb = bx * bx + by * by
+    k = len(px)
+    t = np.zeros(k)
+    tau = np.zeros(k)
+    valid = np.ones(k, dtype=bool)
+    ts = [t]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for i, d in enumerate(lengths):
+            vx, vy = 2.0 * (px + t * bx), 2.0 * (py + t * by)
+            vv = vx * vx + vy * vy
+            vb = vx * bx + vy * by
+            s = np.broadcast_to(guesses[i], (k,))
+            cold = s <= 0.0
+            if cold.any():
+                s = np.where(cold, _cold_start(d, vv, vb, bb), s)
+            s = _chord_newton(s, vv, vb, bb, d)
+            guesses[i] = s
+            disc = 9.0 * vb * vb - 8.0 * bb * vv
+            turned = (vb < 0.0) & (bb > 0.0) & (disc >= 0.0)
+            turned &= s >= (-3.0 * vb - np.sqrt(disc)) / (4.0 * bb)
+            t2 = t + s
+            wx, wy = s * vx + s * s * bx, s * vy + s * s * by
+            v2x, v2y = vx + 2.0 * s * bx, vy + 2.0 * s * by
+            f_s = wx * v2x + wy * v2y
+            f_t = wx * (v2x - vx) + wy * (v2y - vy)
+            f_h = wy * (2.0 * t2 * (1.0 - t2) - 2.0 * t * (1.0 - t))
+            back = f_s <= 0.0
+            valid &= ~(turned | back)
+            f_s = np.where(back, py_max(f_s, 1e-300), f_s)
+            tau = tau + -(f_t * tau + f_h) / f_s
+            t = t2
+            ts.append(t)
+    return t, tau, valid, ts
+
+
+def _first_start(d: Any, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray):
+    """The rising piece ``(lo, hi)`` that holds the first crossing, and Newton's start."""
+    k = len(vv)
+    lo, hi = np.zeros(k), np.full(k, np.inf)
+    d2 = d * d
+    disc = 9.0 * vb * vb - 8.0 * bb * vv
+    turns = (vb < 0.0) & (disc > 0.0)
+    root = np.sqrt(np.where(turns, disc, 0.0))
+    s1 = (-3.0 * vb - root) / (4.0 * bb)
+    peak = s1 * s1 * (vv + s1 * (2.0 * vb + s1 * bb)) >= d2
+    hi = np.where(turns & peak, s1, hi)
+    lo = np.where(turns & ~peak, (-3.0 * vb + root) / (4.0 * bb), lo)
+    ahead = np.where(vv > 0.0, d / np.sqrt(vv), 1.0)
+    s = np.where(hi < np.inf, 0.5 * (lo + hi), lo + ahead)
+    return lo, hi, s, d2
+
+
+def _first_newton(s, lo, hi, vv, vb, bb, d2) -> np.ndarray:
+    """first_crossing_walk's bracketed Newton on the squared distance (200 steps)."""
+    out = s.copy()
+    w = Working(np.arange(len(s)), s=s, lo=lo, hi=hi, vv=vv, vb=vb, bb=bb, d2=d2)
+    for _ in range(200):
+        s, lo, hi, vv, vb, bb, d2 = (w.values[n] for n in ("s", "lo", "hi", "vv", "vb", "bb", "d2"))
+        f = s * s * (vv + s * (2.0 * vb + s * bb)) - d2
+        neg, pos = f < 0.0, f > 0.0
+        lo = np.where(neg, s, lo)
+        hi = np.where(pos, s, hi)
+        slope = 2.0 * s * (vv + s * (3.0 * vb + 2.0 * s * bb))
+        new = np.where(slope > 0.0, s - f / slope, -1.0)
+        outside = ~((lo < new) & (new < hi))
+        if outside.any():
+            wide = 2.0 * py_max(py_max(s, lo), 1e-300)
+            new = np.where(outside, np.where(hi < np.inf, 0.5 * (lo + hi), wide), new)
+        small = np.abs(new - s) <= _TOL * s
+        zero = ~(neg | pos)
+        stop = zero | small
+        if stop.any():
+            out[w.index[stop]] = np.where(zero, s, new)[stop]
+        w.set(s=new, lo=lo, hi=hi)
+        w.keep(~stop)
+        if not len(w):
+            return out
+    out[w.index] = w.values["s"]
+    return out
+
+
+def first_crossing_walk(
+    px: np.ndarray, py: np.ndarray, tx: np.ndarray, lengths: Sequence[Any]
+) -> np.ndarray:
+    """:func:`bezier_ik.parabola.first_crossing_walk` over rows: the tip's curve parameter."""
+    bx, by = tx - 2.0 * px, -2.0 * py
+    bb = bx * bx + by * by
+    t = np.zeros(len(px))
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        for d in lengths:
+            vx, vy = 2.0 * (px + t * bx), 2.0 * (py + t * by)
+            vv, vb = vx * vx + vy * vy, vx * bx + vy * by
+            lo, hi, s, d2 = _first_start(d, vv, vb, bb)
+            t = t + _first_newton(s, lo, hi, vv, vb, bb, np.broadcast_to(d2, s.shape).copy())
+    return t
+
+
+def parabola_length(px: np.ndarray, py: np.ndarray, tx: np.ndarray) -> np.ndarray:
+    """:func:`bezier_ik.parabola.parabola_length` over rows (closed form)."""
+    libm = exact()
+    ax, ay = px, py
+    bx, by = tx - 2.0 * px, -2.0 * py
+    b2 = bx * bx + by * by
+    a2 = ax * ax + ay * ay
+    flat = b2 <= 1e-300
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ab = ax * bx + ay * by
+        m = py_max(0.0, a2 / b2 - libm.pow(ab / b2, 2.0))
+        u0 = ab / b2
+        bent = ~flat & (m > 0.0)
+        root = np.sqrt(m)
+
+        def primitive(w: np.ndarray) -> np.ndarray:
+            out = w * np.abs(w)
+            if bent.any():
+                wb, mb, rb = w[bent], m[bent], root[bent]
+                out[bent] = wb * np.sqrt(wb * wb + mb) + mb * libm.asinh(wb / rb)
+            return out
+
+        length = np.sqrt(b2) * (primitive(1.0 + u0) - primitive(u0))
+    return np.where(flat, 2.0 * np.sqrt(a2), length)
+
+
+def height_for_length(px: np.ndarray, tx: np.ndarray, length: Any, cap: np.ndarray) -> np.ndarray:
+    """:func:`bezier_ik.parabola.height_for_length` over rows: Newton's first P1 height."""
+    k = len(px)
+    cx = 0.5 * px + 0.25 * tx
+    half_minor = np.sqrt(py_max(0.0, 0.25 * (length * length - tx * tx)))
+    r = (cx - 0.5 * tx) / (0.5 * length)
+    hi = py_min(cap, 2.0 * half_minor * np.sqrt(py_max(0.0, 1.0 - r * r)))
+    f_hi = parabola_length(px, hi, tx) - length
+    out = hi.copy()
+    short = ~(f_hi <= 0.0)
+    f_lo = parabola_length(px, np.zeros(k), tx) - length
+    out[short & (f_lo >= 0.0)] = 0.0
+    todo = np.flatnonzero(short & ~(f_lo >= 0.0))
+    length = np.broadcast_to(length, (k,))
+    w = Working(
+        todo,
+        px=px[todo],
+        tx=tx[todo],
+        length=length[todo].copy(),
+        lo=np.zeros(len(todo)),
+        hi=hi[todo],
+        f_lo=f_lo[todo],
+        f_hi=f_hi[todo],
+        side=np.zeros(len(todo), dtype=np.int8),
+    )
+    for _ in range(40):
+        if not len(w):
+            break
+        v = w.values
+        lo, hi, f_lo, f_hi, side = v["lo"], v["hi"], v["f_lo"], v["f_hi"], v["side"]
+        h = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
+        f = parabola_length(v["px"], h, v["tx"]) - v["length"]
+        out[w.index] = h
+        done = np.abs(f) <= 1e-3 * v["length"]
+        long = f > 0.0
+        w.set(
+            hi=np.where(long, h, hi),
+            f_hi=np.where(long, f, np.where(~long & (side == -1), f_hi * 0.5, f_hi)),
+            lo=np.where(long, lo, h),
+            f_lo=np.where(long, np.where(side == 1, f_lo * 0.5, f_lo), f),
+            side=np.where(long, 1, -1).astype(np.int8),
+        )
+        w.keep(~done)
+    return out
+
+
+def parabola_margin(
+    px: np.ndarray, py: np.ndarray, tx: np.ndarray, ts: Sequence[np.ndarray]
+) -> np.ndarray:
+    """:func:`bezier_ik.parabola.parabola_margin` over rows (closed form)."""
+    bx, by = tx - 2.0 * px, -2.0 * py
+    bb = bx * bx + by * by
+    margin = np.ones(len(px))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        vertex_ok = bb > 0.0
+        for t, t_next in zip(ts[:-1], ts[1:], strict=True):
+            vx, vy = 2.0 * (px + t * bx), 2.0 * (py + t * by)
+            vv, vb, s = vx * vx + vy * vy, vx * bx + vy * by, t_next - t
+            low = py_min(1.0, 1.0 + s * (3.0 * vb + 2.0 * bb * s) / vv)
+            vertex = np.where(vertex_ok, -0.75 * vb / bb, -1.0)
+            inside = (0.0 < vertex) & (vertex < s)
+            at_vertex = 1.0 + vertex * (3.0 * vb + 2.0 * bb * vertex) / vv
+            low = np.where(inside, py_min(low, at_vertex), low)
+            margin = py_min(margin, low)
+    return margin
