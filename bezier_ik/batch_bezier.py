@@ -37,8 +37,10 @@ from typing import Any
 import numpy as np
 
 from .batch_arc import arc_pose, arc_rows
+from .batch_blend import BlendRows, blend_pose, blend_rows
 from .batch_frame import Rows, bend_side
 from .batch_input import Chunk
+from .batch_libm import exact
 from .batch_measure import clearances, self_clearances
 from .batch_pose import folded_pose, parabola_pose, straight_pose, tip_and_drift
 from .batch_quadratic import quadratic_rows
@@ -54,9 +56,11 @@ __all__ = ["TALLY", "bezier_backend"]
 
 TALLY: Counter[str] = Counter()
 """Rows by path since the process started (or since ``TALLY.clear()``): ``"straight"``,
-``"folded"``, ``"quadratic"``, ``"arc"`` (solved here), and the reasons for handing a row to the
-reference path: ``"blend"``, ``"bridge"``, ``"arc unsolved"``, ``"near base"``, ``"margin"``
-(a status too close to a threshold, or a pose that is not admissible)."""
+``"folded"``, ``"quadratic"``, ``"blend"``, ``"arc"`` (solved here), and the reasons for
+handing a row to the reference path: ``"bridge"`` (not vectorised), ``"seam"`` (no arc where the
+parabola holds with a margin), ``"arc unsolved"``, ``"blend unsolved"`` (no convergence, or a
+walk that needs the scalar first-crossing search), ``"near base"``, ``"margin"`` (a status too
+close to a threshold, or a pose that is not admissible)."""
 
 _HONOURED = frozenset({"tol", "max_iter", "side", "min_clearance", "search"})
 _CLOSE = 1e-9
@@ -110,7 +114,7 @@ class _Solved:
 
 
 def _interior(rows: Rows, side: np.ndarray, max_iter: int, solved: _Solved) -> None:
-    """Solve the interior rows by the parabola or the arc; tally the rows handed back."""
+    """Solve the interior rows by the parabola, the blend or the arc; tally those handed back."""
     quad = quadratic_rows(rows, max_iter)
     lam = np.ones(len(rows))
     held = quad.ok
@@ -123,25 +127,48 @@ def _interior(rows: Rows, side: np.ndarray, max_iter: int, solved: _Solved) -> N
         joints, control = parabola_pose(sub, side[paper], quad.height[paper],
                                         [t[paper] for t in quad.ts])  # fmt: skip
         solved.add(paper, joints, control, "quadratic", quad.count[paper])
-    TALLY["blend"] += int(np.count_nonzero(held & (lam > 0.0) & (lam < 1.0)))
-    circle = lam == 1.0
+    bent = lam > 0.0
     holds = np.zeros(len(rows), dtype=bool)
-    if circle.any():
-        holds[circle] = _arc_holds(rows.take(np.flatnonzero(circle)))
-    TALLY["bridge"] += int(np.count_nonzero(circle & ~holds))
-    pick = np.flatnonzero(circle & holds)
-    if pick.size:
-        sub = rows.take(pick)
-        arc = arc_rows(sub, max_iter)
-        good = arc.held & arc.converged
-        TALLY["arc unsolved"] += int(np.count_nonzero(~good))
-        if good.any():
-            keep = np.flatnonzero(good)
-            arc_sub = _arc_subset(arc, keep)
-            joints, control = arc_pose(sub.take(keep), side[pick[keep]], arc_sub)
-            joints[:, 0, 0], joints[:, 0, 1] = sub.ox[keep], sub.oy[keep]
-            count = quad.count[pick[keep]] + arc_sub.evaluations
-            solved.add(pick[keep], joints, control, "arc", count)
+    if bent.any():
+        holds[bent] = _arc_holds(rows.take(np.flatnonzero(bent)))
+    TALLY["bridge"] += int(np.count_nonzero(bent & ~holds & (lam == 1.0)))
+    TALLY["seam"] += int(np.count_nonzero(bent & ~holds & (lam < 1.0)))
+    pick = np.flatnonzero(bent & holds)
+    if not pick.size:
+        return
+    sub = rows.take(pick)
+    arc = arc_rows(sub, max_iter)
+    good = arc.held & arc.converged
+    TALLY["arc unsolved"] += int(np.count_nonzero(~good))
+    count = quad.count[pick] + arc.evaluations
+    keep = np.flatnonzero(good & (lam[pick] == 1.0))
+    if keep.size:
+        joints, control = arc_pose(sub.take(keep), side[pick[keep]], _arc_subset(arc, keep))
+        joints[:, 0, 0], joints[:, 0, 1] = sub.ox[keep], sub.oy[keep]
+        solved.add(pick[keep], joints, control, "arc", count[keep])
+    mix = np.flatnonzero(good & (lam[pick] < 1.0))
+    if mix.size:
+        _blends(sub.take(mix), side[pick[mix]], lam[pick[mix]], arc.theta[mix],
+                quad.height[pick[mix]], max_iter, count[mix], pick[mix], solved)  # fmt: skip
+
+
+def _blends(rows, side, lam, theta, height, max_iter, count, at, solved: _Solved) -> None:
+    """Solve the blend rows (``at``: their indices for ``solved``) between circle and parabola."""
+    m_circle = 0.5 * rows.dist * exact().tan(0.25 * theta)
+    blend = blend_rows(rows, lam, m_circle, 0.5 * height, max_iter)
+    TALLY["blend unsolved"] += int(np.count_nonzero(~blend.ok))
+    ok = np.flatnonzero(blend.ok)
+    if ok.size:
+        part = _blend_subset(blend, ok)
+        joints, control = blend_pose(rows.take(ok), side[ok], part)
+        solved.add(at[ok], joints, control, "blend", count[ok] + part.count)
+
+
+def _blend_subset(blend: BlendRows, keep: np.ndarray) -> BlendRows:
+    part = BlendRows(len(keep), len(blend.ts) - 1, blend.lam[keep])
+    part.ok, part.odd, part.m = blend.ok[keep], blend.odd[keep], blend.m[keep]
+    part.ts, part.count = [t[keep] for t in blend.ts], blend.count[keep]
+    return part
 
 
 def _arc_subset(arc: Any, keep: np.ndarray) -> Any:
