@@ -53,25 +53,48 @@ def clearances(
     return gap
 
 
+def _point_segment_squared(px, py, ax, ay, abx, aby, denom) -> np.ndarray:
+    """Squared distances from points ``p`` to segments ``a``-``a + ab`` (1-D columns)."""
+    apx, apy = px - ax, py - ay
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.clip((apx * abx + apy * aby) / denom, 0.0, 1.0)
+    t = np.where(denom > 0.0, t, 0.0)
+    dx, dy = apx - t * abx, apy - t * aby
+    return dx * dx + dy * dy
+
+
 def self_clearances(joints: np.ndarray, link_radius: float = 0.0) -> np.ndarray:
     """Smallest gap between non-adjacent link capsules of each pose (k,) [link units].
 
-    The vectorised :func:`bezier_ik.self_clearance`: 0 where two segments cross or touch with
-    ``link_radius`` 0, negative where capsules overlap, ``inf`` below three links.
+    The vectorised :func:`bezier_ik.self_clearance` (to a few ulps: squared distances on
+    contiguous coordinate columns, one square root at the end): 0 where two segments cross or
+    touch with ``link_radius`` 0, negative where capsules overlap, ``inf`` below three links.
     """
     links = joints.shape[1] - 1
-    pairs = [(i, j) for i in range(links) for j in range(i + 2, links)]
-    gap = np.full(len(joints), np.inf)
-    if not pairs:
-        return gap
-    first = np.array([i for i, _ in pairs])
-    second = np.array([j for _, j in pairs])
-    for start in range(0, len(joints), _PASS_ROWS):
-        rows = joints[start : start + _PASS_ROWS]
-        p, q = rows[:, :-1], rows[:, 1:]
-        d = segment_distances(p[:, first], q[:, first], p[:, second], q[:, second])
-        gap[start : start + _PASS_ROWS] = d.min(axis=1) - 2.0 * link_radius
-    return gap
+    best = np.full(len(joints), np.inf)
+    if links < 3:
+        return best
+    xs = [np.ascontiguousarray(joints[:, j, 0]) for j in range(links + 1)]
+    ys = [np.ascontiguousarray(joints[:, j, 1]) for j in range(links + 1)]
+    ux = [xs[j + 1] - xs[j] for j in range(links)]
+    uy = [ys[j + 1] - ys[j] for j in range(links)]
+    uu = [ux[j] * ux[j] + uy[j] * uy[j] for j in range(links)]
+    for i in range(links):
+        for j in range(i + 2, links):
+            # In the plane the distance is 0 (a crossing) or at an end of one of the two.
+            ends = ((j, i), (j + 1, i), (i, j), (i + 1, j))  # (point, segment)
+            d = np.full(len(joints), np.inf)
+            for k, g in ends:
+                far = _point_segment_squared(xs[k], ys[k], xs[g], ys[g], ux[g], uy[g], uu[g])
+                d = np.minimum(d, far)
+            # The segments cross: each one's ends on opposite sides of the other.
+            d1 = ux[i] * (ys[j] - ys[i]) - uy[i] * (xs[j] - xs[i])
+            d2 = ux[i] * (ys[j + 1] - ys[i]) - uy[i] * (xs[j + 1] - xs[i])
+            d3 = ux[j] * (ys[i] - ys[j]) - uy[j] * (xs[i] - xs[j])
+            d4 = ux[j] * (ys[i + 1] - ys[j]) - uy[j] * (xs[i + 1] - xs[j])
+            crossing = (d1 * d2 < 0.0) & (d3 * d4 < 0.0)
+            best = np.minimum(best, np.where(crossing, 0.0, d))
+    return np.sqrt(best) - 2.0 * link_radius
 
 
 def measure(

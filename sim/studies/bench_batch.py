@@ -12,7 +12,9 @@ targets uniform by area over the reachable disc), in one run:
   tolerance (2e-7 of the chain's length, 1e-6 here) and at the Bezier solver's (1e-12 of it,
   5e-12 here): the fair peers for batch throughput.
 
-Each timing is one wall-clock measurement of the whole call (validation and result included);
+Each timing is one wall-clock measurement of the whole call (validation and result included;
+the one-off probe of the ``math`` functions the vectorised backend runs on first use,
+:func:`bezier_ik.batch_libm.exact`, is done before the first timing);
 ratios compare rates measured in the same run. The share of rows REACHED comes with each rate:
 a fast solver that does not reach is no faster. numpy only.
 """
@@ -27,6 +29,7 @@ import numpy as np
 
 import bezier_ik
 from bezier_ik.batch_bezier import TALLY
+from bezier_ik.batch_libm import exact
 from bezier_ik.chain import link_lengths
 from bezier_ik.scenes import PAPER_JOINTS
 
@@ -147,6 +150,7 @@ def run_batch_bench(
         raise ValueError(f"sizes: expected integers >= 1, got {chosen!r}")
     total = float(link_lengths(PAPER_JOINTS).sum())
     targets = batch_targets(seed, max(chosen))
+    exact()  # once per process, not part of any batch's rate
     out = []
     for n in chosen:
         if progress is not None:
