@@ -124,10 +124,26 @@ def link_lengths(joints: npt.ArrayLike) -> np.ndarray:
 
 
 def max_link_error(joints: npt.ArrayLike, lengths: npt.ArrayLike) -> float:
-    """Largest |link length - expected length| of a pose [link units]."""
-    actual = _lengths(np.asarray(joints, dtype=float))
-    expected = np.asarray(lengths, dtype=float).tolist()
-    return max(abs(a - e) for a, e in zip(actual, expected, strict=True))
+    """Largest |link length - expected length| of a pose [link units].
+
+    ``joints`` may be ``joints.tolist()`` and ``lengths`` a list of floats already (the
+    per-call path has them; the values are the same either way).
+    """
+    rows = joints if type(joints) is list else np.asarray(joints, dtype=float).tolist()
+    expected = lengths if type(lengths) is list else np.asarray(lengths, dtype=float).tolist()
+    if len(rows) - 1 != len(expected):
+        raise ValueError(
+            f"max_link_error: expected {len(rows) - 1} lengths (one per link), got {len(expected)}"
+        )
+    hypot = math.hypot
+    worst = None
+    for (ax, ay), (bx, by), e in zip(rows, rows[1:], expected, strict=False):
+        gap = abs(hypot(bx - ax, by - ay) - e)
+        if worst is None or gap > worst:  # max()'s rule, NaN included
+            worst = gap
+    if worst is None:
+        raise ValueError("max_link_error: expected a pose of at least one link, got none")
+    return worst
 
 
 def as_lengths(lengths: npt.ArrayLike, *, name: str = "lengths") -> np.ndarray:

@@ -82,10 +82,21 @@ class Problem:
         x, y = self.joints[0].tolist()
         return x, y
 
-    @property
+    @functools.cached_property
     def distance(self) -> float:
-        """Base-to-target distance [link units]."""
+        """Base-to-target distance [link units] (computed once: the solvers ask often)."""
         return math.hypot(*(self.target - self.joints[0]))
+
+    @functools.cached_property
+    def target_xy(self) -> tuple[float, float]:
+        """The target as Python floats (for the inner loops)."""
+        x, y = self.target.tolist()
+        return x, y
+
+    @functools.cached_property
+    def lengths_list(self) -> list[float]:
+        """The link lengths as Python floats [link units] (do not modify)."""
+        return self.lengths.tolist()
 
     @property
     def n_links(self) -> int:
@@ -202,9 +213,10 @@ def finish(
     ``min_clearance`` then applies); otherwise it is built here from ``min_clearance``.
     ``measure`` is ``check``'s measure of these very joints, if the caller has it already.
     """
-    tip = joints[-1].tolist()
-    error = math.hypot(tip[0] - problem.target[0], tip[1] - problem.target[1])
-    drift = max_link_error(joints, problem.lengths)
+    rows = joints.tolist()
+    tx, ty = problem.target_xy
+    error = math.hypot(rows[-1][0] - tx, rows[-1][1] - ty)
+    drift = max_link_error(rows, problem.lengths_list)
     if measure is None:
         if check is None:
             check = Admissible(problem, min_clearance)

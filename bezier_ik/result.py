@@ -52,7 +52,11 @@ def _freeze(value: Any) -> Any:
     if isinstance(value, np.ndarray):
         return _frozen_array(value, value.dtype.type)
     if isinstance(value, Mapping):
-        return types.MappingProxyType({k: _freeze(v) for k, v in value.items()})
+        # Scalars, the common values, are kept without a call (this runs on every solve).
+        scalars = _SCALARS
+        return types.MappingProxyType(
+            {k: v if type(v) in scalars else _freeze(v) for k, v in value.items()}
+        )
     if isinstance(value, list | tuple):
         if type(value) is tuple and all(type(v) in _SCALARS for v in value):
             return value  # already immutable all the way down (the common case: short tuples)

@@ -8,7 +8,9 @@ Sets, all seeded, on the paper's arm (five unit links standing up from the origi
 
 Prints, per solver and set, the median / p95 / max solve time, iterations, the worst tip and
 link errors and the success rate, and the ratio of each solver's median and p95 to FABRIK's
-(tol 1e-10) measured in the same run. Usage:
+(tol 1e-10) measured in the same run, and to a *bare* FABRIK (:func:`bare_fabrik`: the same
+iteration on Python floats at tol 1e-10, with no validation and no result object; the
+per-call path's yardstick). Usage:
 
     .venv/bin/python scripts/bench_solver.py [--n 1000] [--seed 0] [--obstacles]
 """
@@ -16,6 +18,7 @@ link errors and the success rate, and the ratio of each solver's median and p95 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import platform
 import sys
@@ -27,6 +30,58 @@ import numpy as np
 from bezier_ik import SOLVERS
 from bezier_ik.scenes import PAPER_JOINTS
 from sim.problems import annulus_points, capsule_scenes, fk_targets, stream
+
+
+def bare_fabrik(joints, target, tol=1e-10, max_iter=10_000):
+    """FABRIK on Python floats, nothing else: no validation, no status, no result object.
+
+    Returns:
+        ``(xs, ys, iterations)``: the joints' coordinates and the iterations spent.
+    """
+    rows = joints.tolist()
+    xs, ys = [p[0] for p in rows], [p[1] for p in rows]
+    tx, ty = float(target[0]), float(target[1])
+    n = len(xs) - 1
+    lengths = [math.hypot(xs[i + 1] - xs[i], ys[i + 1] - ys[i]) for i in range(n)]
+    bx, by = xs[0], ys[0]
+    dist = math.hypot(tx - bx, ty - by)
+    if dist >= sum(lengths):  # stretched toward the target
+        ux, uy = (tx - bx) / dist, (ty - by) / dist
+        for i in range(n):
+            xs[i + 1], ys[i + 1] = xs[i] + lengths[i] * ux, ys[i] + lengths[i] * uy
+        return xs, ys, 0
+    for k in range(1, max_iter + 1):
+        xs[n], ys[n] = tx, ty
+        for i in range(n - 1, -1, -1):  # forward: from the tip on the target
+            dx, dy = xs[i] - xs[i + 1], ys[i] - ys[i + 1]
+            scale = lengths[i] / math.hypot(dx, dy)
+            xs[i], ys[i] = xs[i + 1] + dx * scale, ys[i + 1] + dy * scale
+        xs[0], ys[0] = bx, by
+        for i in range(n):  # backward: from the pinned base
+            dx, dy = xs[i + 1] - xs[i], ys[i + 1] - ys[i]
+            scale = lengths[i] / math.hypot(dx, dy)
+            xs[i + 1], ys[i + 1] = xs[i] + dx * scale, ys[i] + dy * scale
+        if math.hypot(xs[n] - tx, ys[n] - ty) <= tol:
+            return xs, ys, k
+    return xs, ys, max_iter
+
+
+def run_bare(targets) -> dict:
+    """Time :func:`bare_fabrik` per target (median / p95 / max [µs])."""
+    times, iters = [], []
+    for target in targets:
+        t0 = time.perf_counter()
+        _, _, k = bare_fabrik(PAPER_JOINTS, target)
+        times.append(time.perf_counter() - t0)
+        iters.append(k)
+    t = np.array(times) * 1e6
+    return {
+        "median_us": float(np.median(t)),
+        "p95_us": float(np.percentile(t, 95)),
+        "max_us": float(t.max()),
+        "iterations": float(np.median(iters)),
+        "n": len(t),
+    }
 
 
 def run(solver: Callable, targets, **options) -> dict:
@@ -75,10 +130,16 @@ def main() -> int:
     )
     print(
         "| set | solver | n | median µs | p95 µs | max µs | iters (median) | worst tip err "
-        "| worst link err | success | median / FABRIK | p95 / FABRIK |"
+        "| worst link err | success | median / FABRIK | p95 / FABRIK | median / bare | p95 / bare |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name, targets in sets.items():
+        bare = run_bare(targets)
+        print(
+            f"| {name} | bare FABRIK (tol 1e-10) | {bare['n']} | {bare['median_us']:.1f} | "
+            f"{bare['p95_us']:.1f} | {bare['max_us']:.1f} | {bare['iterations']:.0f} | | | | | | "
+            "1.00 | 1.00 |"
+        )
         ref = run(SOLVERS["fabrik"], targets, tol=1e-10, max_iter=10_000)
         rows = {
             "fabrik (tol 1e-10)": ref,
@@ -91,7 +152,8 @@ def main() -> int:
                 f"| {name} | {solver} | {r['n']} | {r['median_us']:.1f} | {r['p95_us']:.1f} | "
                 f"{r['max_us']:.1f} | {r['iterations']:.0f} | {r['worst_error']:.2e} | "
                 f"{r['worst_link']:.2e} | {r['success']:.1%} | "
-                f"{r['median_us'] / ref['median_us']:.2f} | {r['p95_us'] / ref['p95_us']:.2f} |"
+                f"{r['median_us'] / ref['median_us']:.2f} | {r['p95_us'] / ref['p95_us']:.2f} | "
+                f"{r['median_us'] / bare['median_us']:.2f} | {r['p95_us'] / bare['p95_us']:.2f} |"
             )
         sys.stdout.flush()
     if args.obstacles:
