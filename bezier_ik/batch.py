@@ -15,7 +15,9 @@ rows it can (in numpy, many rows per operation) and leaves the rest; the *refere
 solves whatever is left, row by row, by calling the solver itself: correct by construction,
 and the fallback for rows a vectorised backend does not handle (obstacle searches). A backend
 is a function ``backend(chunk, rows, out, options) -> solved`` (:data:`Backend`). The Bezier
-solver has no vectorised backend yet: its rows all take the reference path. FABRIK has one
+solver's is :func:`bezier_ik.batch_bezier.bezier_backend` (the default pose of every curve
+family but the bridge fold, bit for bit ``solve``'s; rows that need a search, or whose status
+is near a threshold, are left to the reference path). FABRIK has one
 (:mod:`bezier_ik.batch_fabrik`).
 """
 
@@ -256,8 +258,9 @@ def solve_batch(
         **options: Every option :func:`bezier_ik.solve` takes, applied to every row.
 
     Returns:
-        The results as arrays; ``result[i]`` is the :class:`~bezier_ik.IKResult` of row i.
-        For now every row takes the reference path (``solve`` itself, row by row).
+        The results as arrays; ``result[i]`` is the :class:`~bezier_ik.IKResult` of row i
+        (``info`` aside: a batch keeps no per-row extras). Rows are solved in numpy by
+        :mod:`bezier_ik.batch_bezier` where their path needs no search, else by ``solve``.
 
     Raises:
         BezierIKError: What :func:`bezier_ik.solve` raises for the same input, before any row

@@ -29,6 +29,7 @@ takes the reference path for every row.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections import Counter
 from collections.abc import Mapping
@@ -223,6 +224,8 @@ def bezier_backend(
     total = picked.per_row(picked.total)
     tol = 1e-12 * total if settings["tol"] is None else np.full(len(picked), settings["tol"])
     side = bend_side(picked) if settings["side"] is None else np.full(len(picked), settings["side"])
+    # The start poses served the bend side only: every later take of rows copies no joints.
+    picked = dataclasses.replace(picked, joints=picked.joints[:, :0])
     solved = _Solved(picked.n_links + 1)
     near = picked.dist <= _CLOSE * total
     TALLY["near base"] += int(np.count_nonzero(near))
