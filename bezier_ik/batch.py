@@ -16,7 +16,7 @@ solves whatever is left, row by row, by calling the solver itself: correct by co
 and the fallback for rows a vectorised backend does not handle (obstacle searches). A backend
 is a function ``backend(chunk, rows, out, options) -> solved`` (:data:`Backend`). The Bezier
 solver's is :func:`bezier_ik.batch_bezier.bezier_backend` (the default pose of every curve
-family but the bridge fold, bit for bit ``solve``'s; rows that need a search, or whose status
+family, bit for bit ``solve``'s; rows that need a search, or whose status
 is near a threshold, are left to the reference path). FABRIK has one
 (:mod:`bezier_ik.batch_fabrik`).
 """
@@ -63,7 +63,7 @@ chunk) into the same rows of ``out``, and return the indices it solved."""
 
 BEZIER_BACKENDS: tuple[Backend, ...] = (bezier_backend,)
 """The Bezier solver's vectorised backends, tried in order before the reference path
-(:mod:`bezier_ik.batch_bezier`: the boundaries, the paper's parabola and the arc)."""
+(:mod:`bezier_ik.batch_bezier`: the boundaries, the parabola, the blend, the arc, the bridge)."""
 
 
 def _chunk_size(value: Any) -> int:

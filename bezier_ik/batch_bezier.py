@@ -5,17 +5,21 @@ For every row it takes the decisions :func:`bezier_ik.solve` takes, in the same 
 the same bits (:mod:`bezier_ik.batch_libm`): the workspace's boundaries (stretched beyond
 reach, folded flat inside the inner disc), the bend side, the paper's parabola with P1's height
 by the safeguarded Newton (:mod:`bezier_ik.batch_quadratic`), its blend strength from the walk's
-margin and aspect, and the circular arc where the parabola does not hold the chain
-(:mod:`bezier_ik.batch_arc`). A row is solved here only when its whole path is one of those:
+margin and aspect, the blend, the circular arc where the parabola does not hold the chain
+(:mod:`bezier_ik.batch_arc`) and the bridge fold where no arc does. A row is solved here only
+when its whole path is one of those:
 
 * ``"straight"`` / ``"folded"`` on the boundaries, UNREACHABLE or REACHED;
 * ``"quadratic"`` with blend strength 0 (the paper's pose unchanged), REACHED;
-* ``"arc"`` with blend strength 1, REACHED.
+* ``"blend"`` with a strength strictly between 0 and 1 (:mod:`bezier_ik.batch_blend`), REACHED;
+* ``"arc"`` with blend strength 1, REACHED;
+* ``"bridge"``, the fold closer than ``D_af`` (:mod:`bezier_ik.batch_bridge`), REACHED.
 
-Every other row is *handed back* (the reference path, ``solve`` itself, solves it): blends
-(strength strictly between 0 and 1) and the bridge fold (not vectorised yet), arcs that do not
-converge, targets within ``1e-9 L`` of the base (a frame of their own), and every row whose
-status is not clear by a margin: a tip or link error above half the tolerance, a
+Every other row is *handed back* (the reference path, ``solve`` itself, solves it): arcs and
+blends that do not converge (or whose walk needs the scalar first-crossing search), the two
+seams of :mod:`bezier_ik.continuous` (no arc where the parabola still holds with a margin),
+targets within ``1e-9 L`` of the base (a frame of their own), and every row whose status is not
+clear by a margin: a tip or link error above half the tolerance, a
 self-clearance within ``1e-9 L`` of 0, an obstacle clearance within ``1e-9 L`` of
 ``min_clearance``, or any pose that is not admissible (that starts ``solve``'s pose search).
 So a vectorised row is never a different answer: where vectorised floats might decide a
@@ -39,6 +43,7 @@ import numpy as np
 
 from .batch_arc import arc_pose, arc_rows
 from .batch_blend import BlendRows, blend_pose, blend_rows
+from .batch_bridge import bridge_pose
 from .batch_frame import Rows, bend_side
 from .batch_input import Chunk
 from .batch_libm import exact
@@ -57,8 +62,9 @@ __all__ = ["TALLY", "bezier_backend"]
 
 TALLY: Counter[str] = Counter()
 """Rows by path since the process started (or since ``TALLY.clear()``): ``"straight"``,
-``"folded"``, ``"quadratic"``, ``"blend"``, ``"arc"`` (solved here), and the reasons for
-handing a row to the reference path: ``"bridge"`` (not vectorised), ``"seam"`` (no arc where the
+``"folded"``, ``"quadratic"``, ``"blend"``, ``"arc"``, ``"bridge"`` (solved here), and the
+reasons for handing a row to the reference path: ``"bridge unsolved"`` (a joint on the target
+on the way), ``"seam"`` (no arc where the
 parabola holds with a margin), ``"arc unsolved"``, ``"blend unsolved"`` (no convergence, or a
 walk that needs the scalar first-crossing search), ``"near base"``, ``"margin"`` (a status too
 close to a threshold, or a pose that is not admissible)."""
@@ -132,7 +138,12 @@ def _interior(rows: Rows, side: np.ndarray, max_iter: int, solved: _Solved) -> N
     holds = np.zeros(len(rows), dtype=bool)
     if bent.any():
         holds[bent] = _arc_holds(rows.take(np.flatnonzero(bent)))
-    TALLY["bridge"] += int(np.count_nonzero(bent & ~holds & (lam == 1.0)))
+    fold = np.flatnonzero(bent & ~holds & (lam == 1.0))
+    if fold.size:
+        joints, odd = bridge_pose(rows.take(fold), side[fold])
+        TALLY["bridge unsolved"] += int(np.count_nonzero(odd))
+        keep = np.flatnonzero(~odd)
+        solved.add(fold[keep], joints[keep], None, "bridge", quad.count[fold[keep]])
     TALLY["seam"] += int(np.count_nonzero(bent & ~holds & (lam < 1.0)))
     pick = np.flatnonzero(bent & holds)
     if not pick.size:

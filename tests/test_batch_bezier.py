@@ -196,3 +196,14 @@ def test_self_colliding_default_poses_go_to_solves_search():
     assert [r.status for r in result] == [Status.BLOCKED] * 3
     for i, target in enumerate(targets):
         assert result[i].iterations == solve(PAPER_JOINTS, target, link_radius=0.52).iterations
+
+
+def test_bridge_folds_near_a_dominant_links_inner_disc_are_solved_here_bit_for_bit():
+    # r_min = 1.5 < D < D_af = 2.62: no arc holds this chain, the pose is the bridge fold.
+    radius = np.linspace(1.52, 2.6, 40)
+    angle = np.linspace(-3.0, 3.0, 40)
+    targets = np.column_stack([radius * np.cos(angle), radius * np.sin(angle)])
+    TALLY.clear()
+    solved = _check_solved(DOMINANT, targets)
+    assert len(solved) == len(targets) and TALLY["bridge"] == len(targets)
+    assert set(solve_batch(DOMINANT, targets).curve.tolist()) == {"bridge"}

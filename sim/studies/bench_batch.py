@@ -78,7 +78,9 @@ def _measure(targets: np.ndarray, tol_same: float) -> list[dict[str, Any]]:
     TALLY.clear()
     batch, seconds = _timed(lambda: bezier_ik.solve_batch(joints, targets))
     paths = dict(TALLY)
-    vectorised = sum(paths.get(k, 0) for k in ("straight", "folded", "quadratic", "blend", "arc"))
+    vectorised = sum(
+        paths.get(k, 0) for k in ("straight", "folded", "quadratic", "blend", "arc", "bridge")
+    )
     rows = [
         _row(
             "solve_batch",
