@@ -47,8 +47,18 @@ _SCALARS = (float, int, str, bool, type(None))
 
 def _freeze(value: Any) -> Any:
     """Read-only deep copy of solver extras: arrays, mappings and sequences inside ``info``."""
-    if type(value) in _SCALARS:
+    kind = type(value)
+    if kind in _SCALARS:
         return value
+    # Exact types first: ``isinstance`` against the Mapping ABC costs a microsecond, and this
+    # runs on every solve (a dict of scalars and short tuples of floats, as a rule).
+    if kind is tuple and all(type(v) in _SCALARS for v in value):
+        return value
+    if kind is dict:
+        scalars = _SCALARS
+        return types.MappingProxyType(
+            {k: v if type(v) in scalars else _freeze(v) for k, v in value.items()}
+        )
     if isinstance(value, np.ndarray):
         return _frozen_array(value, value.dtype.type)
     if isinstance(value, Mapping):
