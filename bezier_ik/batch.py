@@ -15,7 +15,9 @@ rows it can (in numpy, many rows per operation) and leaves the rest; the *refere
 solves whatever is left, row by row, by calling the solver itself: correct by construction,
 and the fallback for rows a vectorised backend does not handle (obstacle searches). A backend
 is a function ``backend(chunk, rows, out, options) -> solved`` (:data:`Backend`). The Bezier
-solver has no vectorised backend yet: its rows all take the reference path. FABRIK has one
+solver's is :func:`bezier_ik.batch_bezier.bezier_backend` (the default pose of every curve
+family, bit for bit ``solve``'s; rows that need a search, or whose status
+is near a threshold, are left to the reference path). FABRIK has one
 (:mod:`bezier_ik.batch_fabrik`).
 """
 
@@ -28,6 +30,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from .batch_bezier import bezier_backend
 from .batch_input import BatchInput, Chunk, row_error, validate_batch
 from .batch_result import BatchArrays, BatchResult, CurveCodes
 from .bezier import solve
@@ -58,9 +61,9 @@ Backend = Callable[[Chunk, np.ndarray, BatchArrays, Mapping[str, Any]], np.ndarr
 chunk) into the same rows of ``out``, and return the indices it solved."""
 
 
-BEZIER_BACKENDS: tuple[Backend, ...] = ()
-"""The Bezier solver's vectorised backends, tried in order before the reference path (none
-yet: each curve family's will be added here as it is vectorised)."""
+BEZIER_BACKENDS: tuple[Backend, ...] = (bezier_backend,)
+"""The Bezier solver's vectorised backends, tried in order before the reference path
+(:mod:`bezier_ik.batch_bezier`: the boundaries, the parabola, the blend, the arc, the bridge)."""
 
 
 def _chunk_size(value: Any) -> int:
@@ -225,7 +228,7 @@ def solve_with(
 
 def result_bytes(n: int, m: int, *, control_points: bool = True) -> int:
     """Bytes the arrays of a result of ``n`` rows of ``m`` joints take (the chunks' are extra)."""
-    per_row = 8 * (2 * m + 4) + 8 + 1 + 1 + (48 if control_points else 0)
+    per_row = 8 * (2 * m + 5) + 8 + 1 + 1 + (48 if control_points else 0)
     return n * per_row
 
 
@@ -255,8 +258,9 @@ def solve_batch(
         **options: Every option :func:`bezier_ik.solve` takes, applied to every row.
 
     Returns:
-        The results as arrays; ``result[i]`` is the :class:`~bezier_ik.IKResult` of row i.
-        For now every row takes the reference path (``solve`` itself, row by row).
+        The results as arrays; ``result[i]`` is the :class:`~bezier_ik.IKResult` of row i
+        (``info`` aside: a batch keeps no per-row extras). Rows are solved in numpy by
+        :mod:`bezier_ik.batch_bezier` where their path needs no search, else by ``solve``.
 
     Raises:
         BezierIKError: What :func:`bezier_ik.solve` raises for the same input, before any row

@@ -3,14 +3,18 @@
 On the paper's arm, for each batch size N (1e3, 1e4, 1e5 and, in the full run, 1e6 seeded
 targets uniform by area over the reachable disc), in one run:
 
-* ``solve_batch``: :func:`bezier_ik.solve_batch` on all N rows;
+* ``solve_batch``: :func:`bezier_ik.solve_batch` on all N rows, with the share of rows its
+  vectorised backend solved (the rest took the reference path, ``solve`` row by row) and the
+  rows of each path (:data:`bezier_ik.batch_bezier.TALLY`);
 * ``loop``: the per-call loop, ``[bezier_ik.solve(joints, t) for t in targets]``, timed on the
   first ``min(N, LOOP_ROWS)`` rows (its cost per row does not depend on N);
 * ``fabrik_batch``: the numpy batch FABRIK (:func:`bezier_ik.fabrik_batch`) at its default
   tolerance (2e-7 of the chain's length, 1e-6 here) and at the Bezier solver's (1e-12 of it,
   5e-12 here): the fair peers for batch throughput.
 
-Each timing is one wall-clock measurement of the whole call (validation and result included);
+Each timing is one wall-clock measurement of the whole call (validation and result included;
+the one-off probe of the ``math`` functions the vectorised backend runs on first use,
+:func:`bezier_ik.batch_libm.exact`, is done before the first timing);
 ratios compare rates measured in the same run. The share of rows REACHED comes with each rate:
 a fast solver that does not reach is no faster. numpy only.
 """
@@ -24,6 +28,8 @@ from typing import Any
 import numpy as np
 
 import bezier_ik
+from bezier_ik.batch_bezier import TALLY
+from bezier_ik.batch_libm import exact
 from bezier_ik.chain import link_lengths
 from bezier_ik.scenes import PAPER_JOINTS
 
@@ -69,8 +75,23 @@ def _measure(targets: np.ndarray, tol_same: float) -> list[dict[str, Any]]:
     """Every method on one batch of targets."""
     n = len(targets)
     joints = PAPER_JOINTS
+    TALLY.clear()
     batch, seconds = _timed(lambda: bezier_ik.solve_batch(joints, targets))
-    rows = [_row("solve_batch", n, seconds, float(batch.reached.mean()), tol="default (5e-12)")]
+    paths = dict(TALLY)
+    vectorised = sum(
+        paths.get(k, 0) for k in ("straight", "folded", "quadratic", "blend", "arc", "bridge")
+    )
+    rows = [
+        _row(
+            "solve_batch",
+            n,
+            seconds,
+            float(batch.reached.mean()),
+            tol="default (5e-12)",
+            vectorised=vectorised / n,
+            paths=paths,
+        )
+    ]
     head = targets[: min(n, LOOP_ROWS)]
     loop, seconds = _timed(lambda: [bezier_ik.solve(joints, t) for t in head])
     share = sum(r.reached for r in loop) / len(loop)
@@ -119,7 +140,8 @@ def run_batch_bench(
 
     Returns:
         ``settings`` and ``sizes``: per N its ``rows`` (one per method: ``method``, ``n`` rows
-        timed, ``seconds``, ``rate`` [solves/s], ``reached`` share, ``tol``) and ``ratios``
+        timed, ``seconds``, ``rate`` [solves/s], ``reached`` share, ``tol``; ``solve_batch``
+        also ``vectorised``, the share of rows its backend solved, and ``paths``) and ``ratios``
         (``batch_over_loop``, ``batch_over_fabrik_default``, ``batch_over_fabrik_same_tol``).
 
     Raises:
@@ -130,6 +152,7 @@ def run_batch_bench(
         raise ValueError(f"sizes: expected integers >= 1, got {chosen!r}")
     total = float(link_lengths(PAPER_JOINTS).sum())
     targets = batch_targets(seed, max(chosen))
+    exact()  # once per process, not part of any batch's rate
     out = []
     for n in chosen:
         if progress is not None:
