@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 
+import pytest
 from hypothesis import HealthCheck, settings
 
 import sim  # noqa: F401
@@ -24,3 +25,14 @@ settings.register_profile(
 )
 settings.register_profile("dev", max_examples=1000, deadline=None)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+
+
+@pytest.fixture
+def tiny_sweeps(monkeypatch):
+    """Every plan of the bench's moving-target section shrunk to the paper arm, 2 radial lines
+    and 1 circle at step 0.5 (30 frames): enough to list each solver, a fraction of a second."""
+    from sim.studies import bench_moving  # noqa: PLC0415
+
+    tiny = bench_moving.SweepPlan(("paper",), 0.5, 2, (0.15,))
+    monkeypatch.setattr(bench_moving, "PLANS", dict.fromkeys(bench_moving.PLANS, tiny))
+    return tiny

@@ -237,18 +237,14 @@ def test_the_plane_maps_to_the_world_x_z_plane():
     np.testing.assert_array_equal(to_world((2.0, -3.0)), [2.0, 0.0, -3.0])
 
 
-@pytest.fixture
-def small_bench(monkeypatch):
-    monkeypatch.setattr(bench, "QUICK_STEPS", 3)  # three moving steps are enough to list them
-
-
 @pytest.mark.skipif(not all(installed.values()), reason="mink or ikpy is not installed")
-def test_bench_lists_both_baselines_by_default_on_every_set(small_bench):
+def test_bench_lists_both_baselines_by_default_on_every_set(tiny_sweeps):
     report = bench.run_bench(n=1, quick=True, progress=False)
     rows = {(r["solver"], r["set"]) for r in report["rows"]}
     for name in external.EXTERNAL:
         assert {(name, s) for s in bench.BENCH_SETS} <= rows
-        assert any(c["solver"] == name for c in report["coherence"])
+        assert any(r["solver"] == name for r in report["moving"]["rows"])
+        assert any(r["solver"] == name for r in report["limits"]["rows"])
     assert not report["skipped"] and not report["errors"]
     assert "joint ranges" in report["settings"]["solver_options"]
 
@@ -294,7 +290,7 @@ def test_bench_with_only_missing_baselines_is_a_usage_error(monkeypatch, tmp_pat
     assert not (tmp_path / "out").exists()
 
 
-def test_a_missing_baseline_is_skipped_with_a_one_line_reason(without_mink, small_bench):
+def test_a_missing_baseline_is_skipped_with_a_one_line_reason(without_mink, tiny_sweeps):
     solver, why = external.find("mink")
     assert solver is None and "bezier-ik[baselines]" in why and "\n" not in why
     report = bench.run_bench(["fabrik", "mink"], n=1, quick=True, progress=False)

@@ -21,8 +21,12 @@ from sim.cli import main
 from sim.problems import BENCH_SETS
 from sim.reports.bench import format_markdown
 from sim.studies import bench
+from sim.studies.bench_limits import LIMIT_SETS
 
 TOTAL = float(link_lengths(PAPER_JOINTS).sum())
+
+# The moving-target section on a few dozen frames (tests/test_bench_moving.py checks it whole).
+pytestmark = pytest.mark.usefixtures("tiny_sweeps")
 
 
 def _distances(cases):
@@ -41,9 +45,12 @@ def test_run_bench_summarises_every_solver_and_set():
         for key in ("t_median_ms", "t_p95_ms", "iter_median", "bend_std_deg", "displacement_deg"):
             assert math.isfinite(rows[s, "random"][key])
     assert rows["fabrik", "random"]["t_ratio"] == pytest.approx(1.0)
-    coherence = {r["solver"]: r for r in report["coherence"]}
-    assert coherence["fabrik"]["steps"] == bench.QUICK_STEPS
-    assert 0 < coherence["fabrik"]["jump_median_deg"] <= coherence["fabrik"]["jump_max_deg"]
+    moving = {(r["solver"], r["chain"]): r for r in report["moving"]["rows"]}
+    assert set(moving) == {(s, "paper") for s in ("fabrik", "ccd")}
+    for row in moving.values():
+        assert 0 < row["median"] <= row["p99"] <= row["worst"] and row["step"] == 0.5
+    limits = {(r["solver"], r["set"]) for r in report["limits"]["rows"]}
+    assert limits == {(s, k) for s in ("fabrik", "ccd") for k in LIMIT_SETS}
 
 
 def test_success_is_measured_not_taken_from_the_solver(monkeypatch):
@@ -69,6 +76,7 @@ def test_a_solver_that_raises_is_reported_not_fatal(monkeypatch):
     assert all(r["success"] == 0.0 and r["raised"] == 3 for r in rows)
     assert "planted failure" in report["errors"]["broken / random"]
     assert "broken / moving" in report["errors"]
+    assert "broken / limits arm5" in report["errors"]
     assert "planted failure" in format_markdown(report)
 
 
@@ -90,7 +98,8 @@ def test_markdown_names_machine_settings_and_every_row():
     text = format_markdown(report)
     assert "Machine:" in text and "numpy" in text and "logical cores" in text
     assert "seed 9" in text and "2 problems per set" in text
-    assert text.count("| ccd |") == len(BENCH_SETS) + 1
+    # static sets, the moving chain, in-limit sets, the self-crossing row
+    assert text.count("| ccd |") == len(BENCH_SETS) + 1 + 2 + 1
 
 
 def test_cli_quick_run_writes_table_csv_json_and_plots(tmp_path, capsys):
@@ -106,8 +115,8 @@ def test_cli_quick_run_writes_table_csv_json_and_plots(tmp_path, capsys):
     assert data["settings"]["quick"] is True
     with (out / "bench.csv").open() as handle:
         rows = list(csv.DictReader(handle))
-    assert len(rows) == 2 * len(BENCH_SETS) + 2
-    for name in ("time.png", "error.png", "coherence.png"):
+    assert len(rows) == 2 * (len(BENCH_SETS) + 1 + len(LIMIT_SETS))
+    for name in ("time.png", "error.png", "moving.png"):
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 

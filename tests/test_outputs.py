@@ -130,7 +130,7 @@ def test_bench_numbers_are_exact_in_csv_and_json_and_rounded_in_markdown(bench_f
 def test_bench_report_embeds_every_figure_it_wrote(bench_folder):
     text = (bench_folder / "bench.md").read_text()
     linked = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", text)
-    assert sorted(linked) == sorted(bench_report.PLOTS)
+    assert sorted(set(linked)) == sorted(bench_report.PLOTS)  # moving.png: in its section too
     assert all((bench_folder / name).read_bytes()[:4] == b"\x89PNG" for name in linked)
 
 

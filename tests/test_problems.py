@@ -11,10 +11,7 @@ from bezier_ik.chain import link_lengths
 from bezier_ik.scenes import PAPER_JOINTS
 from sim.problems import (
     BENCH_SETS,
-    MOVING_CENTER,
-    MOVING_RADIUS,
     bench_sets,
-    moving_circle,
     paper_targets,
     trial_scenes,
     trial_targets,
@@ -56,16 +53,6 @@ def test_sets_meet_their_definitions():
         assert scene.obstacles and scene.link_radius == pytest.approx(0.05)
         for disc in scene.obstacles:  # the tip capsule fits at the target
             assert math.dist(scene.target, disc.a) > disc.radius + scene.link_radius
-
-
-def test_moving_path_is_a_closed_circle_of_small_steps():
-    path = moving_circle(100)
-    assert path.shape == (101, 2)
-    np.testing.assert_allclose(path[0], path[-1], atol=1e-12)
-    np.testing.assert_allclose(np.hypot(*(path - MOVING_CENTER).T), MOVING_RADIUS, atol=1e-12)
-    steps = np.hypot(*np.diff(path, axis=0).T)
-    assert steps.max() < 0.15
-    assert np.hypot(*path.T).max() < TOTAL
 
 
 def test_paper_targets_are_seeded_reachable_and_in_the_test_region():

@@ -164,8 +164,8 @@ STATIC_COLUMNS = {
     "displ. [deg]": "displacement_deg",
 }  # fmt: skip
 MOVING_COLUMNS = {
-    "jump max [deg]": "jump_max_deg", "jump p95 [deg]": "jump_p95_deg",
-    "jump med [deg]": "jump_median_deg", "t med [ms]": "t_median_ms",
+    "worst jump [deg]": "worst", "worst off the edges [deg]": "inner", "p99 [deg]": "p99",
+    "median [deg]": "median",
 }  # fmt: skip
 
 
@@ -174,8 +174,8 @@ def close_to(cell: str, value: float) -> bool:
     return float(cell) == pytest.approx(value, rel=6e-3, abs=1e-300)
 
 
-@pytest.fixture(scope="module")
-def bench_run():
+@pytest.fixture
+def bench_run(tiny_sweeps):
     return bench.run_bench(["fabrik", "ccd"], n=3, seed=2, quick=True, progress=False)
 
 
@@ -195,11 +195,20 @@ def test_bench_markdown_rows_carry_each_rows_numbers(bench_run):
     assert distinct  # some row tells the median from the max
     assert {r["set"]: r["success"] for r in rows if r["solver"] == "fabrik"}["random"] == "100 %"
     moving = table(text[text.index("## Moving target") :], "solver")
-    for cells, row in zip(moving, bench_run["coherence"], strict=True):
-        assert cells["solver"] == row["solver"] and int(cells["steps"]) == row["steps"]
-        assert cells["success"] == f"{100 * row['success']:.0f} %"
+    for cells, row in zip(moving, bench_run["moving"]["rows"], strict=True):
+        assert (cells["solver"], cells["chain"]) == (row["solver"], row["chain"])
+        assert int(cells["frames"]) == row["frames"]
+        assert cells["reached"] == f"{100 * row['reached']:.3g} %"
+        assert close_to(cells["t med [ms]"], row["t_median_ms"])
         for header, key in MOVING_COLUMNS.items():
             assert close_to(cells[header], row[key]), (header, cells[header], row[key])
+    limits = table(text[text.index("## Targets with an in-limit pose") :], "solver")
+    for cells, row in zip(limits, bench_run["limits"]["rows"], strict=True):
+        assert (cells["solver"], cells["set"], int(cells["n"])) == (
+            row["solver"], row["set"], row["n"]
+        )  # fmt: skip
+        assert cells["success"] == f"{100 * row['success']:.3g} %"
+        assert cells["false REACHED"] == f"{100 * row['false_reached']:.3g} %"
 
 
 # ---- the compare report --------------------------------------------------------------------

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..problems import BENCH_SETS as SETS
 from ..studies.bench import BENCH_TOL
+from . import bench_moving as sections
 from . import common as reporting
 from .bench_batch import UNITS as BATCH_UNITS
 from .bench_batch import markdown_section
@@ -29,11 +30,6 @@ _STATIC_KEYS = (
     "err_median", "err_max", "drift_max", "t_median_ms", "t_p95_ms", "t_max_ms", "t_ratio",
     "iter_median", "iter_max", "bend_max_deg", "bend_std_deg", "displacement_deg",
 )  # fmt: skip
-_MOVING_HEADER = (
-    "solver", "steps", "success", "jump max [deg]", "jump p95 [deg]", "jump med [deg]",
-    "t med [ms]",
-)  # fmt: skip
-_MOVING_KEYS = ("jump_max_deg", "jump_p95_deg", "jump_median_deg", "t_median_ms")
 
 UNITS = {
     "n": "problems",
@@ -51,17 +47,23 @@ UNITS = {
     "bend_max_deg": "deg",
     "bend_std_deg": "deg",
     "displacement_deg": "deg",
-    "steps": "steps",
-    "jump_max_deg": "deg",
-    "jump_p95_deg": "deg",
+    "self_crossing": "fraction of successes",
+    "self_touching": "fraction of successes",
+    "reached": "fraction of n (the solver's REACHED)",
+    "jump_worst_deg": "deg",
+    "jump_inner_deg": "deg",
+    "jump_p99_deg": "deg",
     "jump_median_deg": "deg",
     "samples.time": "s",
     "samples.error": "link units",
-    "samples.jump": "deg",
 }
-"""Unit of every numeric field of ``bench.csv`` and ``bench.json`` (``lu`` in the markdown)."""
+"""Unit of every numeric field of ``bench.csv`` and ``bench.json`` (``lu`` in the markdown).
 
-PLOTS = ("time.png", "error.png", "coherence.png")
+``bench.csv`` holds one row per solver and static set, then per solver and chain of the moving
+section (``set`` = ``moving:CHAIN``, ``n`` = frames) and per solver and in-limit set (``set`` =
+``limits:SET``)."""
+
+PLOTS = ("time.png", "error.png", sections.MOVING_PLOT)
 """The figures beside ``bench.md``."""
 
 
@@ -88,7 +90,6 @@ def _statuses(row: Mapping[str, Any]) -> str:
 def format_markdown(report: Mapping[str, Any]) -> str:
     """The report as a markdown document: machine, settings, one table per test."""
     m, s = report["machine"], report["settings"]
-    mov = s["moving"]
     reference = report["rows"][0].get("t_reference", "-") if report["rows"] else "-"
     lines = [
         "# bezier-ik bench: kinematic comparison",
@@ -127,31 +128,23 @@ def format_markdown(report: Mapping[str, Any]) -> str:
             for r in report["rows"]
         ),
     )
-    lines += [
-        "",
-        "## Moving target (temporal coherence)",
-        "",
-        f"The target walks {mov['steps']} steps of {mov['step_length']:.3f} around the circle "
-        f"centre {tuple(mov['center'])}, radius {mov['radius']}; each solve starts from the "
-        "previous pose. Jump = largest relative-joint change in one step.",
-        "",
-    ]
-    lines += reporting.markdown_table(
-        _MOVING_HEADER,
-        (
-            [r["solver"], r["steps"], f"{100 * r['success']:.0f} %"]
-            + [_g(r.get(k)) for k in _MOVING_KEYS]
-            for r in report["coherence"]
-        ),
-    )
+    if report.get("moving"):
+        lines += ["", *sections.moving_section(report["moving"])]
+    if report.get("limits"):
+        lines += ["", *sections.limits_section(report["limits"], report["rows"])]
     if report.get("batch"):
         lines += ["", *markdown_section(report["batch"])]
     if report["errors"]:
         lines += ["", "## Solver errors (first per solver and set)", ""]
         lines += [f"- `{k}`: {v}" for k, v in report["errors"].items()]
     lines += ["", "## Figures", ""]
-    lines += [reporting.link(name) for name in PLOTS]
+    lines += [reporting.link(name) for name in _plots_of(report)]
     return "\n".join(lines) + "\n"
+
+
+def _plots_of(report: Mapping[str, Any]) -> list[str]:
+    """The figures this report has: the moving plot only with the moving section."""
+    return [p for p in PLOTS if p != sections.MOVING_PLOT or report.get("moving")]
 
 
 def write(report: Mapping[str, Any], out_dir: str | os.PathLike[str]) -> Path:
@@ -168,13 +161,23 @@ def write(report: Mapping[str, Any], out_dir: str | os.PathLike[str]) -> Path:
         The path of ``bench.md``.
     """
     out = Path(out_dir)
-    names = ["bench.md", "bench.csv", "bench.json", *PLOTS]
-    units = {**UNITS, **BATCH_UNITS}
+    names = ["bench.md", "bench.csv", "bench.json", *_plots_of(report)]
+    units = {**UNITS, **BATCH_UNITS, **sections.UNITS}
     report = {**report, "units": units, "files": [str(out / name) for name in names]}
     rows = [dict(r) for r in report["rows"]]
     for r in rows:
         r["statuses"] = ";".join(f"{k}={v}" for k, v in sorted(r.get("statuses", {}).items()))
-    rows += [{"set": "moving", **r} for r in report["coherence"]]
+    rows += [
+        {"solver": r["solver"], "set": f"moving:{r['chain']}", "n": r["frames"],
+         "reached": r["reached"], "t_median_ms": r["t_median_ms"], "jump_worst_deg": r["worst"],
+         "jump_inner_deg": r["inner"], "jump_p99_deg": r["p99"], "jump_median_deg": r["median"]}
+        for r in report.get("moving", {}).get("rows", [])
+    ]  # fmt: skip
+    rows += [
+        {"solver": r["solver"], "set": f"limits:{r['set']}", "n": r["n"], "success": r["success"],
+         "reached": r["reached"], "t_median_ms": r["t_median_ms"]}
+        for r in report.get("limits", {}).get("rows", [])
+    ]  # fmt: skip
     with reporting.OutputSet(out, "bench") as files:
         _plots(report, files)
         reporting.write_csv(rows, files.stage("bench.csv"), units=UNITS)
@@ -219,7 +222,7 @@ def _boxes(
 
 
 def _plots(report: Mapping[str, Any], files: reporting.OutputSet) -> None:
-    """Stage the PNG plots (:data:`PLOTS`): time distribution, tip error, coherence."""
+    """Stage the PNG plots (:data:`PLOTS`): solve times, tip errors, angles along a sweep."""
     samples = report["samples"]
     time_fig = _boxes(
         samples,
@@ -239,15 +242,6 @@ def _plots(report: Mapping[str, Any], files: reporting.OutputSet) -> None:
         title=f"Tip error, reachable sets (tol {BENCH_TOL:g})",
     )
     reporting.save_figure(error_fig, files.stage("error.png"))
-    fig = reporting.figure(figsize=(7.0, 4.0), layout="constrained")
-    ax = fig.add_subplot()
-    styles = ("-", "--", ":", "-.")
-    for k, nm in enumerate(samples):
-        jumps = samples[nm].get("moving", {}).get("jump", [])
-        ax.plot(jumps, label=nm, lw=1.2, ls=styles[k % len(styles)])
-    ax.set_xlabel("step along the circle [steps]")
-    ax.set_ylabel("largest joint jump [deg]")
-    ax.set_title("Moving target: joint jump per step (warm start)")
-    ax.legend(fontsize=7, ncol=2, title="solver", title_fontsize=7)
-    ax.grid(True, alpha=0.3)
-    reporting.save_figure(fig, files.stage("coherence.png"))
+    if report.get("moving"):
+        fig = sections.moving_figure(report["moving"]["plot"])
+        reporting.save_figure(fig, files.stage(sections.MOVING_PLOT))

@@ -3,8 +3,16 @@
 Every solver in :data:`bezier_ik.SOLVERS` (and the external baselines mink and ikpy,
 :mod:`sim.external`, when they are installed: with the arm model's joint ranges) solves the same
 seeded problems on the paper's arm (:func:`sim.problems.bench_sets`), starting from its straight-up
-pose; in the ``moving`` test each solve starts from the previous pose and the largest joint
-jump per step measures temporal coherence.
+pose. Sections:
+
+- **static sets**: success, errors, times, bends; on every set also how many successful poses
+  cross themselves (two non-adjacent links meet) or touch themselves (capsules of radius
+  :data:`SELF_RADIUS` overlap);
+- **moving target** (:mod:`sim.studies.bench_moving`): radial and circular sweeps on six chains,
+  each solve warm-started from the previous pose: worst / p99 / median joint jump per step;
+- **in-limit targets** (:mod:`sim.studies.bench_limits`): targets with a pose within the joint
+  limits by construction, every solver given the limits;
+- **batch** (:mod:`sim.studies.bench_batch`): solves per second of the batch solvers.
 
 Success is measured here, not taken from the solver: tip within :data:`BENCH_TOL`, every link
 within it of its length, and, with obstacles, no overlap; for unreachable targets, the honest
@@ -29,30 +37,26 @@ import bezier_ik
 from bezier_ik.chain import link_lengths, max_link_error, relative_angles
 from bezier_ik.obstacles import clearance
 from bezier_ik.result import IKResult, Status
-from bezier_ik.scenes import PAPER_JOINTS
+from bezier_ik.self_collision import closest_pair
 
 from ..external import EXTERNAL, find, solver_names
-from ..problems import (
-    BENCH_SET_NOTES,
-    BENCH_SETS,
-    MOVING_CENTER,
-    MOVING_RADIUS,
-    Case,
-    bench_sets,
-    moving_circle,
-)
+from ..problems import BENCH_SET_NOTES, BENCH_SETS, Case, bench_sets
 from ..records import machine_info
 from .bench_batch import run_batch_bench
+from .bench_limits import run_limits_bench
+from .bench_moving import frames_of, run_moving_bench
 
-__all__ = ["BENCH_TOL", "FULL_N", "FULL_STEPS", "QUICK_N", "QUICK_STEPS", "run_bench"]
+__all__ = ["BENCH_TOL", "FULL_N", "QUICK_N", "SELF_RADIUS", "run_bench"]
 
 BENCH_TOL = 1e-6
 """Tolerance of the success criterion [link units] (tip error and link drift)."""
 
 FULL_N, QUICK_N = 200, 20
-"""Problems per static set: full run, ``quick`` run."""
-FULL_STEPS, QUICK_STEPS = 200, 60
-"""Steps of the moving target around its circle: full run, ``quick`` run."""
+"""Problems per static and per in-limit set: full run, ``quick`` run."""
+
+SELF_RADIUS = 0.05
+"""Link radius at which a pose *touches* itself [link units]: the harness's links
+(:data:`sim.pipeline.params.LINK_RADIUS`), whatever radius the set gives the solver."""
 
 
 # ---------------------------------------------------------------------------- solvers
@@ -104,8 +108,11 @@ def _measure(case: Case, result: IKResult, seconds: float) -> dict[str, Any]:
     ok = ok and drift <= BENCH_TOL
     angles = relative_angles(joints)
     bend = np.abs(angles[1:])
+    self_gap = closest_pair(joints.tolist())[0]
     return {
         "success": bool(ok),
+        "self_crossing": bool(ok and self_gap == 0.0),
+        "self_touching": bool(ok and self_gap < 2.0 * SELF_RADIUS),
         "status": result.status.value,
         "error": error,
         "drift": drift,
@@ -134,8 +141,11 @@ def _summary(samples: list[dict[str, Any]], failures: int) -> dict[str, Any]:
     for s in samples:
         statuses[s["status"]] = statuses.get(s["status"], 0) + 1
     deg = math.degrees
+    successes = max(1.0, float(col["success"].sum()))
     return out | {
         "success": float(col["success"].sum() / count),
+        "self_crossing": float(col["self_crossing"].sum() / successes),
+        "self_touching": float(col["self_touching"].sum() / successes),
         "err_median": float(np.median(col["error"])),
         "err_max": float(col["error"].max()),
         "drift_max": float(col["drift"].max()),
@@ -167,24 +177,29 @@ def run_bench(
     quick: bool = False,
     progress: bool = True,
     batch: bool | None = None,
+    moving: bool = True,
+    limits: bool = True,
 ) -> dict[str, Any]:
     """Run every chosen solver on the same seeded sets and summarise.
 
     Args:
         solvers: Solver names (from ``bezier_ik.SOLVERS``, or ``"mink"``, ``"ikpy"``);
             ``None`` is all of them, with mink and ikpy when they are installed.
-        n: Problems per static set; default 200 (20 with ``quick``).
-        seed: Seed of the problem sets.
-        quick: Short run: 20 problems per set and 60 moving-target steps (200 otherwise).
+        n: Problems per static and per in-limit set; default 200 (20 with ``quick``).
+        seed: Seed of the problem sets and the sweeps.
+        quick: Short run: 20 problems per set, the short sweeps of
+            :data:`sim.studies.bench_moving.PLANS`, the batch section to 1e4 rows.
         progress: Show a progress bar on stderr.
         batch: Run the batch section (:mod:`sim.studies.bench_batch`); default: when
             ``bezier`` is among the solvers.
+        moving: Run the moving-target section (:mod:`sim.studies.bench_moving`).
+        limits: Run the in-limit section (:mod:`sim.studies.bench_limits`).
 
     Returns:
         The report: ``machine``, ``settings``, ``skipped`` (solver -> why), ``errors``
-        ((solver, set) -> first exception), ``rows`` (one summary per solver and static set),
-        ``coherence`` (one per solver), ``samples`` (per-problem times, errors and jumps for
-        the plots) and, with ``batch``, ``batch`` (solves per second at each batch size).
+        ((solver, section or set) -> first exception), ``rows`` (one summary per solver and
+        static set), ``samples`` (per-problem times and errors for the plots), and per section
+        run ``moving``, ``limits`` and ``batch``.
 
     Raises:
         ValueError: Unknown solver name, or ``n`` < 1.
@@ -193,62 +208,43 @@ def run_bench(
     n = (QUICK_N if quick else FULL_N) if n is None else n
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise ValueError(f"n: expected an integer >= 1 problems per set, got {n!r}")
-    steps = QUICK_STEPS if quick else FULL_STEPS
     cases = bench_sets(seed, n)
-    path = moving_circle(steps)
-    total = len(chosen) * (sum(len(c) for c in cases.values()) + len(path))
+    total = len(chosen) * sum(len(c) for c in cases.values())
+    total += frames_of(list(chosen), quick, seed) if moving else 0
+    total += 2 * n * len(chosen) if limits else 0
     bar = tqdm(total=total, desc="bench", unit="solve", disable=not progress, leave=False)
-    rows: list[dict[str, Any]] = []
-    coherence: list[dict[str, Any]] = []
     errors: dict[str, str] = {}
-    samples: dict[str, dict[str, dict[str, list[float]]]] = {}
+    report: dict[str, Any] = {"machine": _machine()}
     try:
-        for name, solver in chosen.items():
-            samples[name] = {}
-            for set_name, items in cases.items():
-                measured, raised = [], 0
-                for case in items:
-                    try:
-                        result, seconds = _call(solver, case.joints, case)
-                        measured.append(_measure(case, result, seconds))
-                    except Exception as exc:  # noqa: BLE001 (a failing solver is a result)
-                        raised += 1
-                        errors.setdefault(f"{name} / {set_name}", f"{type(exc).__name__}: {exc}")
-                    bar.update(1)
-                rows.append({"solver": name, "set": set_name} | _summary(measured, raised))
-                samples[name][set_name] = {
-                    "time": [m["time"] for m in measured],
-                    "error": [m["error"] for m in measured],
-                }
-            coh, jumps = _moving(name, solver, path, bar, errors)
-            coherence.append(coh)
-            samples[name]["moving"] = {"jump": jumps}
+        rows, samples = _static(chosen, cases, bar, errors)
+        if moving:
+            report["moving"] = run_moving_bench(
+                chosen, quick=quick, seed=seed, tick=bar.update, errors=errors
+            )
+        if limits:
+            report["limits"] = run_limits_bench(
+                chosen, n, seed=seed, tol=BENCH_TOL, tick=bar.update, errors=errors
+            )
     finally:
         bar.close()
     _add_ratios(rows, list(chosen))
-    report: dict[str, Any] = {
-        "machine": _machine(),
+    report |= {
         "settings": {
             "seed": seed,
             "quick": quick,
             "n_per_set": n,
             "tol": BENCH_TOL,
+            "self_radius": SELF_RADIUS,
             "arm": "paper arm: 5 unit links, start straight up from (0, 0)",
             "solver_options": "default options (mink and ikpy: within the arm model's joint "
-            "ranges, base +-100 deg, others +-170 deg; the library's solvers: no limits)",
+            "ranges, base +-100 deg, others +-170 deg; the library's solvers: no limits; "
+            "the in-limit section gives every solver its set's limits)",
             "sets": {k: BENCH_SET_NOTES[k] for k in BENCH_SETS},
-            "moving": {
-                "center": list(MOVING_CENTER),
-                "radius": MOVING_RADIUS,
-                "steps": steps,
-                "step_length": 2.0 * math.pi * MOVING_RADIUS / steps,
-            },
             "solvers": list(chosen),
         },
         "skipped": skipped,
         "errors": errors,
         "rows": rows,
-        "coherence": coherence,
         "samples": samples,
     }
     if ("bezier" in chosen) if batch is None else batch:
@@ -257,45 +253,33 @@ def run_bench(
     return report
 
 
-def _moving(
-    name: str,
-    solver: Callable[..., IKResult],
-    path: np.ndarray,
+def _static(
+    chosen: dict[str, Callable[..., IKResult]],
+    cases: dict[str, list[Case]],
     bar: Any,
     errors: dict[str, str],
-) -> tuple[dict[str, Any], list[float]]:
-    joints = PAPER_JOINTS
-    previous = relative_angles(joints)
-    jumps: list[float] = []
-    times: list[float] = []
-    reached = 0
-    for k, target in enumerate(path):
-        case = Case("moving", joints, target)
-        try:
-            result, seconds = _call(solver, joints, case)
-        except Exception as exc:  # noqa: BLE001 (a failing solver is a result)
-            errors.setdefault(f"{name} / moving", f"{type(exc).__name__}: {exc}")
-            bar.update(len(path) - k)
-            break
-        joints = np.array(result.joints, dtype=float)
-        angles = relative_angles(joints)
-        if k:  # the first solve moves from the start pose; coherence starts after it
-            jumps.append(float(np.abs(_wrap(angles - previous)).max()))
-            times.append(seconds)
-            reached += math.dist(joints[-1], target) <= BENCH_TOL
-        previous = angles
-        bar.update(1)
-    steps = len(path) - 1
-    row: dict[str, Any] = {"solver": name, "steps": steps, "success": reached / steps}
-    if jumps:
-        deg = np.degrees(jumps)
-        row |= {
-            "jump_max_deg": float(deg.max()),
-            "jump_p95_deg": float(np.percentile(deg, 95)),
-            "jump_median_deg": float(np.median(deg)),
-            "t_median_ms": 1e3 * float(np.median(times)),
-        }
-    return row, [math.degrees(j) for j in jumps]
+) -> tuple[list[dict[str, Any]], dict[str, dict[str, dict[str, list[float]]]]]:
+    """Every solver on every static set: one summary row each, and the samples of the plots."""
+    rows: list[dict[str, Any]] = []
+    samples: dict[str, dict[str, dict[str, list[float]]]] = {}
+    for name, solver in chosen.items():
+        samples[name] = {}
+        for set_name, items in cases.items():
+            measured, raised = [], 0
+            for case in items:
+                try:
+                    result, seconds = _call(solver, case.joints, case)
+                    measured.append(_measure(case, result, seconds))
+                except Exception as exc:  # noqa: BLE001 (a failing solver is a result)
+                    raised += 1
+                    errors.setdefault(f"{name} / {set_name}", f"{type(exc).__name__}: {exc}")
+                bar.update(1)
+            rows.append({"solver": name, "set": set_name} | _summary(measured, raised))
+            samples[name][set_name] = {
+                "time": [m["time"] for m in measured],
+                "error": [m["error"] for m in measured],
+            }
+    return rows, samples
 
 
 def _add_ratios(rows: list[dict[str, Any]], names: list[str]) -> None:
