@@ -135,7 +135,7 @@ def test_a_short_sweep_whose_every_trial_failed_says_so(tmp_path, capsys, monkey
     fabrik = solvers.SOLVERS["fabrik"]
 
     def broken(joints, target, **options):  # passes the options check, fails in every trial
-        if tuple(target) == (0.0, 2.0):
+        if tuple(target) == (0.0, 5.0):  # the options check: the paper arm, tip target
             return fabrik(joints, target, **options)
         raise RuntimeError("planted solver failure")
 

@@ -231,7 +231,7 @@ def test_the_settle_hold_lasts_settle_hold_after_the_motion(monkeypatch):
     assert len(still) >= 8 and np.ptp(still, axis=0).max() < 1e-4
 
 
-def test_track_motion_reports_setpoints_out_of_range_on_the_way():
+def test_track_motion_never_sends_a_setpoint_out_of_range_on_the_way():
     goal = joint_positions([-0.5, 0, 0, 0, 0], np.ones(5))[-1]
 
     def wild(joints, target, **kwargs):  # out of range on the way, fine at both ends
@@ -243,9 +243,11 @@ def test_track_motion_reports_setpoints_out_of_range_on_the_way():
 
     result = run_trial(goal, solver=wild, motion="track")
     low, high = -JOINT_RANGE, JOINT_RANGE
-    assert np.all((result.setpoints[1:] >= low) & (result.setpoints[1:] <= high))
-    assert result.out_of_range == (4,)
-    assert result.outcome == "out_of_range"
+    assert np.all((result.qpos[:, 1:] >= low) & (result.qpos[:, 1:] <= high))
+    assert result.out_of_range == ()  # the folded pose was refused, not sent and clamped
+    assert "tracking stopped at t=0.01 s" in result.plan_reason
+    assert "joint 5 would jump" in result.plan_reason
+    assert result.outcome == "success" and result.path_certified > 0
 
 
 def test_the_reach_error_is_measured_in_mujoco_not_taken_from_the_solver():

@@ -16,6 +16,7 @@ so that they read and behave the same in every command.
 from __future__ import annotations
 
 import argparse
+import json
 import tempfile
 from collections.abc import Iterable, Sequence
 from pathlib import Path
@@ -149,7 +150,7 @@ def out_dir(text: str) -> Path:
 
 
 def solver_option(text: str) -> tuple[str, Any]:
-    """An argparse type: ``NAME=VALUE``, the value read as int, float, true/false or text.
+    """An argparse type: ``NAME=VALUE``, the value an int, float, true/false, JSON list or text.
 
     Whether the solver takes it is checked by :func:`check_solver_options`.
 
@@ -166,18 +167,37 @@ def solver_option(text: str) -> tuple[str, Any]:
             return name, kind(value)
         except ValueError:
             pass
+    if value.startswith("["):  # a list, e.g. joint_limits=[[-1.5,1.5],[-3,3]]
+        try:
+            return name, json.loads(value)
+        except json.JSONDecodeError as exc:
+            raise argparse.ArgumentTypeError(
+                f"expected a JSON list after {name}=, got {value!r} ({exc.msg})"
+            ) from None
     return name, {"true": True, "false": False}.get(value.lower(), value)
 
 
-def check_solver_options(solver: str, options: Iterable[tuple[str, Any]]) -> dict[str, Any]:
-    """The options as a mapping, checked by the solver itself on a trivial problem.
+def check_solver_options(
+    solver: str,
+    options: Iterable[tuple[str, Any]],
+    *,
+    joints: Any = None,
+    trial: bool = False,
+) -> dict[str, Any]:
+    """The options as a mapping, checked by the solver itself on the command's chain.
 
-    The problem (two unit links, target at the tip) takes no iterations, so the check costs
-    well under a millisecond; the solver's own validation decides (``bezier_ik.BezierIKError``).
+    The problem (the chain the command solves, target at its tip) takes no iterations, so the
+    check costs well under a millisecond; the solver's own validation decides
+    (``bezier_ik.BezierIKError``). Checking on the command's own chain matters for per-link
+    options: ``joint_limits`` must hold one pair per link of *that* chain.
 
     Args:
         solver: Name in :data:`bezier_ik.SOLVERS`.
         options: ``(name, value)`` pairs from ``--option``.
+        joints: The chain the command solves (m, 2) [link units]; default the paper's arm.
+        trial: The options go to :func:`sim.run_trial`, which also takes
+            ``joint_limits=model`` / ``auto`` (the arm model's ranges, checked here as
+            :func:`sim.pipeline.params.joint_ranges` of the chain).
 
     Returns:
         The options as a mapping (a later repeat of a name wins).
@@ -186,10 +206,18 @@ def check_solver_options(solver: str, options: Iterable[tuple[str, Any]]) -> dic
         UsageError: The solver rejects an option; names ``--option`` and the solver's reason.
     """
     from bezier_ik import SOLVERS, BezierIKError  # noqa: PLC0415
+    from bezier_ik.scenes import PAPER_JOINTS  # noqa: PLC0415
 
     chosen = dict(options)
+    # (not map(): the ``map`` subcommand's module shadows the builtin in this package)
+    chain = [tuple(float(v) for v in row) for row in (PAPER_JOINTS if joints is None else joints)]
+    checked = dict(chosen)
+    if trial and chosen.get("joint_limits") in ("model", "auto"):
+        from sim.pipeline.params import joint_ranges  # noqa: PLC0415 (numpy only)
+
+        checked["joint_limits"] = joint_ranges(len(chain) - 1).tolist()
     try:
-        SOLVERS[solver]([(0.0, 0.0), (0.0, 1.0), (0.0, 2.0)], (0.0, 2.0), **chosen)
+        SOLVERS[solver](chain, chain[-1], **checked)
     except BezierIKError as exc:
         given = " ".join(f"{k}={v!r}" for k, v in chosen.items())
         raise UsageError("--option", f"options that {solver} takes ({exc})", given) from None

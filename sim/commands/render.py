@@ -102,7 +102,7 @@ def _check(args: argparse.Namespace) -> dict[str, Any]:
     width, height = args.size
     if args.format == "mp4" and (width % 2 or height % 2):
         raise UsageError("--size", "an even width and height for --format mp4", f"{width}x{height}")
-    return check_solver_options(args.solver, args.option)
+    return check_solver_options(args.solver, args.option, trial=True)
 
 
 def _name(index: int, target: tuple[float, float], scene: str, solver: str) -> str:

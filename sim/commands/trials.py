@@ -190,7 +190,7 @@ def run(args: argparse.Namespace) -> int:
         # Before MuJoCo loads: a bad option is one line, before any trial runs.
         for solver in sweep.solvers:
             for options in sweep.options:
-                check_solver_options(solver, options.items())
+                check_solver_options(solver, options.items(), trial=True)
         trials = sweep.trials()
         with _pool(args, len(trials)) as pool:
             done = run_sweep(

@@ -15,6 +15,7 @@ from bezier_ik.obstacles import Floor
 from bezier_ik.result import IKResult
 
 from ..external import get_solver
+from ..pipeline.limits import clip_pose, model_limits
 from ..pipeline.motion import MAX_JOINT_ACCEL, RestToRest
 from ..pipeline.params import joint_ranges
 from ..pipeline.plan import PLAN_MARGIN, JointPath, PathChecker, end_margin, plan_path
@@ -44,7 +45,12 @@ class SolverPolicy:
 
     The solver sees what the environment's ``info`` carries: ``chain``, ``target``,
     ``obstacles`` and ``link_radius``, plus the floor (``info["floor_height"]``) as a
-    :class:`bezier_ik.Floor` unless ``avoid_floor=False``.
+    :class:`bezier_ik.Floor` unless ``avoid_floor=False``, and the arm's joint limits as
+    ``joint_limits`` (read from the env's model, see ``joint_limits`` below), so that its
+    setpoints stay within the actuators' ranges; it starts from ``info["chain"]`` with its
+    angles clipped into those limits (the measured pose of a joint held at its end may
+    overshoot it by a hair). A target with no pose within the limits gives the solver's
+    status (``result.status``, ``result.info["reason"]``), not a clamped setpoint.
 
     Example::
 
@@ -72,6 +78,7 @@ class SolverPolicy:
         avoid_floor: bool = True,
         max_step: float = 0.08,
         env: Any = None,
+        joint_limits: Any = "model",
         **solver_options: Any,
     ) -> None:
         """Look the solver up and check the mode.
@@ -89,12 +96,19 @@ class SolverPolicy:
                 accelerate at most :data:`sim.pipeline.motion.MAX_JOINT_ACCEL`, as a trial's
                 ``interpolate`` motion does: the servos then stay on the certified path. Without
                 it the setpoints step along the path as they are.
+            joint_limits: The solver's ``joint_limits`` (one ``(low, high)`` pair per link
+                [rad]): ``"model"`` (default) reads them from ``env``'s model
+                (:func:`sim.pipeline.limits.model_limits`), or without ``env`` takes the ranges
+                every arm model of the harness has (:func:`sim.pipeline.params.joint_ranges`,
+                base +-100 deg, the others +-170 deg); ``None`` gives the solver none; pairs of
+                your own are passed as they are.
             **solver_options: Passed to the solver at every solve.
 
         Raises:
             bezier_ik.InvalidOptionError: Unknown solver name (lists the valid ones).
             ImportError: An external solver that is not installed (names the extra).
-            ValueError: Unknown mode, or ``max_step`` not > 0.
+            ValueError: Unknown mode, ``max_step`` not > 0, or ``joint_limits`` not
+                ``"model"``, ``None`` or pairs.
         """
         if mode not in MODES:
             raise ValueError(f"mode: expected one of {', '.join(MODES)}, got {mode!r}")
@@ -102,6 +116,7 @@ class SolverPolicy:
             raise ValueError(f"max_step: expected a number > 0 [rad], got {max_step!r}")
         self.max_step = float(max_step)
         self._feedforward, self._dt = None, 1.0
+        self._limits = _limits(joint_limits, env)
         if env is not None:
             unwrapped = getattr(env, "unwrapped", env)
             self._feedforward = Feedforward(unwrapped.model)
@@ -153,21 +168,23 @@ class SolverPolicy:
             return self._next()
         floor = float(info.get("floor_height", -math.inf))
         scene = obstacles + ((Floor(floor),) if self.avoid_floor and math.isfinite(floor) else ())
+        chain = np.asarray(info["chain"], dtype=float)
+        limits = self._limits_for(len(chain) - 1)
+        options = self.solver_options
+        if limits is not None:
+            chain = clip_pose(chain, limits)
+            options = {**options, "joint_limits": limits.tolist()}
         start = time.perf_counter()
         result = self._solver(
-            info["chain"],
-            target,
-            obstacles=scene,
-            link_radius=float(info.get("link_radius", 0.0)),
-            **self.solver_options,
-        )
+            chain, target, obstacles=scene, link_radius=float(info.get("link_radius", 0.0)),
+            **options,
+        )  # fmt: skip
         self.ik_time += time.perf_counter() - start
         self.solves += 1
         self.result = result
         self._key = key
         self._action = joint_angles(result.joints).astype(np.float32)
         if self.mode == "plan":
-            chain = np.asarray(info["chain"], dtype=float)
             checker = PathChecker(
                 link_lengths(chain),
                 chain[0],
@@ -187,6 +204,12 @@ class SolverPolicy:
             self._calls = 0
         return self._next()
 
+    def _limits_for(self, n_links: int) -> np.ndarray | None:
+        """The solver's limits for a chain of ``n_links`` links."""
+        if isinstance(self._limits, str):
+            return joint_ranges(n_links)  # "model" without an env: the harness's arm ranges
+        return self._limits
+
     def _next(self) -> np.ndarray:
         """The next setpoints: along the plan, else the solution's."""
         assert self._action is not None
@@ -202,3 +225,22 @@ class SolverPolicy:
     def __repr__(self) -> str:
         options = "".join(f", {k}={v!r}" for k, v in self.solver_options.items())
         return f"SolverPolicy({self.name!r}, mode={self.mode!r}{options})"
+
+
+def _limits(value: Any, env: Any) -> np.ndarray | str | None:
+    """``joint_limits`` of a policy: pairs, ``None``, or ``"model"`` still to be sized."""
+    if value is None:
+        return None
+    if isinstance(value, str):
+        if value != "model":
+            raise ValueError(
+                f"joint_limits: expected 'model', None or (low, high) pairs [rad], got {value!r}"
+            )
+        return value if env is None else model_limits(getattr(env, "unwrapped", env).model)
+    try:
+        pairs = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        pairs = np.empty(0)
+    if pairs.ndim != 2 or pairs.shape[1] != 2:
+        raise ValueError(f"joint_limits: expected (low, high) pairs [rad], got {value!r}")
+    return pairs

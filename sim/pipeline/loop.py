@@ -108,6 +108,7 @@ def simulate(arm: Arm, motion: Motion, record_hz: float, timeout: float) -> Reco
     while not rule.done:
         if motion.moving:
             arm.set_setpoints(motion.setpoint(arm.time - t0, arm))
+            rule.duration = motion.duration  # a re-solving motion may extend itself (track)
             arm.step(steps)
             t = arm.time - t0
             if clock.record_due(t):

@@ -11,7 +11,10 @@ A trial starts the arm at rest at its start pose, solves the IK problem with a s
   says where to end, not how to get there).
 - ``"track"``: the target moves from the start tip to the goal along a straight line (quintic
   timing, peak speed :data:`TRACK_SPEED`); the solver re-solves every control step,
-  warm-started from the arm's current pose as MuJoCo measures it (how games and animation use IK).
+  warm-started from the arm's current pose as MuJoCo measures it (how games and animation use
+  IK). A step is taken only when it is small and its swept segment is certified clear; the
+  first that is not stops tracking, and the arm finishes on a certified path to the goal's pose
+  (:mod:`sim.pipeline.track`; the stop's time and reason in ``plan_reason``).
 - ``"step"``: the setpoints jump to the solution at once (the servos saturate at their force
   limits).
 
@@ -21,9 +24,12 @@ every joint slower than :data:`SETTLE_JOINT_SPEED` and the tip slower than
 :data:`SETTLE_TIMEOUT` after the motion ended. Control runs every :data:`CONTROL_DT`; contacts are
 followed at every physics step (:mod:`sim.pipeline.contacts`).
 
-The solver sees the floor as an obstacle (``avoid_floor=True``), as the arm in MuJoCo does. A
-solver result that is not REACHED (UNREACHABLE, BLOCKED, NOT_CONVERGED) is not an error: the
-trial still drives the arm to that pose, and the result records the status.
+The solver sees the floor as an obstacle (``avoid_floor=True``), as the arm in MuJoCo does, and
+the arm model's joint ranges as ``joint_limits`` (:mod:`sim.pipeline.limits`), so that its pose
+needs no setpoint the actuators would clamp. A solver result that is not REACHED (UNREACHABLE,
+BLOCKED, NOT_CONVERGED, or no pose within the limits) is not an error: the trial still drives
+the arm to that pose, and the result records the status and the solver's reason (outcome
+``no_valid_pose``).
 """
 
 from __future__ import annotations
@@ -46,6 +52,7 @@ from bezier_ik.solvers import get_solver
 from .. import _checks
 from .arm import Arm
 from .index import as_capsules, set_obstacles, set_target
+from .limits import model_limits
 from .loop import (
     CONTROL_DT,
     SETTLE_HOLD,
@@ -56,13 +63,14 @@ from .loop import (
     simulate,
 )
 from .motion import MAX_JOINT_ACCEL, RestToRest, TipLine
-from .params import LINK_RADIUS, floor_height, joint_ranges
+from .params import LINK_RADIUS, floor_height
 from .plan import PLAN_MARGIN, JointPath, PathChecker, end_margin, plan_path
 from .result import TrialResult
 from .scene import build_scene
 from .sensors import add_trial_sensors
 from .servo import Feedforward
 from .setpoints import joint_angles
+from .track import MAX_JOINT_SPEED, BoundSolver, Track
 
 __all__ = [
     "CONTROL_DT",
@@ -83,8 +91,6 @@ MOTIONS = ("interpolate", "track", "step")
 """How a trial moves the arm from its start pose to the solution."""
 RECORD_HZ = 30.0
 """Default rate of the recorded trajectory [Hz]."""
-MAX_JOINT_SPEED = 4.0
-"""Peak joint speed of the interpolating ramp [rad/s]."""
 TRACK_SPEED = 4.0
 """Peak speed of the moving target in ``track`` motion [link units/s]."""
 MIN_MOVE_TIME = 0.2
@@ -119,28 +125,6 @@ def arm_for(chain: np.ndarray, link_radius: float, n_obstacles: int) -> Arm:
         )
         _ARMS[key] = arm
     return arm
-
-
-@dataclass
-class _Solver:
-    """A solver bound to one trial's scene, counting its calls and wall time."""
-
-    name: str
-    solve: Callable[..., IKResult]
-    obstacles: tuple[Obstacle, ...]
-    link_radius: float
-    options: dict[str, Any]
-    seconds: float = 0.0
-    calls: int = 0
-
-    def __call__(self, pose: np.ndarray, point: np.ndarray) -> IKResult:
-        tic = time.perf_counter()
-        result = self.solve(
-            pose, point, obstacles=self.obstacles, link_radius=self.link_radius, **self.options
-        )
-        self.seconds += time.perf_counter() - tic
-        self.calls += 1
-        return result
 
 
 def _resolve_solver(solver: SolverArg) -> tuple[str, Callable[..., IKResult]]:
@@ -213,40 +197,10 @@ class _Interpolate:
             self.tracking_error = max(self.tracking_error, float(np.hypot(*gap.T).max()))
 
 
-@dataclass
-class _Track:
-    """``track``: re-solve toward a moving target from the arm's measured pose every period."""
-
-    line: TipLine
-    solver: _Solver
-    ik: IKResult
-    goal: np.ndarray
-    out_of_range: set[int] = field(default_factory=set)
-    moving: bool = True
-
-    @property
-    def duration(self) -> float:
-        return self.line.duration
-
-    def setpoint(self, t: float, arm: Arm) -> np.ndarray:
-        if not self.moving:
-            return self.goal
-        self.moving = t < self.duration  # the last solve is at the goal itself
-        self.ik = self.solver(arm.joint_positions(), self.line.at(t))
-        self.goal = joint_angles(self.ik.joints)
-        self.out_of_range.update(arm.out_of_range(self.goal))
-        return self.goal
-
-    def setpoints(self, times: np.ndarray, arm: Arm) -> np.ndarray:
-        if self.moving:
-            raise RuntimeError("track: setpoints ahead are known only once the target stops")
-        return np.tile(self.goal, (len(times), 1))
-
-
 def _schedule(
     arm: Arm,
     motion: str,
-    solver: _Solver,
+    solver: BoundSolver,
     chain: np.ndarray,
     goal_point: np.ndarray,
     scene: tuple[Obstacle, ...],
@@ -254,17 +208,18 @@ def _schedule(
 ) -> Motion:
     """Solve, then turn the solution into the motion that drives the arm there."""
     start_angles = joint_angles(chain)
+    # Paths keep within the model's ranges whatever limits the solver was given.
+    checker = PathChecker(
+        link_lengths(chain), chain[0], scene, solver.link_radius, limits=model_limits(arm.model)
+    )
     if motion == "track":
         ik = solver(chain, chain[-1].copy())  # the moving target starts at the tip
         line = TipLine.at_speed(chain[-1], goal_point, TRACK_SPEED, MIN_MOVE_TIME)
-        return _Track(line, solver, ik, joint_angles(ik.joints))
+        return Track(line, solver, checker, ik, start_angles, Feedforward(arm.model))
     ik = solver(chain, goal_point)
     goal = joint_angles(ik.joints)
     if motion == "step":
         return _Hold(goal, ik)
-    checker = PathChecker(
-        link_lengths(chain), chain[0], scene, solver.link_radius, limits=joint_ranges(len(goal))
-    )
     margin = end_margin(checker, start_angles, goal, PLAN_MARGIN)
     if plan:
         path = plan_path(start_angles, goal, checker, margin=margin)
@@ -286,6 +241,28 @@ def _schedule(
     return _Interpolate(schedule, path, ik, Feedforward(arm.model), checker)
 
 
+def _solver_limits(value: Any, named: bool, arm: Arm) -> np.ndarray | None:
+    """The ``joint_limits`` a trial gives its solver (see :func:`run_trial`)."""
+    if isinstance(value, str):
+        if value not in ("auto", "model"):
+            raise ValueError(
+                "joint_limits: expected 'auto', 'model', None or one (low, high) pair per link "
+                f"[rad], got {value!r}"
+            )
+        return model_limits(arm.model) if value == "model" or named else None
+    if value is None:
+        return None
+    try:
+        pairs = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        pairs = np.empty(0)
+    if pairs.ndim != 2 or pairs.shape[1] != 2:
+        raise ValueError(
+            f"joint_limits: expected one (low, high) pair per link [rad], got {value!r}"
+        )
+    return pairs  # the solver checks the count, the order and NaN
+
+
 def run_trial(
     target: npt.ArrayLike,
     *,
@@ -299,6 +276,7 @@ def run_trial(
     name: str = "",
     avoid_floor: bool = True,
     plan: bool = True,
+    joint_limits: Any = "auto",
     **options: Any,
 ) -> TrialResult:
     """Solve one reach problem and check the solution in MuJoCo.
@@ -317,6 +295,16 @@ def run_trial(
         avoid_floor: Give the solver the floor as an obstacle.
         plan: For ``interpolate``, search a collision-free path when the straight ramp
             collides (else always ramp straight).
+        joint_limits: The solver's ``joint_limits`` (one ``(low, high)`` pair per link [rad],
+            on :func:`sim.joint_angles`): ``"model"`` reads them from the arm's MuJoCo model
+            (:func:`sim.pipeline.limits.model_limits`: each hinge's range within its actuator's
+            ``ctrlrange``), so that no pose the solver proposes needs a setpoint the servos
+            would clamp; ``None`` gives the solver none (setpoints out of range are then
+            recorded in ``out_of_range``); pairs of your own are passed as they are.
+            ``"auto"`` (default): ``"model"`` for a solver named from
+            :data:`bezier_ik.SOLVERS`, ``None`` for a callable (which may not take them).
+            A target with no pose within the limits ends as the solver says (its status and
+            ``info["reason"]``; the trial's outcome ``no_valid_pose``), never clamped.
         **options: Passed to the solver unchanged (for example ``tol``).
 
     Returns:
@@ -324,8 +312,9 @@ def run_trial(
 
     Raises:
         TypeError: A rate, timeout or radius that is not a number.
-        ValueError: Bad target, chain, obstacles, motion, rates, or solver options (solver
-            errors are ``bezier_ik.BezierIKError``, a ``ValueError``).
+        ValueError: Bad target, chain, obstacles, motion, rates, ``joint_limits``, or solver
+            options (solver errors are ``bezier_ik.BezierIKError``, a ``ValueError``), or a
+            start pose outside the limits given to the solver.
         RuntimeError: MuJoCo raised a warning (the simulation went unstable).
     """
     wall0 = time.perf_counter()
@@ -344,14 +333,18 @@ def run_trial(
     arm.reset(joint_angles(chain))
     set_target(arm.model, arm.data, goal_point, arm.index)
     scene = (*items, Floor(floor_height(radius)))  # the arm in MuJoCo always has the floor
-    bound = _Solver(solver_name, solve, scene if avoid_floor else items, radius, options)
+    limits = _solver_limits(joint_limits, isinstance(solver, str), arm)
+    bound = BoundSolver(
+        solver_name, solve, scene if avoid_floor else items, radius, options, limits
+    )
     tic = time.perf_counter()
     moving = _schedule(arm, motion, bound, chain, goal_point, scene, plan)
     plan_time = time.perf_counter() - tic - bound.seconds
     out_of_range = set(arm.out_of_range(joint_angles(moving.ik.joints)))
     rec = simulate(arm, moving, record_hz, timeout)
     out_of_range |= moving.out_of_range
-    path = moving.path if isinstance(moving, _Interpolate) else None
+    path = moving.path if isinstance(moving, _Interpolate | Track) else None
+    reason = moving.reason if isinstance(moving, Track) else path.reason if path else ""
     contacts = arm.contacts()
     return TrialResult(
         name=name,
@@ -384,6 +377,6 @@ def run_trial(
         path_certified=path.certified if path is not None else math.nan,
         plan_checks=path.checks if path is not None else 0,
         plan_time=plan_time,
-        plan_reason=path.reason if path is not None else "",
+        plan_reason=reason,
         tracking_error=moving.tracking_error if isinstance(moving, _Interpolate) else math.nan,
     )

@@ -35,8 +35,8 @@ worker died twice."""
 
 COLUMNS = (
     "id", "name", *FACTORS, "target_x", "target_y", "obstacles", "link_radius", "outcome",
-    "status", "error", "reach_error", "ik_error", "settled", "settle_time", "motion_time",
-    "collided", "contacts", "near_misses", "out_of_range", "path", "path_clearance",
+    "status", "ik_reason", "error", "reach_error", "ik_error", "settled", "settle_time",
+    "motion_time", "collided", "contacts", "near_misses", "out_of_range", "path", "path_clearance",
     "path_certified", "tracking_error", "plan_checks", "plan_time", "plan_reason",
     "clearance", "ik_time", "ik_solves", "sim_time", "wall_time", "setpoints",
 )  # fmt: skip
@@ -110,6 +110,7 @@ def trial_row(result: TrialResult, trial: Trial | None = None) -> dict[str, Any]
         "link_radius": result.link_radius,
         "outcome": result.outcome,
         "status": result.status,
+        "ik_reason": str(result.ik.info.get("reason", "")),  # why the pose is not REACHED
         "error": None,
         "reach_error": result.reach_error,
         "ik_error": result.ik.error,
