@@ -85,3 +85,18 @@ def test_the_stop_time_and_target_are_recorded_where_tracking_stopped():
     # Up to the stop, the arm followed the line: the recorded angles move continuously.
     before = result.qpos[result.times < t]
     assert len(before) > 2 and np.abs(np.diff(before, axis=0)).max() < track.MAX_TRACK_STEP
+
+
+# A random scene (``--scene random:60``, scene 26) where the target line passes the first disc
+# by 0.12: tracking with a floor taken from each step's own ends crept up to it and touched.
+CREEP_TARGET = (-4.178049815777933, 0.702485899864749)
+CREEP_DISCS = (
+    Capsule.disc((-2.285970149381045, 2.515140334513459), 0.1),
+    Capsule.disc((-3.057921417357741, 2.333253742048543), 0.1),
+)
+
+
+def test_track_steps_keep_the_plan_margin_so_the_arm_cannot_creep_onto_a_disc():
+    result = run_trial(CREEP_TARGET, obstacles=CREEP_DISCS, motion="track")
+    assert not result.collided and result.outcome == "success", result.plan_reason
+    assert "not certified to keep 0.01 " in result.plan_reason

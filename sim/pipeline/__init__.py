@@ -4,6 +4,7 @@ Layers inside, each importing only those below it::
 
     runner      many trials over worker processes (a pool that survives dying workers)
     trial       solve -> schedule -> simulate -> record
+    track       ``track`` motion: certified re-solves toward a moving target, then a detour
     loop        the control loop: setpoints in stretches, recorded frames, the settle rule
     plan        certified collision-free joint-space paths: RRT-Connect, budget (numpy)
     clearance   configurations' gaps and segment certificates (numpy)
@@ -14,6 +15,7 @@ Layers inside, each importing only those below it::
     contacts    contact events
     scene       MjSpec scenes, the shipped MJCF          index      names and geom roles
     params      every number of the models (numpy)      setpoints  joint positions <-> angles
+    limits      the model's joint limits as solvers take them, poses clipped into them
     result      TrialResult (plain data)
 
 It may import :mod:`bezier_ik`, numpy, MuJoCo and ``sim._checks``; nothing in it imports

@@ -11,7 +11,7 @@ pose short of such a target is a fine place to pass):
   change is a jump of the pose, not a motion the servos can follow);
 - the straight joint-space segment from the last accepted setpoints to the new ones is
   certified (:meth:`sim.pipeline.clearance.PathChecker.certify`) to keep
-  :data:`sim.pipeline.plan.PLAN_MARGIN` (or half the clearance the ends keep, when less) from
+  :data:`sim.pipeline.plan.PLAN_MARGIN` (or half the start pose's clearance, when less) from
   every obstacle, the floor and the arm itself, within the joint limits.
 
 The first step that fails any of these **stops tracking** at that period; the reason and the
@@ -130,6 +130,14 @@ class Track:
     stopped_at: float = math.nan
     path: JointPath | None = None
     _detour: _Detour | None = None
+    _floor: float = math.nan
+
+    def __post_init__(self) -> None:
+        # One floor for every step: PLAN_MARGIN, or half the start's clearance when the arm
+        # starts closer than that. A floor taken from each step's own ends would let the arm
+        # creep toward an obstacle, halving its room at every period.
+        start = self.checker.clearance(self.goal)
+        self._floor = min(PLAN_MARGIN, 0.5 * start) if start > 0 else PLAN_MARGIN
 
     @property
     def duration(self) -> float:
@@ -170,7 +178,7 @@ class Track:
                 f"joint {k + 1} would jump {jump[k]:.3g} rad in one period "
                 f"(more than {MAX_TRACK_STEP:g})"
             )
-        floor = end_margin(self.checker, self.goal, angles, PLAN_MARGIN)
+        floor = self._floor
         if not self.checker.certify(self.goal, angles, floor):
             detail = ik.info.get("reason", "")
             return (
