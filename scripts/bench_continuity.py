@@ -22,6 +22,11 @@ with ``--baseline DIR`` the same timing (and the same sweeps) run against the pa
 runs, and the ratio is printed. ``--plot FILE.png`` draws the joint angles along a radial sweep
 of the paper's arm (before and after when a baseline is given; needs matplotlib).
 
+The sweeps and the jump measurement are the bench's own (:mod:`sim.problems` sweeps,
+:func:`sim.studies.bench_moving.sweep_summary`): ``bezier-ik bench`` reports the same numbers
+for every solver at default options; this script fixes ``bezier``'s bend side, adds the paper
+deviation and the timing, and compares with a baseline.
+
 Usage:
 
     .venv/bin/python scripts/bench_continuity.py [--baseline /work/main] [--plot out/c.png]
@@ -30,216 +35,51 @@ Usage:
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import math
 import os
 import platform
 import subprocess
 import sys
+import tempfile
 import time
-from collections.abc import Callable, Iterator
-from dataclasses import dataclass
 
 import numpy as np
 
-STEP = 0.005
+from sim.problems import SWEEP_CHAINS, SWEEP_STEP, SweepChain, radial_sweep, sweep_paths
+from sim.studies.bench_moving import PLANS, SweepPlan, sweep_summary, track, unwrapped_angles
+
+STEP = SWEEP_STEP
 """Distance the target moves between frames [link units]."""
 
+CHAINS = SWEEP_CHAINS
+"""The six chains of the bench's moving-target section (:data:`sim.problems.SWEEP_CHAINS`)."""
 
-@dataclass(frozen=True)
-class Chain:
-    """A benchmark chain: name, base and link lengths; it starts standing straight up."""
-
-    name: str
-    base: tuple[float, float]
-    lengths: tuple[float, ...]
-
-    def start(self) -> np.ndarray:
-        """The start pose (m, 2): the chain straight up from its base."""
-        offsets = np.concatenate([[0.0], np.cumsum(self.lengths)])
-        return np.array(self.base) + offsets[:, None] * np.array([0.0, 1.0])
-
-    @property
-    def reach(self) -> tuple[float, float]:
-        """Inner and outer radius of the reachable annulus [link units]."""
-        total = math.fsum(self.lengths)
-        return max(0.0, 2.0 * max(self.lengths) - total), total
+FULL = PLANS["full"]
+"""Paths per chain: the bench's full plan (four radial lines, four circles)."""
 
 
-CHAINS = (
-    Chain("paper", (0.0, 0.0), (1.0,) * 5),
-    Chain("uneven", (0.0, 0.0), (1.5, 0.5, 1.2, 0.3, 0.8)),
-    Chain("dominant", (0.0, 0.0), (0.5, 2.5, 0.6, 0.4)),
-    Chain("offset-base", (1.5, -0.7), (1.0,) * 5),
-    Chain("3-links", (0.0, 0.0), (1.2, 1.0, 0.8)),
-    Chain("8-links", (0.0, 0.0), (0.8, 0.5, 0.7, 0.6, 0.4, 0.9, 0.5, 0.6)),
-)
+def joint_angles(poses: np.ndarray) -> np.ndarray:
+    """Relative joint angles (k, m-1) [rad] of poses (k, m, 2), unwrapped along the sequence."""
+    return unwrapped_angles(poses)
 
 
-# --------------------------------------------------------------------------- sweep paths
+def sweep_chain(chain: SweepChain, solver_name: str, *, step: float = STEP, seed: int = 0) -> dict:
+    """Track every path of the bench's full plan with one solver (bezier: ``side="left"``).
 
-
-def radial_sweep(
-    chain: Chain, phi: float, *, step: float = STEP, inward: bool = False
-) -> np.ndarray:
-    """Targets on the ray from the base at angle ``phi`` [rad], ``step`` apart (k, 2).
-
-    From one step outside the inner disc (``r_min + step``; ``step`` for chains without one)
-    to full reach (the last frame is exactly at the chain's length), or back with ``inward``.
-    """
-    r_min, total = chain.reach
-    radii = np.arange(r_min + step, total, step)
-    radii = np.append(radii, total)
-    if inward:
-        radii = radii[::-1]
-    return np.array(chain.base) + radii[:, None] * np.array([math.cos(phi), math.sin(phi)])
-
-
-def circle_sweep(chain: Chain, radius: float, phi0: float, *, step: float = STEP) -> np.ndarray:
-    """Targets once around the circle of ``radius`` about the base from angle ``phi0``, counter-
-    clockwise, ``step`` apart along the circle (k, 2)."""
-    n = max(8, math.ceil(2.0 * math.pi * radius / step))
-    phi = phi0 + 2.0 * math.pi * np.arange(n + 1) / n
-    return np.array(chain.base) + radius * np.column_stack([np.cos(phi), np.sin(phi)])
-
-
-def sweep_paths(
-    chain: Chain, *, step: float = STEP, seed: int = 0
-) -> Iterator[tuple[str, np.ndarray]]:
-    """Every benchmark path of one chain: ``(label, targets (k, 2))``, seeded.
-
-    Four radial lines (two outward, two inward, at seeded random directions) cross every
-    family's region of distance; circles at 15 %, 40 %, 65 % and 90 % of the way from the inner
-    to the outer radius (but at least 0.25 from the base, where one step turns the base angle
-    by at most 1.2 deg by geometry alone) sweep the direction at fixed distance.
-    """
-    rng = np.random.default_rng(seed)
-    for k in range(4):
-        phi = float(rng.uniform(-math.pi, math.pi))
-        inward = k >= 2
-        label = f"radial {'in' if inward else 'out'} {math.degrees(phi):+.0f}deg"
-        yield label, radial_sweep(chain, phi, step=step, inward=inward)
-    r_min, total = chain.reach
-    for fraction in (0.15, 0.4, 0.65, 0.9):
-        radius = max(0.25, r_min + fraction * (total - r_min))
-        phi0 = float(rng.uniform(-math.pi, math.pi))
-        yield f"circle r={radius:.3f}", circle_sweep(chain, radius, phi0, step=step)
-
-
-# --------------------------------------------------------------------------- tracking, jumps
-
-
-def track(
-    solver: Callable, start: np.ndarray, targets: np.ndarray, **options
-) -> dict[str, np.ndarray]:
-    """Solve every target in turn, each from the previous pose (the first from ``start``).
-
-    Returns:
-        ``poses`` (k, m, 2), ``reached`` (k,) bool, ``tip`` and ``link`` errors (k,) [link
-        units], recomputed from the poses, and ``curve`` (k,) the family that placed each pose.
-    """
-    lengths = np.hypot(*np.diff(start, axis=0).T)
-    pose = start
-    poses, reached, tip, link, curve = [], [], [], [], []
-    for target in targets:
-        result = solver(pose, target, **options)
-        pose = np.array(result.joints)
-        poses.append(pose)
-        reached.append(bool(result.reached))
-        tip.append(float(np.hypot(*(pose[-1] - target))))
-        link.append(float(np.max(np.abs(np.hypot(*np.diff(pose, axis=0).T) - lengths))))
-        curve.append(str(result.curve))
-    return {
-        "poses": np.array(poses),
-        "reached": np.array(reached),
-        "tip": np.array(tip),
-        "link": np.array(link),
-        "curve": np.array(curve),
-    }
-
-
-def joint_angles(poses: np.ndarray, base_angle: float = math.pi / 2) -> np.ndarray:
-    """Relative joint angles (k, m-1) [rad] of poses (k, m, 2), as ``bezier_ik.relative_angles``
-    (the first from ``base_angle``), unwrapped along the sequence."""
-    delta = np.diff(poses, axis=1)
-    absolute = np.arctan2(delta[..., 1], delta[..., 0])
-    relative = np.diff(np.concatenate([np.full((len(poses), 1), base_angle), absolute], 1), axis=1)
-    relative = (relative + math.pi) % (2.0 * math.pi) - math.pi
-    return np.unwrap(relative, axis=0)
-
-
-def joint_jumps(poses: np.ndarray) -> np.ndarray:
-    """Per frame-to-frame step, the largest change of any relative joint angle (k-1,) [deg].
-
-    Angles are compared modulo a full turn, so a wrap at +-180 deg is no jump.
-    """
-    if len(poses) < 2:
-        return np.zeros(0)
-    angles = joint_angles(poses)
-    return np.degrees(np.max(np.abs(np.diff(angles, axis=0)), axis=1))
-
-
-def edge_steps(chain: Chain, targets: np.ndarray, step: float = STEP) -> np.ndarray:
-    """Which frame-to-frame steps touch the workspace's edges (k-1,) bool.
-
-    A step ending within one step of full reach, or (for a dominant link) of the inner
-    radius: there every exact pose moves like the square root of the distance to the edge
-    (see ``bezier_ik.bezier``), so a fixed step cannot bound the jump.
-    """
-    r_min, total = chain.reach
-    dist = np.hypot(*(targets - np.array(chain.base)).T)
-    near = dist >= total - 1.5 * step
-    if r_min > 0.0:
-        near |= dist <= r_min + 1.5 * step
-    return near[1:] | near[:-1]
-
-
-def sweep_chain(chain: Chain, solver_name: str, *, step: float = STEP, seed: int = 0) -> dict:
-    """Track every path of :func:`sweep_paths` with one solver; summary statistics.
-
-    Returns:
-        ``worst`` / ``p99`` / ``median`` joint jump [deg] over every step, ``inner`` the worst
-        off the workspace's edges (:func:`edge_steps`), ``tip`` and ``link`` the worst errors
-        relative to the chain's length, ``reached`` the share of frames REACHED, ``worst_at``
-        (path, jump, distance) and ``curves`` (frames per family).
+    The bench's own measurement (:func:`sim.studies.bench_moving.sweep_summary`), with the bend
+    side fixed for ``bezier`` (the bench runs default options).
     """
     from bezier_ik import SOLVERS
 
     options = {"side": "left"} if solver_name == "bezier" else {}
-    solver = SOLVERS[solver_name]
-    jumps, inner, tips, links, reached, worst_at = [], [], [], [], [], ("", 0.0, 0.0)
-    curves: dict[str, int] = {}
-    total = math.fsum(chain.lengths)
-    for label, targets in sweep_paths(chain, step=step, seed=seed):
-        out = track(solver, chain.start(), targets, **options)
-        j = joint_jumps(out["poses"])
-        if j.size and j.max() > worst_at[1]:
-            k = int(np.argmax(j))
-            dist = float(np.hypot(*(targets[k + 1] - np.array(chain.base))))
-            worst_at = (label, float(j.max()), dist)
-        inner.append(j[~edge_steps(chain, targets, step)])
-        jumps.append(j)
-        tips.append(out["tip"] / total)
-        links.append(out["link"] / total)
-        reached.append(out["reached"])
-        for name in out["curve"]:
-            curves[name] = curves.get(name, 0) + 1
-    j = np.concatenate(jumps)
-    return {
-        "worst": float(j.max()),
-        "inner": float(np.concatenate(inner).max()),
-        "p99": float(np.percentile(j, 99)),
-        "median": float(np.median(j)),
-        "tip": float(np.max(np.concatenate(tips))),
-        "link": float(np.max(np.concatenate(links))),
-        "reached": float(np.mean(np.concatenate(reached))),
-        "frames": int(sum(len(r) for r in reached)),
-        "worst_at": worst_at,
-        "curves": curves,
-    }
+    solver = functools.partial(SOLVERS[solver_name], **options)
+    plan = SweepPlan(FULL.chains, step, FULL.radials, FULL.circles)
+    return sweep_summary(solver, chain, plan, seed, lambda n: None)
 
 
-def paper_deviation(chain: Chain, *, step: float = STEP, seed: int = 0) -> dict:
+def paper_deviation(chain: SweepChain, *, step: float = STEP, seed: int = 0) -> dict:
     """How far the pose is from the paper's quadratic pose, where that curve holds the chain.
 
     Along the radial paths of :func:`sweep_paths`, every frame where the paper's search (P1
@@ -256,9 +96,8 @@ def paper_deviation(chain: Chain, *, step: float = STEP, seed: int = 0) -> dict:
 
     total = math.fsum(chain.lengths)
     held, same, diffs = 0, 0, []
-    for label, targets in sweep_paths(chain, step=step, seed=seed):
-        if not label.startswith("radial"):
-            continue
+    paths = sweep_paths(chain, step=step, seed=seed, radials=FULL.radials, circles=())
+    for _, targets in paths:
         for target in targets:
             problem = make_problem(chain.start(), target)
             if problem.distance >= total * (1 - 1e-12):
@@ -322,7 +161,7 @@ def paper_radial_angles(step: float = STEP) -> dict[str, list]:
     from bezier_ik import solve
 
     targets = radial_sweep(chain, 0.0, step=step)
-    out = track(solve, chain.start(), targets, side="left")
+    out = track(functools.partial(solve, side="left"), chain.start(), targets)
     return {
         "distance": np.hypot(*targets.T).tolist(),
         "angles": np.degrees(joint_angles(out["poses"])).tolist(),
@@ -348,20 +187,21 @@ def _worker(args: argparse.Namespace) -> int:
 
 
 def _child(baseline: str, mode: str, args: argparse.Namespace) -> dict:
-    env = dict(os.environ, PYTHONPATH=baseline)
+    """Run this script's worker on the solver library in ``baseline`` (JSON back).
+
+    Only ``bezier_ik`` comes from the baseline (a folder holding a link to it goes first on
+    ``PYTHONPATH``); the sweeps and the measurement are this tree's, so both sides are measured
+    the same way even when the baseline predates them.
+    """
     cmd = [
-        sys.executable,
-        __file__,
-        "--worker",
-        mode,
-        "--n",
-        str(args.n),
-        "--seed",
-        str(args.seed),
-        "--step",
-        str(args.step),
-    ]
-    done = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
+        sys.executable, __file__, "--worker", mode, "--n", str(args.n), "--seed",
+        str(args.seed), "--step", str(args.step),
+    ]  # fmt: skip
+    with tempfile.TemporaryDirectory() as shim:
+        os.symlink(os.path.join(os.path.abspath(baseline), "bezier_ik"), f"{shim}/bezier_ik")
+        root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join([shim, root]))
+        done = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
     return json.loads(done.stdout)
 
 
@@ -433,7 +273,7 @@ def main() -> int:
         for s in solvers:
             rows.append((s, sweep_chain(chain, s, step=args.step, seed=args.seed)))
         for name, r in rows:
-            label, _, dist = r["worst_at"]
+            label, dist = r["worst_at"]["path"], r["worst_at"]["distance"]
             fams = ", ".join(f"{k} {v}" for k, v in sorted(r["curves"].items()))
             print(
                 f"| {chain.name} | {name} | {r['frames']} | {r['worst']:.2f} | {r['inner']:.2f} "
