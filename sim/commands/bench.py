@@ -33,7 +33,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--quick",
         action="store_true",
-        help="short run: 20 problems per set, 60 moving steps (default: off)",
+        help="short run: 20 problems per set, moving-target sweeps on two chains at step 0.04, "
+        "a smaller batch section (default: off)",
     )
     add_common_options(parser, out="out/bench", seed="the problem sets")
 
