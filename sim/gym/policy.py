@@ -154,8 +154,10 @@ class SolverPolicy:
             info: The environment's latest info (from ``reset`` or ``step``).
 
         Returns:
-            Joint-angle setpoints (n,) float32 [rad]; may lie outside the action space when the
-            solver's pose needs a joint beyond its range (the env reports ``out_of_range``).
+            Joint-angle setpoints (n,) float32 [rad]: within the joint limits given to the
+            solver for a pose it says is REACHED; outside the action space only with
+            ``joint_limits=None`` or a solver that ignores them (the env then reports
+            ``out_of_range``).
 
         Raises:
             KeyError: ``info`` lacks ``chain`` or ``target``.
