@@ -71,12 +71,13 @@ class SweepPlan:
 
 PLANS = {
     "full": SweepPlan(tuple(c.name for c in SWEEP_CHAINS), SWEEP_STEP, 4, (0.15, 0.4, 0.65, 0.9)),
-    "quick": SweepPlan(QUICK_SWEEP_CHAINS, 0.04, 2, (0.4, 0.9)),
+    "quick": SweepPlan(QUICK_SWEEP_CHAINS, 0.04, 2, (0.4,)),
     "paper-radial": SweepPlan(("paper",), 0.02, 2, ()),
     "paper-radial-coarse": SweepPlan(("paper",), 0.1, 2, ()),
 }
 """The sweep plans: every chain at :data:`sim.problems.SWEEP_STEP` (about 92 000 frames per
-solver), a short run (about 2 400), the paper arm's two radial lines (500) and coarser (100)."""
+solver), a short run (two chains, two radial lines and one circle each at step 0.04: about
+1 100), the paper arm's two radial lines (500) and coarser (100)."""
 
 REDUCED = {
     "mink": (("quick", "paper-radial-coarse"), "a QP per step, about 4 ms per tracked solve"),
