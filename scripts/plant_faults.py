@@ -12,8 +12,9 @@ update the snippet) and not counted.
 Run: .venv/bin/python scripts/plant_faults.py [--only N,M|TEXT] [--jobs J] [--timeout S]
                                              [--list] [--natural-order] [-- PYTEST ARGS]
 
-By default every test file runs, those that import ``sim`` first (the whole suite either way;
-a fault is caught sooner); ``-- tests/test_env.py`` runs only that file.
+By default every test file runs, those that name the faulted module first, then those that
+import ``sim`` (the whole suite either way; a fault is caught sooner); ``-- tests/test_env.py``
+runs only that file. ``--list`` lists the faults and marks the stale ones (nothing runs).
 
 Prints one markdown row per fault (caught / survived / timeout, and the first failing test),
 then the catch rate over the faults that applied. Exit status 0, or 2 when the unmodified copy
@@ -79,7 +80,7 @@ def load_faults(path: Path = FAULTS_FILE) -> tuple[Fault, ...]:
             header, block = (file.strip(), description.strip()), {"-": [], "+": []}
         elif line[:1] in ("-", "+") and block is not None:
             block[line[0]].append(line[1:])
-        elif line.strip() and not (line.startswith("#") and block is None):
+        elif line.strip() and not line.startswith("#"):
             raise ValueError(f"{path.name}:{number}: expected '-', '+' or '== ...', got {line!r}")
     close()
     return tuple(faults)
@@ -153,6 +154,14 @@ def _harness_first(tree: Path) -> list[str]:
     return [str(f.relative_to(tree)) for f in uses_sim + rest]
 
 
+def _nearest_first(tree: Path, files: list[str], fault: Fault) -> list[str]:
+    """``files`` with those that name the fault's module first (the same suite, sooner)."""
+    stem = Path(fault.file).stem
+    word = re.compile(rf"\b{re.escape(stem)}\b")
+    near = [f for f in files if word.search((tree / f).read_text(encoding="utf-8"))]
+    return near + [f for f in files if f not in near]
+
+
 def _first_failure(output: str) -> str:
     for line in output.splitlines():
         match = re.match(r"(FAILED|ERROR) (\S+)", line)
@@ -177,18 +186,30 @@ def _check_imports(tree: Path) -> None:
         sys.exit(f"plant_faults: the copy is not what Python imports: {done.stdout}{done.stderr}")
 
 
-def _plant(tree: Path, index: int, fault: Fault, args: argparse.Namespace) -> Outcome:
+def _stale(tree: Path, fault: Fault) -> str:
+    """Why ``fault`` cannot be planted in ``tree`` (``""`` when it can)."""
     path = tree / fault.file
     if not path.is_file():
-        return Outcome(index, fault, "stale", "file not found")
+        return "file not found"
+    found = path.read_text(encoding="utf-8").count(fault.original)
+    return "" if found == 1 else f"original snippet found {found} times"
+
+
+def _applies(tree: Path, fault: Fault) -> bool:
+    return not _stale(tree, fault)
+
+
+def _plant(tree: Path, index: int, fault: Fault, args: argparse.Namespace) -> Outcome:
+    why = _stale(tree, fault)
+    if why:
+        return Outcome(index, fault, "stale", why)
+    path = tree / fault.file
     text = path.read_text(encoding="utf-8")
-    found = text.count(fault.original)
-    if found != 1:
-        return Outcome(index, fault, "stale", f"original snippet found {found} times")
     path.write_text(text.replace(fault.original, fault.planted), encoding="utf-8")
     tic = time.perf_counter()
+    tests = _nearest_first(tree, args.pytest, fault) if args.reorder else args.pytest
     try:
-        code, output = _run(tree, args.pytest, args.timeout)
+        code, output = _run(tree, tests, args.timeout)
     finally:
         path.write_text(text, encoding="utf-8")
     seconds = time.perf_counter() - tic
@@ -227,7 +248,8 @@ def main() -> int:
     chosen = _select(args.only)
     if args.list:
         for i in chosen:
-            print(f"{i:3d}  {FAULTS[i].file}: {FAULTS[i].description}")
+            mark = "" if _applies(ROOT, FAULTS[i]) else "  [stale]"
+            print(f"{i:3d}  {FAULTS[i].file}: {FAULTS[i].description}{mark}")
         return 0
 
     with tempfile.TemporaryDirectory(prefix="plant-faults-") as scratch:
@@ -238,6 +260,9 @@ def main() -> int:
             trees.put(tree)
         first = trees.queue[0]
         _check_imports(first)
+        # Given pytest arguments run as given; the default suite runs, per fault, the test
+        # files that name its module first.
+        args.reorder = not args.pytest and not args.natural_order
         if not args.pytest:
             args.pytest = ["tests"] if args.natural_order else _harness_first(first)
         shown = " ".join(args.pytest) if len(args.pytest) < 6 else f"{len(args.pytest)} test files"
@@ -277,6 +302,11 @@ def main() -> int:
         f"caught {len(caught)} of {len(counted)} planted faults ({rate:.0f} %)"
         + (f"; {stale} stale (snippet not found, not counted)" if stale else "")
     )
+    for prefix in ("blind:", "blind2:"):
+        group = [o for o in counted if o.fault.description.startswith(prefix)]
+        if group:
+            hit = sum(o.result in ("caught", "timeout") for o in group)
+            print(f"  of them {prefix[:-1]}: caught {hit} of {len(group)}")
     survivors = [o for o in counted if o.result == "survived"]
     for o in survivors:
         print(f"survived: #{o.index} {o.fault.file}: {o.fault.description}")
