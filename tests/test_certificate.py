@@ -54,6 +54,52 @@ def test_a_certified_segment_keeps_its_floor_at_every_dense_sample():
     assert certified > 20 and refused > 20  # both answers occur: the test exercises both
 
 
+def test_certify_stops_at_its_effort_budget_without_a_proof():
+    rng = np.random.default_rng(3)
+    while True:  # a seeded segment that takes many evaluations to prove
+        a = rng.uniform(-1.2, 1.2, 5)
+        b = a + rng.uniform(-0.6, 0.6, 5)
+        unlimited = _checker()
+        if unlimited.certify(a, b, 0.01) and unlimited.checks >= 40:
+            break
+    budget = unlimited.checks // 2
+    limited = _checker()
+    assert not limited.certify(a, b, 0.01, budget=budget)
+    assert limited.checks <= budget
+    enough = _checker()
+    assert enough.certify(a, b, 0.01, budget=unlimited.checks)
+
+
+class _Dip(PathChecker):
+    """One unit link whose clearance is a V-shaped dip at ``q0``, as steep as certify allows.
+
+    On the segment 0 -> 1 the certificate assumes a Lipschitz constant of 2 (twice the reach
+    of the one joint); the dip's slope is up to that, so every dip below the floor between two
+    samples is exactly what the bound must not prove away.
+    """
+
+    def __init__(self, q0: float, bottom: float, slope: float, top: float) -> None:
+        super().__init__(np.ones(1), (0.0, 0.0), (), 0.0)
+        self.dip = (q0, bottom, slope, top)
+
+    def clearances(self, angles):
+        q = np.atleast_2d(np.asarray(angles, dtype=float))[:, 0]
+        self.checks += len(q)
+        q0, bottom, slope, top = self.dip
+        return np.minimum(top, bottom + slope * np.abs(q - q0))
+
+
+def test_certify_never_proves_a_segment_whose_clearance_dips_below_the_floor():
+    rng = np.random.default_rng(0)
+    a, b = np.zeros(1), np.ones(1)
+    for _ in range(300):
+        q0, slope, top = rng.uniform(0.05, 0.95), rng.uniform(1.0, 2.0), rng.uniform(0.1, 2.0)
+        depth = rng.uniform(1e-4, 0.05)
+        assert not _Dip(q0, -depth, slope, top).certify(a, b, 0.0), (q0, depth, slope, top)
+        # The same dip kept above the floor is proved (the bound does not refuse everything).
+        assert _Dip(q0, depth, slope, top).certify(a, b, 0.0), (q0, depth, slope, top)
+
+
 def test_a_segment_through_an_obstacle_is_not_certified():
     checker = _checker()
     # Straight up, then swung right through the disc at (1.2, 3.5).
@@ -75,6 +121,28 @@ def test_clearances_match_the_solver_librarys_geometry_and_report_limits():
         assert gap <= obstacle_gap + 1e-12
     outside = np.array([[2.0, 0, 0, 0, 0]])  # base beyond +-100 deg
     assert checker.clearances(outside)[0] == -math.inf
+
+
+def test_batches_and_single_configurations_give_the_same_gaps_folded_arms_included():
+    """The numpy batch path and the Python-float path are one geometry, self gaps included."""
+    from bezier_ik.obstacles import _segment_distance
+
+    checker = _checker()
+    rng = np.random.default_rng(5)
+    q = rng.uniform(-2.8, 2.8, (300, 5))  # folded arms: their own links are often closest
+    batch = checker.clearances(q)
+    single = np.array([checker.clearance(row) for row in q])
+    np.testing.assert_allclose(batch, single, rtol=0, atol=1e-12)
+    decided_by_self = 0
+    for row, gap in zip(checker.positions(q), batch, strict=True):
+        self_gap = min(
+            _segment_distance(*row[i], *row[i + 1], *row[j], *row[j + 1]) - 2 * RADIUS
+            for i in range(5)
+            for j in range(i + 2, 5)
+        )
+        assert gap <= self_gap + 1e-12
+        decided_by_self += gap == pytest.approx(self_gap, abs=1e-12)
+    assert decided_by_self > 30  # the self gap is what the comparison above is about
 
 
 def test_the_nearest_path_configuration_is_exact_on_every_segment():

@@ -68,6 +68,15 @@ def test_a_rendered_clip_has_the_hold_frames(reached, tmp_path):
     assert count >= len(rf.frame_times(reached.times, 10)) + 10
 
 
+def test_a_rendered_clip_holds_the_final_pose_as_long_as_asked(reached, tmp_path):
+    import imageio.v3 as iio
+
+    path = clips.render_trial(reached, tmp_path / "c.mp4", fps=10, width=W, height=H, hold=0.3)
+    count = iio.imread(path, index=None).shape[0]
+    assert count == len(rf.frame_times(reached.times, 10, 0.3))
+    assert count == len(rf.frame_times(reached.times, 10)) + 3
+
+
 def test_the_caption_says_solver_target_status_outcome_error_and_time(reached):
     first, second = caption.trial_lines(reached)
     assert first == "bezier  target (2, 4)"

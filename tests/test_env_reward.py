@@ -10,7 +10,6 @@ import gymnasium
 import numpy as np
 import pytest
 
-from bezier_ik import SOLVERS
 from sim.gym.baselines import CrashIntoFloor, HoldStill, rollout
 from sim.gym.env import PlanarArmReachEnv
 from sim.gym.policy import SolverPolicy
@@ -27,7 +26,6 @@ def env():
     environment.close()
 
 
-@pytest.mark.skipif("bezier" not in SOLVERS, reason="'bezier' is not in SOLVERS")
 def test_crash_scores_below_holding_still_below_the_plan_policy_on_seeded_episodes(env):
     crash, hold, plan = (
         CrashIntoFloor(env.action_space.high),
@@ -139,7 +137,25 @@ def test_an_episode_longer_than_the_horizon_warns_once():
     environment.close()
 
 
-@pytest.mark.skipif("bezier" not in SOLVERS, reason="'bezier' is not in SOLVERS")
+def test_the_horizon_warning_comes_at_the_first_step_past_it_counted_per_episode():
+    import warnings
+
+    reward = Reward(weights=(1.0, 0.01, 10.0), horizon=3, reach=5.0, base=(0, 0), box=[(-1, 1)])
+
+    def horizon_warnings(steps):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            for _ in range(steps):
+                reward.step(0.0, False, reward.clamp([0.0]))
+        return [w for w in caught if "horizon=3" in str(w.message)]
+
+    for _ in range(2):  # an episode of exactly the horizon, twice: the count starts anew
+        reward.start((1.0, 1.0), [0.0])
+        assert horizon_warnings(3) == []
+    assert len(horizon_warnings(1)) == 1  # the fourth step of this episode
+    assert horizon_warnings(3) == []  # once per env
+
+
 def test_reward_threshold_lies_between_holding_still_and_the_plan_policy(env):
     threshold = gymnasium.spec(sim.ENV_ID).reward_threshold
     assert threshold == sim.gym.REWARD_THRESHOLD

@@ -73,6 +73,17 @@ def test_files_committed_one_by_one_never_mix_with_the_previous_run(tmp_path):
     assert [p.name for p in clips.committed] == ["00_x.gif", "01_y.gif"]
 
 
+def test_a_run_committing_the_previous_runs_names_one_by_one_keeps_all_it_wrote(tmp_path):
+    _run(tmp_path, "00_a.mp4", "01_b.mp4", "02_c.mp4", kind="render")
+    clips = OutputSet(tmp_path, "render")
+    for name in ("00_a.mp4", "01_b.mp4"):
+        write_text(clips.stage(name), f"{name} of the new run\n")
+        clips.commit()
+    # Only the first commit clears the previous run's files; later ones keep this run's.
+    assert _names(tmp_path) == [".bezier-ik-render.json", "00_a.mp4", "01_b.mp4"]
+    assert (tmp_path / "00_a.mp4").read_text() == "00_a.mp4 of the new run\n"
+
+
 def test_two_kinds_of_output_share_a_folder_without_touching_each_other(tmp_path):
     _run(tmp_path, "bench.md", kind="bench")
     _run(tmp_path, "compare.md", kind="compare")

@@ -146,6 +146,34 @@ def test_rollout_and_accept_log_the_same_events_as_stepping(arm):
     assert a[2] == b[2]
 
 
+def test_a_pair_seen_again_after_a_quiet_period_is_a_new_event():
+    """An event ends at the first period nothing is near, even when no pair is a candidate.
+
+    With no near-miss gap the floor bound is exact, so the period after a floor contact ends
+    is quiet (no candidate at all): the event must close there, not merge with the next touch.
+    """
+
+    def floor_events(advance):
+        arm = Arm(build_scene(CHAIN, extend=add_trial_sensors), near_gap=0.0)
+        arm.reset()
+        advance(arm)
+        return [c for c in arm.events() if c.geoms == ("link5", "floor")]
+
+    down = [[-1.7, 0.0, 0.0, 0.0, 0.0]]
+    setpoints = np.array(down * 30 + [[0.0] * 5] * 30 + down * 30)
+
+    def stepping(arm):
+        for q in setpoints:
+            arm.set_setpoints(q)
+            arm.step(5)
+
+    stepped = floor_events(stepping)
+    rolled = floor_events(lambda arm: arm.accept(arm.rollout(setpoints, 5)))
+    # The tip lands, bounces off, lands again, leaves; and lands once more after the lift.
+    assert len(stepped) == 3 and stepped[0].time + stepped[0].duration < stepped[1].time
+    assert rolled == stepped
+
+
 def test_a_stretch_taken_in_part_leaves_the_arm_at_that_period(arm):
     arm.reset()
     stretch = arm.rollout(np.full((10, 5), 0.3), 5)
