@@ -7,7 +7,8 @@ git tracks or would track, as they are now in the working tree) is copied once t
 folder; there every fault is applied alone, ``pytest -x -q`` runs with that copy first on the
 import path, and the file is restored. Nothing in the checkout is touched. A fault whose
 original snippet is no longer found exactly once is reported as ``stale`` (the code moved on:
-update the snippet) and not counted.
+update the snippet) and not counted; so is one whose planted file does not compile (any import
+would fail: that says nothing about the tests).
 
 Run: .venv/bin/python scripts/plant_faults.py [--only N,M|TEXT] [--jobs J] [--timeout S]
                                              [--list] [--natural-order] [-- PYTEST ARGS]
@@ -205,7 +206,13 @@ def _plant(tree: Path, index: int, fault: Fault, args: argparse.Namespace) -> Ou
         return Outcome(index, fault, "stale", why)
     path = tree / fault.file
     text = path.read_text(encoding="utf-8")
-    path.write_text(text.replace(fault.original, fault.planted), encoding="utf-8")
+    planted = text.replace(fault.original, fault.planted)
+    if path.suffix == ".py":
+        try:  # a fault that does not compile would be "caught" by any import: not a result
+            compile(planted, fault.file, "exec")
+        except SyntaxError as exc:
+            return Outcome(index, fault, "stale", f"planted text does not compile ({exc.msg})")
+    path.write_text(planted, encoding="utf-8")
     tic = time.perf_counter()
     tests = _nearest_first(tree, args.pytest, fault) if args.reorder else args.pytest
     try:
@@ -245,6 +252,9 @@ def main() -> int:
     )
     parser.add_argument("pytest", nargs="*", help="pytest arguments (default: every test file)")
     args = parser.parse_args()
+    # A shell starts background jobs with Ctrl-C ignored, and children inherit that: the
+    # suite's Ctrl-C tests would fail. Python's own handler is reset to the default at exec.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     chosen = _select(args.only)
     if args.list:
         for i in chosen:
@@ -270,9 +280,15 @@ def main() -> int:
         tic = time.perf_counter()
         code, output = _run(first, args.pytest, args.timeout)
         if code != 0:
-            print(output[-4000:])
-            print("plant_faults: the unmodified copy does not pass; no fault result would count")
-            return 2
+            # Once more: a test that failed only once is flaky, and is named so that its catches
+            # in the table below can be judged (a fault it "caught" may not be a catch).
+            flaky = _first_failure(output)
+            code, output = _run(first, args.pytest, args.timeout)
+            if code != 0:
+                print(output[-4000:])
+                print("plant_faults: the unmodified copy does not pass; no fault result counts")
+                return 2
+            print(f"plant_faults: baseline: {flaky} failed once, then passed (flaky)")
         print(f"plant_faults: baseline passed in {time.perf_counter() - tic:.0f} s")
 
         def one(i: int) -> Outcome:
