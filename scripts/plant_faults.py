@@ -7,13 +7,15 @@ git tracks or would track, as they are now in the working tree) is copied once t
 folder; there every fault is applied alone, ``pytest -x -q`` runs with that copy first on the
 import path, and the file is restored. Nothing in the checkout is touched. A fault whose
 original snippet is no longer found exactly once is reported as ``stale`` (the code moved on:
-update the snippet) and not counted.
+update the snippet) and not counted; so is one whose planted file does not compile (any import
+would fail: that says nothing about the tests).
 
 Run: .venv/bin/python scripts/plant_faults.py [--only N,M|TEXT] [--jobs J] [--timeout S]
                                              [--list] [--natural-order] [-- PYTEST ARGS]
 
-By default every test file runs, those that import ``sim`` first (the whole suite either way;
-a fault is caught sooner); ``-- tests/test_env.py`` runs only that file.
+By default every test file runs, those that name the faulted module first, then those that
+import ``sim`` (the whole suite either way; a fault is caught sooner); ``-- tests/test_env.py``
+runs only that file. ``--list`` lists the faults and marks the stale ones (nothing runs).
 
 Prints one markdown row per fault (caught / survived / timeout, and the first failing test),
 then the catch rate over the faults that applied. Exit status 0, or 2 when the unmodified copy
@@ -79,7 +81,7 @@ def load_faults(path: Path = FAULTS_FILE) -> tuple[Fault, ...]:
             header, block = (file.strip(), description.strip()), {"-": [], "+": []}
         elif line[:1] in ("-", "+") and block is not None:
             block[line[0]].append(line[1:])
-        elif line.strip() and not (line.startswith("#") and block is None):
+        elif line.strip() and not line.startswith("#"):
             raise ValueError(f"{path.name}:{number}: expected '-', '+' or '== ...', got {line!r}")
     close()
     return tuple(faults)
@@ -153,6 +155,14 @@ def _harness_first(tree: Path) -> list[str]:
     return [str(f.relative_to(tree)) for f in uses_sim + rest]
 
 
+def _nearest_first(tree: Path, files: list[str], fault: Fault) -> list[str]:
+    """``files`` with those that name the fault's module first (the same suite, sooner)."""
+    stem = Path(fault.file).stem
+    word = re.compile(rf"\b{re.escape(stem)}\b")
+    near = [f for f in files if word.search((tree / f).read_text(encoding="utf-8"))]
+    return near + [f for f in files if f not in near]
+
+
 def _first_failure(output: str) -> str:
     for line in output.splitlines():
         match = re.match(r"(FAILED|ERROR) (\S+)", line)
@@ -177,18 +187,36 @@ def _check_imports(tree: Path) -> None:
         sys.exit(f"plant_faults: the copy is not what Python imports: {done.stdout}{done.stderr}")
 
 
-def _plant(tree: Path, index: int, fault: Fault, args: argparse.Namespace) -> Outcome:
+def _stale(tree: Path, fault: Fault) -> str:
+    """Why ``fault`` cannot be planted in ``tree`` (``""`` when it can)."""
     path = tree / fault.file
     if not path.is_file():
-        return Outcome(index, fault, "stale", "file not found")
+        return "file not found"
+    found = path.read_text(encoding="utf-8").count(fault.original)
+    return "" if found == 1 else f"original snippet found {found} times"
+
+
+def _applies(tree: Path, fault: Fault) -> bool:
+    return not _stale(tree, fault)
+
+
+def _plant(tree: Path, index: int, fault: Fault, args: argparse.Namespace) -> Outcome:
+    why = _stale(tree, fault)
+    if why:
+        return Outcome(index, fault, "stale", why)
+    path = tree / fault.file
     text = path.read_text(encoding="utf-8")
-    found = text.count(fault.original)
-    if found != 1:
-        return Outcome(index, fault, "stale", f"original snippet found {found} times")
-    path.write_text(text.replace(fault.original, fault.planted), encoding="utf-8")
+    planted = text.replace(fault.original, fault.planted)
+    if path.suffix == ".py":
+        try:  # a fault that does not compile would be "caught" by any import: not a result
+            compile(planted, fault.file, "exec")
+        except SyntaxError as exc:
+            return Outcome(index, fault, "stale", f"planted text does not compile ({exc.msg})")
+    path.write_text(planted, encoding="utf-8")
     tic = time.perf_counter()
+    tests = _nearest_first(tree, args.pytest, fault) if args.reorder else args.pytest
     try:
-        code, output = _run(tree, args.pytest, args.timeout)
+        code, output = _run(tree, tests, args.timeout)
     finally:
         path.write_text(text, encoding="utf-8")
     seconds = time.perf_counter() - tic
@@ -224,10 +252,14 @@ def main() -> int:
     )
     parser.add_argument("pytest", nargs="*", help="pytest arguments (default: every test file)")
     args = parser.parse_args()
+    # A shell starts background jobs with Ctrl-C ignored, and children inherit that: the
+    # suite's Ctrl-C tests would fail. Python's own handler is reset to the default at exec.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     chosen = _select(args.only)
     if args.list:
         for i in chosen:
-            print(f"{i:3d}  {FAULTS[i].file}: {FAULTS[i].description}")
+            mark = "" if _applies(ROOT, FAULTS[i]) else "  [stale]"
+            print(f"{i:3d}  {FAULTS[i].file}: {FAULTS[i].description}{mark}")
         return 0
 
     with tempfile.TemporaryDirectory(prefix="plant-faults-") as scratch:
@@ -238,6 +270,9 @@ def main() -> int:
             trees.put(tree)
         first = trees.queue[0]
         _check_imports(first)
+        # Given pytest arguments run as given; the default suite runs, per fault, the test
+        # files that name its module first.
+        args.reorder = not args.pytest and not args.natural_order
         if not args.pytest:
             args.pytest = ["tests"] if args.natural_order else _harness_first(first)
         shown = " ".join(args.pytest) if len(args.pytest) < 6 else f"{len(args.pytest)} test files"
@@ -245,9 +280,15 @@ def main() -> int:
         tic = time.perf_counter()
         code, output = _run(first, args.pytest, args.timeout)
         if code != 0:
-            print(output[-4000:])
-            print("plant_faults: the unmodified copy does not pass; no fault result would count")
-            return 2
+            # Once more: a test that failed only once is flaky, and is named so that its catches
+            # in the table below can be judged (a fault it "caught" may not be a catch).
+            flaky = _first_failure(output)
+            code, output = _run(first, args.pytest, args.timeout)
+            if code != 0:
+                print(output[-4000:])
+                print("plant_faults: the unmodified copy does not pass; no fault result counts")
+                return 2
+            print(f"plant_faults: baseline: {flaky} failed once, then passed (flaky)")
         print(f"plant_faults: baseline passed in {time.perf_counter() - tic:.0f} s")
 
         def one(i: int) -> Outcome:
@@ -277,6 +318,11 @@ def main() -> int:
         f"caught {len(caught)} of {len(counted)} planted faults ({rate:.0f} %)"
         + (f"; {stale} stale (snippet not found, not counted)" if stale else "")
     )
+    for prefix in ("blind:", "blind2:"):
+        group = [o for o in counted if o.fault.description.startswith(prefix)]
+        if group:
+            hit = sum(o.result in ("caught", "timeout") for o in group)
+            print(f"  of them {prefix[:-1]}: caught {hit} of {len(group)}")
     survivors = [o for o in counted if o.result == "survived"]
     for o in survivors:
         print(f"survived: #{o.index} {o.fault.file}: {o.fault.description}")
