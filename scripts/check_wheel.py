@@ -141,15 +141,22 @@ def interrupt_trials(work: Path, env: dict[str, str], bin_dir: Path) -> str:
     cmd = [str(bin_dir / "bezier-ik"), "trials", "--targets", f"random:{total}", "--processes",
            "2", "--out", str(out)]  # fmt: skip
     log = work / "interrupted.stderr"  # a file, not a pipe: the progress bar cannot fill it
+    # A background job runs with SIGINT ignored and a child inherits that; a handled signal is
+    # reset at exec, so the run gets Ctrl-C as a terminal's foreground job does.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     with log.open("w") as stderr:
-        proc = subprocess.Popen(cmd, cwd=work, env=env, stdout=subprocess.DEVNULL, stderr=stderr,
-                                text=True, start_new_session=True)  # fmt: skip
+        try:
+            proc = subprocess.Popen(cmd, cwd=work, env=env, stdout=subprocess.DEVNULL,
+                                    stderr=stderr, text=True, start_new_session=True)  # fmt: skip
+        finally:
+            signal.signal(signal.SIGINT, previous)
         wait_for_rows(out / "trials.jsonl", proc, rows=20, timeout=120.0)
         os.killpg(proc.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole process group
         proc.wait(timeout=60)
     err = log.read_text()
     lines = err.strip().splitlines()
-    if proc.returncode != 130 or "Traceback" in err or "SpawnPoolWorker" in err:
+    noise = ("Traceback", "SpawnPoolWorker", "Exception ignored")
+    if proc.returncode != 130 or any(word in err for word in noise):
         raise RuntimeError(f"exit {proc.returncode}, stderr tail {lines[-5:]!r}")
     if "interrupted" not in lines[-1]:
         raise RuntimeError(f"last line {lines[-1]!r} does not say interrupted")

@@ -180,28 +180,53 @@ def test_ctrl_c_prints_the_commands_summary_and_exits_130(monkeypatch, capsys, t
     assert line == f"bezier-ik render: interrupted; 1 clip(s) finished in {tmp_path}"
 
 
+def _group_alive(pgid: int) -> bool:
+    try:
+        os.killpg(pgid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
 def test_ctrl_c_while_the_trials_run_stops_the_workers_quietly(tmp_path):
     out, total = tmp_path / "out", 100_000  # more than any machine finishes before the interrupt
     log = tmp_path / "stderr"  # a file, not a pipe: the progress bar cannot fill it
+    # A shell's background job runs with SIGINT ignored, and a child inherits that; a handled
+    # signal is reset to the default at exec: the run gets Ctrl-C as a foreground job does.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     with log.open("wb") as stderr:
-        proc = subprocess.Popen(
-            [*CLI, "trials", "--targets", f"random:{total}", "--processes", "2", "--out", str(out)],
-            stdout=subprocess.DEVNULL,
-            stderr=stderr,
-            start_new_session=True,
-        )
-        # Wait for finished rows: the pool is up and the workers are mid-trial.
-        stream, deadline = out / "trials.jsonl", time.monotonic() + 120
-        while time.monotonic() < deadline and proc.poll() is None:
-            if stream.exists() and stream.read_bytes().count(b"\n") >= 10:
-                break
-            time.sleep(0.1)
-        assert proc.poll() is None, log.read_text()
-        os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole group
-        proc.wait(timeout=60)
+        try:
+            proc = subprocess.Popen(
+                [*CLI, "trials", "--targets", f"random:{total}", "--processes", "2", "--out",
+                 str(out)],  # fmt: skip
+                stdout=subprocess.DEVNULL,
+                stderr=stderr,
+                start_new_session=True,
+            )
+        finally:
+            signal.signal(signal.SIGINT, previous)
+        try:
+            # Wait for finished rows: the pool is up and the workers are mid-trial.
+            stream, deadline = out / "trials.jsonl", time.monotonic() + 120
+            while time.monotonic() < deadline and proc.poll() is None:
+                if stream.exists() and stream.read_bytes().count(b"\n") >= 10:
+                    break
+                time.sleep(0.1)
+            assert proc.poll() is None, log.read_text()
+            os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole group
+            proc.wait(timeout=60)
+            # The workers went with the parent (the resource tracker follows within moments).
+            deadline = time.monotonic() + 30
+            while _group_alive(proc.pid) and time.monotonic() < deadline:
+                time.sleep(0.1)
+            assert not _group_alive(proc.pid), "worker processes outlived the interrupted run"
+        finally:
+            if _group_alive(proc.pid):
+                os.killpg(proc.pid, signal.SIGKILL)  # never leave a 100,000-trial run behind
     err = log.read_text()
     assert proc.returncode == 130, err
     assert "Traceback" not in err and "SpawnPoolWorker" not in err and "Process " not in err
+    assert "Exception ignored" not in err, err
     last = err.strip().splitlines()[-1]
     assert last.startswith("trials: interrupted: ") and "trials.jsonl" in last  # kept, and where
     kept = stream.read_text().splitlines()

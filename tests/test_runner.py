@@ -1,5 +1,6 @@
 """The process pool: results as they finish, raising items, workers that die; run_trials."""
 
+import multiprocessing
 import signal
 import threading
 import time
@@ -47,6 +48,15 @@ def test_ctrl_c_delivered_to_another_thread_still_stops_the_wait():
         timer.join()
     # An order, not a speed: the wait ended while both items still ran, not once they ended.
     assert yielded == [] and stopped < naps
+    assert multiprocessing.active_children() == []  # the workers of the running items ended
+
+
+def test_closing_a_pool_with_items_running_ends_their_workers():
+    with ProcessPool(2) as pool:
+        for _ in pool.imap(time.sleep, [0.0, 30.0, 30.0]):
+            break  # the caller stops early (as after a raising trial): two items still run
+        assert len(multiprocessing.active_children()) >= 2
+    assert multiprocessing.active_children() == []
 
 
 def test_a_worker_killed_by_its_item_loses_only_that_item_after_one_retry():

@@ -8,7 +8,8 @@ item in flight, and which one killed it is not known: those items are retried on
 in a fresh pool. One that kills its worker again, alone, is reported as died; the others go
 on. (So two items that each kill a worker once, in flight together, are both reported as died:
 the second one's own death comes on its retry.)
-Workers ignore SIGINT: on Ctrl-C only the parent stops, and it cancels what has not started.
+Workers ignore SIGINT: on Ctrl-C only the parent stops; it cancels what has not started and
+terminates the workers of what still runs.
 """
 
 from __future__ import annotations
@@ -65,6 +66,7 @@ class ProcessPool:
         self.processes = processes
         self.retries = retries
         self._pool: ProcessPoolExecutor | None = None
+        self._running: dict[Future[Any], int] = {}
 
     def _start(self) -> ProcessPoolExecutor:
         # Under "spawn" a worker process is started at a submit that finds none idle: submit
@@ -88,10 +90,26 @@ class ProcessPool:
         return self._pool
 
     def close(self) -> None:
-        """Stop the workers: cancel what has not started; running items end in the workers."""
-        if self._pool is not None:
-            self._pool.shutdown(wait=False, cancel_futures=True)
-            self._pool = None
+        """Stop the workers and wait for them: cancel what has not started, end what runs.
+
+        Items still running (after Ctrl-C, or when the caller stops early) end with their
+        workers, terminated: nobody reads their results, and a long trial would hold up the
+        exit. Waiting for the executor's thread before returning keeps its shutdown from
+        racing the interpreter's exit (CPython 3.11's ``_python_exit`` may write to that
+        thread's closed wakeup pipe, an ignored ``OSError`` traceback at exit, seen here after
+        a Ctrl-C under load).
+        """
+        pool, self._pool = self._pool, None
+        if pool is None:
+            return
+        if any(not future.done() for future in self._running):
+            terminate = getattr(pool, "terminate_workers", None)  # Python >= 3.14
+            if terminate is not None:
+                terminate()
+            else:
+                for process in list((getattr(pool, "_processes", None) or {}).values()):
+                    process.terminate()
+        pool.shutdown(wait=True, cancel_futures=True)
 
     def __enter__(self) -> ProcessPool:
         return self
@@ -119,6 +137,7 @@ class ProcessPool:
         suspects: deque[int] = deque()
         deaths = [0] * len(items)
         running: dict[Future[Any], int] = {}
+        self._running = running  # what close() finds still running
         pool = self._start()
         while pending or suspects or running:
             # After a death, the suspects run alone: a second death is then theirs alone.
