@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from .._files import atomic_path, write_text
 from ..records import jsonable
 
 __all__ = [
@@ -165,8 +166,7 @@ def keep_only(path: str | Path, ids: Iterable[str]) -> int:
     if not path.exists():
         return 0
     keep, seen, dropped = set(ids), set(), 0
-    tmp = path.with_name(f".{path.name}.tmp")
-    with tmp.open("wb") as out:
+    with atomic_path(path) as tmp, tmp.open("wb") as out:
         for line in _lines(path):
             tid = line.row["id"]
             if tid in keep and tid not in seen:
@@ -174,7 +174,6 @@ def keep_only(path: str | Path, ids: Iterable[str]) -> int:
                 out.write(_line(line.row))
             else:
                 dropped += 1
-    os.replace(tmp, path)
     return dropped
 
 
@@ -217,10 +216,7 @@ def write_manifest(out_dir: str | Path, sweep: Mapping[str, Any], ids: Iterable[
     """Write ``sweep.json`` atomically: the sweep's factors and its trial ids in order."""
     path = Path(out_dir) / MANIFEST
     payload = {"sweep": jsonable(sweep), "trials": list(ids)}
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(json.dumps(payload) + "\n", encoding="utf-8")
-    os.replace(tmp, path)
-    return path
+    return write_text(path, json.dumps(payload) + "\n")
 
 
 def read_manifest(out_dir: str | Path) -> dict[str, Any] | None:
