@@ -74,13 +74,17 @@ def run_bare(targets) -> dict:
         _, _, k = bare_fabrik(PAPER_JOINTS, target)
         times.append(time.perf_counter() - t0)
         iters.append(k)
+    return {**_timing(times, iters), "n": len(times)}
+
+
+def _timing(times: list[float], iters: list[int]) -> dict:
+    """Median / p95 / max of per-solve times [s] in µs, and the median iteration count."""
     t = np.array(times) * 1e6
     return {
         "median_us": float(np.median(t)),
         "p95_us": float(np.percentile(t, 95)),
         "max_us": float(t.max()),
         "iterations": float(np.median(iters)),
-        "n": len(t),
     }
 
 
@@ -95,12 +99,8 @@ def run(solver: Callable, targets, **options) -> dict:
         errors.append(result.error)
         drifts.append(result.link_error)
         reached += result.reached
-    t = np.array(times) * 1e6
     return {
-        "median_us": float(np.median(t)),
-        "p95_us": float(np.percentile(t, 95)),
-        "max_us": float(t.max()),
-        "iterations": float(np.median(iters)),
+        **_timing(times, iters),
         "worst_error": float(max(errors)),
         "worst_link": float(max(drifts)),
         "success": reached / len(times),
