@@ -21,6 +21,7 @@ __all__ = [
     "ClearanceFunction",
     "Floor",
     "Obstacle",
+    "as_link_radius",
     "as_obstacles",
     "clearance",
     "link_clearances",
@@ -244,6 +245,23 @@ def link_clearances(
     return out
 
 
+def as_link_radius(link_radius: object) -> float:
+    """The link capsules' radius as a float [link units], checked: finite and >= 0.
+
+    Raises:
+        InvalidObstacleError: Not a number (a bool is not one), not finite, or negative.
+    """
+    try:
+        radius = float(link_radius)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        radius = math.nan
+    if isinstance(link_radius, bool) or not math.isfinite(radius) or radius < 0:
+        raise InvalidObstacleError(
+            f"link_radius: expected a finite number >= 0, got {link_radius!r}", link_radius
+        )
+    return radius
+
+
 def clearance(
     joints: npt.ArrayLike, obstacles: Sequence[Obstacle], link_radius: float = 0.0
 ) -> float:
@@ -268,14 +286,7 @@ def clearance(
         raise InvalidChainError(
             f"joints: expected a finite (m, 2) array with m >= 2, got {joints!r}", joints
         )
-    try:
-        radius = float(link_radius)
-    except (TypeError, ValueError):
-        radius = math.nan
-    if isinstance(link_radius, bool) or not math.isfinite(radius) or radius < 0:
-        raise InvalidObstacleError(
-            f"link_radius: expected a finite number >= 0, got {link_radius!r}", link_radius
-        )
+    radius = as_link_radius(link_radius)
     items = as_obstacles(obstacles)
     if not items:
         return float("inf")

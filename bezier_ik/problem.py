@@ -19,9 +19,8 @@ import numpy.typing as npt
 
 from .admissible import Admissible, Measure
 from .chain import as_point, chain_and_lengths, max_link_error
-from .errors import InvalidObstacleError
 from .limits import JointLimits, as_base_angle, as_joint_limits
-from .obstacles import Obstacle, as_obstacles
+from .obstacles import Obstacle, as_link_radius, as_obstacles
 from .options import option, unknown_options
 from .result import IKResult, Status
 
@@ -142,16 +141,7 @@ def make_problem(
     chain, values = chain_and_lengths(joints)
     point = as_point(target)
     items = as_obstacles(obstacles)
-    try:
-        radius = float(link_radius)
-    except (TypeError, ValueError) as exc:
-        raise InvalidObstacleError(
-            f"link_radius: expected a number >= 0, got {link_radius!r}", link_radius
-        ) from exc
-    if not math.isfinite(radius) or radius < 0:
-        raise InvalidObstacleError(
-            f"link_radius: expected a finite number >= 0, got {link_radius!r}", link_radius
-        )
+    radius = as_link_radius(link_radius)
     lengths = np.array(values)
     for array in (chain, point, lengths):
         array.setflags(write=False)

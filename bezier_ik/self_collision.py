@@ -22,8 +22,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .chain import as_joints
-from .errors import InvalidObstacleError
-from .obstacles import segment_distances
+from .obstacles import as_link_radius, segment_distances
 
 __all__ = ["closest_pair", "self_clearance"]
 
@@ -151,12 +150,5 @@ def self_clearance(joints: npt.ArrayLike, link_radius: float = 0.0) -> float:
         InvalidObstacleError: Negative or non-finite ``link_radius``.
     """
     pose = as_joints(joints)
-    try:
-        radius = float(link_radius)
-    except (TypeError, ValueError):
-        radius = math.nan
-    if isinstance(link_radius, bool) or not math.isfinite(radius) or radius < 0:
-        raise InvalidObstacleError(
-            f"link_radius: expected a finite number >= 0, got {link_radius!r}", link_radius
-        )
+    radius = as_link_radius(link_radius)
     return closest_pair(pose.tolist())[0] - 2.0 * radius

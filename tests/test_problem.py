@@ -7,10 +7,12 @@ import math
 import numpy as np
 import pytest
 
-from bezier_ik import Capsule, Floor, InvalidOptionError, Status, solve
+from bezier_ik import Capsule, Floor, InvalidObstacleError, InvalidOptionError, Status, solve
 from bezier_ik.chain import stretched_pose
+from bezier_ik.obstacles import clearance
 from bezier_ik.problem import finish, make_problem, option, unknown_options
 from bezier_ik.scenes import PAPER_JOINTS
+from bezier_ik.self_collision import self_clearance
 
 
 def test_make_problem_measures_the_chain():
@@ -35,6 +37,19 @@ def test_make_problem_validates_obstacles_and_link_radius():
     problem = make_problem(PAPER_JOINTS, (3.0, 2.0), [Capsule.disc((1, 1), 0.1), Floor()], 0.05)
     assert len(problem.obstacles) == 2 and problem.link_radius == 0.05
     assert make_problem(PAPER_JOINTS, (3.0, 2.0), None).obstacles == ()
+
+
+@pytest.mark.parametrize("bad", [True, -0.1, math.nan, math.inf, "thick", None])
+def test_every_entry_point_refuses_the_same_bad_link_radius_the_same_way(bad):
+    pose = np.array(PAPER_JOINTS, dtype=float)
+    calls = (
+        lambda: make_problem(PAPER_JOINTS, (3.0, 2.0), (), bad),
+        lambda: clearance(pose, [Floor()], bad),
+        lambda: self_clearance(pose, bad),
+    )
+    for call in calls:
+        with pytest.raises(InvalidObstacleError, match="link_radius: expected a finite number"):
+            call()
 
 
 def test_unknown_options_name_the_option_and_list_the_valid_ones():
