@@ -28,6 +28,7 @@ import numpy.typing as npt
 from .. import _checks
 from .contacts import Contact, ContactLog
 from .index import SceneIndex
+from .limits import model_limits
 from .params import NEAR_MISS_GAP
 from .servo import Feedforward
 from .stretch import FULL_STATE, Roller, Stretch
@@ -94,6 +95,16 @@ class Arm:
     def near_gap(self) -> float:
         """Distance within which a link pair counts as a near miss [link units]."""
         return self.log.near_gap
+
+    @cached_property
+    def joint_limits(self) -> np.ndarray:
+        """The model's joint limits (n, 2) [rad], read only, made once.
+
+        See :func:`sim.pipeline.limits.model_limits`.
+        """
+        limits = model_limits(self.model)
+        limits.setflags(write=False)
+        return limits
 
     @cached_property
     def feedforward(self) -> Feedforward:

@@ -52,7 +52,6 @@ from bezier_ik.solvers import get_solver
 from .. import _checks
 from .arm import Arm
 from .index import as_capsules, set_obstacles, set_target
-from .limits import model_limits
 from .loop import (
     CONTROL_DT,
     SETTLE_HOLD,
@@ -211,12 +210,12 @@ def _schedule(
     start_angles = joint_angles(chain)
     # Paths keep within the model's ranges whatever limits the solver was given.
     checker = PathChecker(
-        link_lengths(chain), chain[0], scene, solver.link_radius, limits=model_limits(arm.model)
+        link_lengths(chain), chain[0], scene, solver.link_radius, limits=arm.joint_limits
     )
     if motion == "track":
         ik = solver(chain, chain[-1].copy())  # the moving target starts at the tip
         line = TipLine.at_speed(chain[-1], goal_point, TRACK_SPEED, MIN_MOVE_TIME)
-        return Track(line, solver, checker, ik, start_angles, Feedforward(arm.model))
+        return Track(line, solver, checker, ik, start_angles, arm.feedforward)
     ik = solver(chain, goal_point)
     goal = joint_angles(ik.joints)
     if motion == "step":
@@ -250,7 +249,7 @@ def _solver_limits(value: Any, named: bool, arm: Arm) -> np.ndarray | None:
                 "joint_limits: expected 'auto', 'model', None or one (low, high) pair per link "
                 f"[rad], got {value!r}"
             )
-        return model_limits(arm.model) if value == "model" or named else None
+        return arm.joint_limits if value == "model" or named else None
     if value is None:
         return None
     try:
