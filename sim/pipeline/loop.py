@@ -128,12 +128,11 @@ def simulate(arm: Arm, motion: Motion, record_hz: float, timeout: float) -> Reco
         observe = getattr(motion, "observe", None)
         if observe is not None:  # a motion that measures how the arm followed it
             observe(stretch.times[: end + 1] - clock.t0, stretch.qpos[: end + 1, : arm.n_joints])
-        for k in range(end + 1):
-            t = float(stretch.times[k]) - t0
-            if clock.record_due(t):
-                rec.times.append(t)
-                rec.frames.append(stretch.qpos[k, : arm.n_joints].copy())
-                rec.iks.append(motion.ik)
+        times = stretch.times[: end + 1] - t0
+        for k in clock.records_due(times):
+            rec.times.append(float(times[k]))
+            rec.frames.append(stretch.qpos[k, : arm.n_joints].copy())
+            rec.iks.append(motion.ik)
     rec.settled, rec.settle_time = rule.settled, rule.settle_time
     if rec.times[-1] < arm.time - t0 - 1e-9:
         rec.times.append(arm.time - t0)
@@ -161,6 +160,21 @@ class _Clock:
             self.next_record += self.record_dt
             return True
         return False
+
+    def records_due(self, times: np.ndarray) -> list[int]:
+        """Indices of the periods ending at ``times`` (K,) [s] at which a frame is due.
+
+        :meth:`record_due` of each time in turn (at most one frame per period, the next one
+        set after each), without a Python step per period: the loop jumps from frame to frame.
+        """
+        due = times + 1e-9
+        out: list[int] = []
+        k = int(np.searchsorted(due, self.next_record))
+        while k < len(due):
+            out.append(k)
+            self.next_record += self.record_dt
+            k = max(k + 1, int(np.searchsorted(due, self.next_record)))
+        return out
 
     def period_starts(self, now: float, periods: int, timestep: float) -> np.ndarray:
         """Start times of the next ``periods`` periods from ``now`` [s], as MuJoCo counts.
@@ -216,17 +230,7 @@ class _SettleRule:
             fastest: The fastest joint's speed [rad/s].
             moved: The tip's speed over the period [link units/s].
         """
-        self.started = True
-        if not (fastest < SETTLE_JOINT_SPEED and moved < SETTLE_TIP_SPEED):
-            self.hold_start = None
-        elif self.hold_start is None:
-            self.hold_start = t
-        elif t - self.hold_start >= SETTLE_HOLD - 1e-9:
-            self.done = self.settled = True
-            self.settle_time = self.hold_start
-            return True
-        if t - self.duration >= self.timeout:
-            self.done = True
+        self._apply(np.array([t]), np.array([fastest]), np.array([moved]))
         return self.done
 
     def scan(
@@ -241,7 +245,40 @@ class _SettleRule:
         tips = stretch.tips
         moved = np.hypot(*(tips - np.vstack([tip_before, tips[:-1]])).T) / self.control_dt
         fastest = np.abs(stretch.qvel).max(axis=1)
-        for k, t in enumerate((stretch.times - clock.t0).tolist()):
-            if t >= self.duration and self.check(t, fastest[k], moved[k]):
-                return k, tips[k]
-        return len(tips) - 1, tips[-1]
+        end = self._apply(stretch.times - clock.t0, fastest, moved)
+        k = len(tips) - 1 if end < 0 else end
+        return k, tips[k]
+
+    def _apply(self, times: np.ndarray, fastest: np.ndarray, moved: np.ndarray) -> int:
+        """The rule over consecutive periods ending at ``times`` (K,) [s], all at once.
+
+        Period by period it would keep the start of the current run of slow periods (reset by
+        a period that is not slow) and end at the first period whose run has lasted
+        :data:`SETTLE_HOLD`, or that is :attr:`timeout` past the motion. The run's start is a
+        running maximum of the last period that was not slow, so no Python runs per period;
+        a run may go on from the last call (:attr:`hold_start`).
+
+        Returns:
+            The index of the period at which the trial ends, or -1 if it goes on.
+        """
+        first = int(np.searchsorted(times >= self.duration, True))  # times increase
+        if first == len(times):
+            return -1
+        self.started = True
+        t = times[first:]
+        slow = (fastest[first:] < SETTLE_JOINT_SPEED) & (moved[first:] < SETTLE_TIP_SPEED)
+        index = np.arange(len(t))
+        last_break = np.maximum.accumulate(np.where(slow, -1, index))
+        run_start = np.minimum(last_break + 1, len(t) - 1)
+        carried = (last_break < 0) & (self.hold_start is not None)  # a run from the last call
+        hold = np.where(carried, self.hold_start if carried.any() else 0.0, t[run_start])
+        held = slow & ((index > run_start) | carried) & (t - hold >= SETTLE_HOLD - 1e-9)
+        ended = np.flatnonzero(held | (t - self.duration >= self.timeout))
+        k = int(ended[0]) if len(ended) else len(t) - 1
+        self.hold_start = float(hold[k]) if slow[k] else None
+        if not len(ended):
+            return -1
+        self.done = True
+        if held[k]:
+            self.settled, self.settle_time = True, float(hold[k])
+        return first + k

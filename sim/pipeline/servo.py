@@ -40,10 +40,30 @@ class Feedforward:
 
     def setpoint(self, q: np.ndarray, qdot: np.ndarray, qddot: np.ndarray) -> np.ndarray:
         """The setpoints (n,) [rad] that track the desired angles, speeds and accelerations."""
-        if not (np.any(qdot) or np.any(qddot)):
-            return np.array(q, dtype=float)
-        data = self._data
-        n = self._n
-        data.qpos[:n], data.qvel[:n], data.qacc[:n] = q, qdot, qddot
-        mujoco.mj_inverse(self.model, data)
-        return q + data.qfrc_inverse[:n] / self._kp
+        rows = (np.asarray(x, dtype=float)[None] for x in (q, qdot, qddot))
+        return self.setpoints(*rows)[0]
+
+    def setpoints(self, q: np.ndarray, qdot: np.ndarray, qddot: np.ndarray) -> np.ndarray:
+        """:meth:`setpoint` of many desired states at once (K, n) [rad], the same floats.
+
+        A stretch of a trial's control periods is shaped in one call: the states at rest are
+        the poses themselves, and only the moving ones cost an ``mj_inverse`` each.
+
+        Args:
+            q: Desired angles (K, n) [rad].
+            qdot: Desired speeds (K, n) [rad/s].
+            qddot: Desired accelerations (K, n) [rad/s^2].
+        """
+        out = np.array(q, dtype=float)
+        moving = np.flatnonzero(np.any(qdot, axis=1) | np.any(qddot, axis=1))
+        if not len(moving):
+            return out
+        model, data, n = self.model, self._data, self._n
+        qpos, qvel, qacc, force = data.qpos, data.qvel, data.qacc, data.qfrc_inverse
+        tau = np.empty((len(moving), n))
+        for row, k in enumerate(moving.tolist()):
+            qpos[:n], qvel[:n], qacc[:n] = out[k], qdot[k], qddot[k]
+            mujoco.mj_inverse(model, data)
+            tau[row] = force[:n]
+        out[moving] += tau / self._kp
+        return out

@@ -178,9 +178,8 @@ class _Interpolate:
 
     def setpoints(self, times: np.ndarray, arm: Arm) -> np.ndarray:
         # The servo holds a setpoint for one control period: aim at the period's middle.
-        q, qdot, qddot = self.schedule.state_many(np.asarray(times) + 0.5 * CONTROL_DT)
-        shape = self.feedforward.setpoint
-        return np.array([shape(*state) for state in zip(q, qdot, qddot, strict=True)])
+        state = self.schedule.state_many(np.asarray(times) + 0.5 * CONTROL_DT)
+        return self.feedforward.setpoints(*state)
 
     def observe(self, times: np.ndarray, qpos: np.ndarray) -> None:
         """Measure how far the executed angles (K, n) at ``times`` strayed from the path.
@@ -192,7 +191,8 @@ class _Interpolate:
             return
         here = qpos[times <= self.duration]
         there = self.path.nearest(here, self.checker.reach)
-        gap = self.checker.positions(here) - self.checker.positions(there)
+        joints = self.checker.positions(np.stack([here, there]))  # one call for both
+        gap = joints[0] - joints[1]
         strayed = float(np.hypot(gap[..., 0], gap[..., 1]).max())
         self.tracking_error = max(self.tracking_error, strayed)
 
@@ -202,12 +202,16 @@ def _schedule(
     motion: str,
     solver: BoundSolver,
     chain: np.ndarray,
+    start_angles: np.ndarray,
     goal_point: np.ndarray,
     scene: tuple[Obstacle, ...],
     plan: bool,
 ) -> Motion:
-    """Solve, then turn the solution into the motion that drives the arm there."""
-    start_angles = joint_angles(chain)
+    """Solve, then turn the solution into the motion that drives the arm there.
+
+    ``start_angles`` are ``chain``'s (:func:`sim.pipeline.setpoints.joint_angles`), computed
+    once per trial.
+    """
     # Paths keep within the model's ranges whatever limits the solver was given.
     checker = PathChecker(
         link_lengths(chain), chain[0], scene, solver.link_radius, limits=arm.joint_limits
@@ -330,7 +334,8 @@ def run_trial(
 
     arm = arm_for(chain, radius, len(items))
     set_obstacles(arm.model, items, arm.index)
-    arm.reset(joint_angles(chain))
+    start_angles = joint_angles(chain)
+    arm.reset(start_angles)
     set_target(arm.model, arm.data, goal_point, arm.index)
     scene = (*items, Floor(floor_height(radius)))  # the arm in MuJoCo always has the floor
     limits = _solver_limits(joint_limits, isinstance(solver, str), arm)
@@ -338,9 +343,11 @@ def run_trial(
         solver_name, solve, scene if avoid_floor else items, radius, options, limits
     )
     tic = time.perf_counter()
-    moving = _schedule(arm, motion, bound, chain, goal_point, scene, plan)
+    moving = _schedule(arm, motion, bound, chain, start_angles, goal_point, scene, plan)
     plan_time = time.perf_counter() - tic - bound.seconds
-    out_of_range = set(arm.out_of_range(joint_angles(moving.ik.joints)))
+    first_ik = moving.ik  # track replaces it as it re-solves
+    first = joint_angles(first_ik.joints)
+    out_of_range = set(arm.out_of_range(first))
     rec = simulate(arm, moving, record_hz, timeout)
     out_of_range |= moving.out_of_range
     path = moving.path if isinstance(moving, _Interpolate | Track) else None
@@ -355,7 +362,7 @@ def run_trial(
         solver=solver_name,
         motion=motion,
         ik=moving.ik,
-        setpoints=joint_angles(moving.ik.joints),
+        setpoints=first if moving.ik is first_ik else joint_angles(moving.ik.joints),
         reach_error=float(np.hypot(*(arm.tip() - goal_point))),
         collided=bool(contacts),
         contacts=contacts,

@@ -1,0 +1,157 @@
+"""The control loop's per-stretch numpy: batched feedforward, frames due, the settle rule.
+
+Each vectorised piece is checked against the period-by-period rule it replaces, written out
+here in plain Python (the reference), bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from bezier_ik.scenes import PAPER_JOINTS
+from sim.pipeline import loop
+from sim.pipeline.motion import RestToRest
+from sim.pipeline.scene import build_scene
+from sim.pipeline.servo import Feedforward
+
+
+def _inverse_reference(model, q, qdot, qddot):
+    """The feedforward of one state as servo.py documents it: q + tau / kp (q at rest)."""
+    if not (np.any(qdot) or np.any(qddot)):
+        return np.array(q, dtype=float)
+    data = mujoco.MjData(model)
+    data.qpos[:], data.qvel[:], data.qacc[:] = q, qdot, qddot
+    mujoco.mj_inverse(model, data)
+    return q + data.qfrc_inverse / model.actuator_gainprm[:, 0]
+
+
+def test_batched_feedforward_is_each_states_inverse_dynamics_bit_for_bit():
+    model = build_scene(PAPER_JOINTS)
+    schedule = RestToRest.along(
+        [np.zeros(5), [-1.0, 0.8, -0.6, 0.9, -0.5], [0.2, 0.1, 0.0, -0.3, 0.4]], 4.0
+    )
+    # Before, along and after the motion: rows at rest and rows moving, mixed.
+    times = np.linspace(-0.05, schedule.duration + 0.05, 61)
+    q, qdot, qddot = schedule.state_many(times)
+    assert 0 < int(np.sum(~np.any(qdot, axis=1))) < len(times)
+    shaped = Feedforward(model).setpoints(q, qdot, qddot)
+    for k in range(len(times)):
+        np.testing.assert_array_equal(shaped[k], _inverse_reference(model, q[k], qdot[k], qddot[k]))
+    moving = np.any(qdot, axis=1)
+    assert np.abs(shaped[moving] - q[moving]).max() > 1e-3  # the shaping does something
+
+
+def test_one_state_feedforward_is_the_batch_of_one():
+    model = build_scene(PAPER_JOINTS)
+    ff = Feedforward(model)
+    q, qdot, qddot = np.full(5, 0.2), np.full(5, 1.5), np.full(5, -3.0)
+    np.testing.assert_array_equal(
+        ff.setpoint(q, qdot, qddot), _inverse_reference(model, q, qdot, qddot)
+    )
+    np.testing.assert_array_equal(ff.setpoint(q, np.zeros(5), np.zeros(5)), q)
+
+
+@given(
+    st.lists(st.floats(1e-4, 0.03), min_size=1, max_size=60),
+    st.sampled_from([1 / 30, 0.01, 0.004, 0.025]),
+    st.integers(1, 4),
+)
+def test_frames_due_in_a_stretch_are_those_of_the_period_by_period_check(gaps, record_dt, parts):
+    times = np.cumsum(gaps)
+    reference = loop._Clock(0.0, 5, 0.01, record_dt)
+    expected = [k for k, t in enumerate(times.tolist()) if reference.record_due(t)]
+    clock = loop._Clock(0.0, 5, 0.01, record_dt)
+    got: list[int] = []
+    for chunk in np.array_split(np.arange(len(times)), parts):  # stretch after stretch
+        if len(chunk):
+            got += [int(chunk[0]) + k for k in clock.records_due(times[chunk])]
+    assert got == expected
+    assert clock.next_record == reference.next_record
+
+
+def _settle_reference(duration, timeout, times, fastest, moved):
+    """The settle rule period by period, as the loop applied it before it ran on arrays."""
+    hold = None
+    for k, t in enumerate(times):
+        if t < duration:
+            continue
+        if not (fastest[k] < loop.SETTLE_JOINT_SPEED and moved[k] < loop.SETTLE_TIP_SPEED):
+            hold = None
+        elif hold is None:
+            hold = t
+        elif t - hold >= loop.SETTLE_HOLD - 1e-9:
+            return k, True, hold
+        if t - duration >= timeout:
+            return k, False, math.nan
+    return -1, False, math.nan
+
+
+@given(
+    st.lists(st.tuples(st.booleans(), st.integers(1, 9)), min_size=1, max_size=12),
+    st.integers(0, 20),
+    st.sampled_from([0.03, 0.2, 5.0]),
+    st.integers(1, 4),
+)
+def test_the_settle_rule_on_stretches_ends_where_the_period_by_period_rule_does(
+    runs, start, timeout, parts
+):
+    slow_ = np.concatenate([np.full(n, value) for value, n in runs])  # runs of slow periods
+    times = 0.01 * np.arange(1, len(slow_) + 1)
+    fastest = np.where(slow_, 0.5, 2.0) * loop.SETTLE_JOINT_SPEED
+    moved = np.where(slow_, 0.5, 1.0) * loop.SETTLE_TIP_SPEED  # the tip alone can break it
+    duration = float(times[min(start, len(times) - 1)]) - 0.005
+    expected = _settle_reference(duration, timeout, times.tolist(), fastest, moved)
+    rule = loop._SettleRule(duration, timeout, 0.01)
+    end = -1
+    for chunk in np.array_split(np.arange(len(times)), parts):  # the runs span stretches
+        if len(chunk) and not rule.done:
+            k = rule._apply(times[chunk], fastest[chunk], moved[chunk])
+            end = int(chunk[0]) + k if k >= 0 else -1
+    assert (end, rule.settled) == expected[:2]
+    assert rule.settle_time == expected[2] or (
+        math.isnan(expected[2]) and math.isnan(rule.settle_time)
+    )
+    assert rule.done == (end >= 0)
+
+
+def test_the_settle_rule_waits_for_the_motion_to_end():
+    rule = loop._SettleRule(duration=0.5, timeout=5.0, control_dt=0.01)
+    times = 0.01 * np.arange(1, 40)
+    assert rule._apply(times, np.zeros(39), np.zeros(39)) == -1
+    assert not rule.started and rule.hold_start is None
+
+
+@pytest.mark.parametrize("hold", [None, 0.02, 0.0])
+def test_a_slow_run_carried_from_the_last_stretch_counts_from_its_start(hold):
+    rule = loop._SettleRule(duration=0.0, timeout=5.0, control_dt=0.01)
+    rule.hold_start, rule.started = hold, hold is not None
+    times = 0.01 * np.arange(5, 12)
+    end = rule._apply(times, np.zeros(7), np.zeros(7))
+    if hold is None:  # the run starts at 0.05: held 0.05 at 0.10
+        assert (end, rule.settle_time) == (5, pytest.approx(0.05))
+    elif hold:  # held since 0.02: 0.05 later is 0.07
+        assert (end, rule.settle_time) == (2, 0.02)
+    else:  # held since 0.0: the stretch's first period already ends the trial
+        assert (end, rule.settle_time) == (0, 0.0)
+
+
+def test_the_trial_gives_up_exactly_timeout_after_the_motion():
+    times = 0.01 * np.arange(1, 10)
+    rule = loop._SettleRule(duration=0.0, timeout=float(times[4]), control_dt=0.01)
+    fast = np.ones(9)
+    assert rule._apply(times, fast, fast) == 4
+    assert rule.done and not rule.settled and rule.hold_start is None
+
+
+def test_a_frame_is_due_when_the_time_meets_the_record_time_within_1e_9():
+    record_dt = 0.05
+    clock = loop._Clock(0.0, 5, 0.01, record_dt)
+    times = np.array([record_dt - 2e-9, record_dt - 1e-9, record_dt])
+    assert times[1] + 1e-9 == record_dt  # the tie the check resolves as due
+    assert clock.records_due(times) == [1]
