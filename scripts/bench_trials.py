@@ -8,10 +8,14 @@ real-time factor (simulated time / trial time) and its ratio to that of a bare `
 loop on the paper's scene, with where a trial's time goes: solving and planning (``_schedule``),
 the control loop (``simulate``) and the rest. Times are CPU times of this process (the machine
 is shared: wall-clock times include other programs' turns); the wall-clock ratio is printed
-too. Bare stepping is measured between the trials, so both see the same machine.
+too. Bare stepping is measured between the trials, so both see the same machine. Physics steps
+are reported twice: those a trial's result spans (``sim_time``, what the real-time factor
+counts) and those MuJoCo simulated (stretches run past the point where a trial ends).
 """
 
 from __future__ import annotations
+
+import sim  # isort: skip (first: it picks MuJoCo's headless GL backend before mujoco loads)
 
 import argparse
 import cProfile
@@ -52,6 +56,24 @@ class Clock:
         setattr(module, name, timed)
 
 
+class StepCounter:
+    """Physics steps MuJoCo simulates for the trials: rolled-out stretches and single steps."""
+
+    def __init__(self) -> None:
+        self.steps = 0
+        rollout, step = sim.Arm.rollout, sim.Arm.step
+
+        def counted_rollout(arm: sim.Arm, setpoints: np.ndarray, steps: int) -> object:
+            self.steps += len(setpoints) * steps
+            return rollout(arm, setpoints, steps)
+
+        def counted_step(arm: sim.Arm, n: int = 1) -> None:
+            self.steps += n
+            step(arm, n)
+
+        sim.Arm.rollout, sim.Arm.step = counted_rollout, counted_step
+
+
 def bare_steps(model: mujoco.MjModel, steps: int, setpoints: np.ndarray) -> tuple[float, float]:
     """CPU and wall seconds of ``steps`` bare ``mj_step`` calls holding ``setpoints``."""
     data = mujoco.MjData(model)
@@ -74,6 +96,7 @@ def main() -> None:
     trial_model = arm_for(np.asarray(PAPER_JOINTS, dtype=float), 0.05, 0).model
     run_trial(PAPER_TARGETS[0], solver=args.solver, motion=args.motion)  # warm up, build scene
     clock = Clock()
+    simulated = StepCounter()
     # The control loop was trial._simulate before it moved to sim.pipeline.loop: measure either.
     loop = "simulate" if hasattr(trial_module, "simulate") else "_simulate"
     for name in ("_schedule", loop):
@@ -116,6 +139,8 @@ def main() -> None:
           f"{max(settle):.3f} s; settled {len(settle)}/{n}")  # fmt: skip
     print(f"simulated time per trial: {sim_time / n:.3f} s ({steps / n:.0f} physics steps); "
           f"reach error max {max(r.reach_error for r in results):.2e} link units")  # fmt: skip
+    print(f"physics steps simulated per trial: {simulated.steps / n:.0f} "
+          f"({simulated.steps / steps:.2f} x those counted)")  # fmt: skip
     for name, (bc, _) in bare.items():
         print(f"bare mj_step ({name}): {1e6 * bc / steps:.2f} us/step CPU -> real-time factor "
               f"{sim_time / bc:.0f}x")  # fmt: skip
