@@ -187,13 +187,15 @@ class _Clock:
         return times[: periods * self.steps : self.steps]
 
 
-STRETCH_LOOKAHEAD = 0.33
-"""Simulated time run past the end of the motion in the first stretch [s]: most trials end
-within it (the servos come to rest about 0.3 s after the motion: median 0.31 s over the
-paper's nine targets), and a trial that ends sooner wastes only the rest of it."""
+STRETCH_LOOKAHEAD = 0.23
+"""Simulated time run past the end of the motion in the first stretch [s]. A trial ends
+0.14-0.30 s after its motion (median 0.21 s over the random sweep's 360 trials, 0.20-0.28 s
+over the paper's nine targets); steps simulated past that end are wasted, and so is each
+later stretch's Python (about as much as 40 physics steps): 0.23 simulated 331 steps per
+paper trial for 324 used (0.33: 372), 344 per random target (0.33: 390), the fastest of
+0.23-0.33 on both."""
 STRETCH_HOLD = 0.05
-"""Simulated time of each later stretch while waiting for the arm to settle [s] (each
-``mujoco.rollout`` call costs about as much as ten physics steps)."""
+"""Simulated time of each later stretch while waiting for the arm to settle [s]."""
 
 
 def _setpoints_ahead(motion: Motion, arm: Arm, clock: _Clock, started: bool) -> np.ndarray:
