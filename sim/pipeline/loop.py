@@ -15,6 +15,7 @@ trajectory, events and verdict are those of stepping period by period.
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass, field
 from typing import Protocol
@@ -167,13 +168,13 @@ class _Clock:
         :meth:`record_due` of each time in turn (at most one frame per period, the next one
         set after each), without a Python step per period: the loop jumps from frame to frame.
         """
-        due = times + 1e-9
+        due = (times + 1e-9).tolist()  # bisect on floats: a fraction of numpy's call cost
         out: list[int] = []
-        k = int(np.searchsorted(due, self.next_record))
+        k = bisect.bisect_left(due, self.next_record)
         while k < len(due):
             out.append(k)
             self.next_record += self.record_dt
-            k = max(k + 1, int(np.searchsorted(due, self.next_record)))
+            k = bisect.bisect_left(due, self.next_record, lo=k + 1)
         return out
 
     def period_starts(self, now: float, periods: int, timestep: float) -> np.ndarray:
