@@ -155,3 +155,31 @@ def test_a_frame_is_due_when_the_time_meets_the_record_time_within_1e_9():
     times = np.array([record_dt - 2e-9, record_dt - 1e-9, record_dt])
     assert times[1] + 1e-9 == record_dt  # the tie the check resolves as due
     assert clock.records_due(times) == [1]
+
+
+def test_a_trial_that_never_settles_takes_a_few_growing_stretches_and_none_past_its_timeout(
+    monkeypatch,
+):
+    from sim.pipeline import trial
+    from sim.pipeline.arm import Arm
+
+    lengths: list[int] = []
+    rollout = Arm.rollout
+
+    def counted(arm, setpoints, steps):
+        lengths.append(len(setpoints))
+        return rollout(arm, setpoints, steps)
+
+    monkeypatch.setattr(Arm, "rollout", counted)
+    monkeypatch.setattr(loop, "SETTLE_JOINT_SPEED", 0.0)  # nothing is ever slow enough
+    result = trial.run_trial((3.0, 2.0), solver="fabrik", timeout=2.0)
+    assert not result.settled
+    assert result.sim_time == pytest.approx(result.motion_time + 2.0, abs=0.011)
+    hold = round(loop.STRETCH_HOLD / loop.CONTROL_DT)
+    assert hold <= lengths[1] <= hold + 1  # the first later stretch, then each one doubles
+    assert all(
+        2 * a - 1 <= b <= 2 * a + 1 for a, b in zip(lengths[1:-2], lengths[2:-1], strict=True)
+    )
+    assert len(lengths) <= 7, lengths  # 0.05 s stretches would take 40
+    # The last stretch stops at the timeout: nothing simulated past the period that ends it.
+    assert 0.01 * sum(lengths) == pytest.approx(result.sim_time, abs=1e-9)

@@ -122,7 +122,7 @@ def simulate(arm: Arm, motion: Motion, record_hz: float, timeout: float) -> Reco
                 rule.check(t, float(np.abs(arm.data.qvel).max()), moved)
             tip_before = tip_now
             continue
-        setpoints = _setpoints_ahead(motion, arm, clock, rule.started)
+        setpoints = _setpoints_ahead(motion, arm, clock, rule)
         stretch = arm.rollout(setpoints, steps)
         end, tip_before = rule.scan(stretch, clock, tip_before)
         arm.accept(stretch, end + 1)
@@ -196,17 +196,21 @@ later stretch's Python (about as much as 40 physics steps): 0.23 simulated 331 s
 paper trial for 324 used (0.33: 372), 344 per random target (0.33: 390), the fastest of
 0.23-0.33 on both."""
 STRETCH_HOLD = 0.05
-"""Simulated time of each later stretch while waiting for the arm to settle [s]."""
+"""Simulated time of the first later stretch while waiting for the arm to settle [s]; each
+one after it runs as long as everything simulated past the first stretch's lookahead (about
+0.05, 0.1, 0.2, ...), up to the timeout: a slow settle (``step``: ~0.25 s past the first
+stretch) or a trial that never settles (5 s) takes a few stretches, not one per 0.05 s."""
 
 
-def _setpoints_ahead(motion: Motion, arm: Arm, clock: _Clock, started: bool) -> np.ndarray:
+def _setpoints_ahead(motion: Motion, arm: Arm, clock: _Clock, rule: _SettleRule) -> np.ndarray:
     """The setpoints of the next stretch (K, n), for a motion that does not re-solve."""
     now = arm.time
     elapsed = now - clock.t0
-    if not started:
+    if not rule.started:
         ahead = max(0.0, motion.duration - elapsed) + STRETCH_LOOKAHEAD
     else:
-        ahead = STRETCH_HOLD
+        waited = max(0.0, elapsed - motion.duration - STRETCH_LOOKAHEAD)
+        ahead = min(STRETCH_HOLD + waited, motion.duration + rule.timeout - elapsed)
     periods = max(1, math.ceil(ahead / clock.control_dt - 1e-9))
     starts = clock.period_starts(now, periods, arm.model.opt.timestep)
     return motion.setpoints(starts - clock.t0, arm)
