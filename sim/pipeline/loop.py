@@ -10,7 +10,10 @@ Setpoints known ahead (a planned ramp, a held pose) are simulated in stretches o
 ``mujoco.rollout`` call each (:meth:`sim.pipeline.arm.Arm.rollout`): no Python runs between
 the physics steps, and contacts come from MuJoCo's contact sensors. A motion that re-solves
 from the measured pose (``track``) runs one period per stretch until its target stops. The
-trajectory, events and verdict are those of stepping period by period.
+trajectory, events and verdict are those of stepping period by period. What the loop does
+between stretches is numpy over the whole stretch, not Python per period: the setpoints and
+their feedforward (:meth:`sim.pipeline.servo.Feedforward.setpoints`), the settle rule, the
+frames due.
 """
 
 from __future__ import annotations
@@ -192,9 +195,9 @@ STRETCH_LOOKAHEAD = 0.23
 """Simulated time run past the end of the motion in the first stretch [s]. A trial ends
 0.14-0.30 s after its motion (median 0.21 s over the random sweep's 360 trials, 0.20-0.28 s
 over the paper's nine targets); steps simulated past that end are wasted, and so is each
-later stretch's Python (about as much as 40 physics steps): 0.23 simulated 331 steps per
-paper trial for 324 used (0.33: 372), 344 per random target (0.33: 390), the fastest of
-0.23-0.33 on both."""
+later stretch's Python (~0.17 ms, as much as ~45 physics steps): 0.23 simulated 331 steps
+per paper trial for 324 used (0.33: 372), 344 per random target (0.33: 390), and was 2-3 %
+faster than 0.33 on both (0.25 and 0.28 in between)."""
 STRETCH_HOLD = 0.05
 """Simulated time of the first later stretch while waiting for the arm to settle [s]; each
 one after it runs as long as everything simulated past the first stretch's lookahead (about
