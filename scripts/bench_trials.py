@@ -26,6 +26,7 @@ import statistics
 import time
 
 import mujoco
+import mujoco.rollout
 import numpy as np
 
 from bezier_ik import SOLVERS
@@ -101,6 +102,7 @@ def main() -> None:
     loop = "simulate" if hasattr(trial_module, "simulate") else "_simulate"
     for name in ("_schedule", loop):
         clock.wrap(trial_module, name)
+    clock.wrap(mujoco.rollout.Rollout, "rollout")  # the physics of the stretches
     results, cpu, wall = [], 0.0, 0.0
     bare = {"plain": [0.0, 0.0], "trial model": [0.0, 0.0]}
     profile = cProfile.Profile() if args.profile else None
@@ -120,37 +122,56 @@ def main() -> None:
                 bc, bw = bare_steps(model, steps, result.setpoints)
                 bare[name][0] += bc
                 bare[name][1] += bw
+    report(args, plain.opt.timestep, results, (cpu, wall), clock, loop, simulated.steps, bare)
+    if profile:
+        pstats.Stats(profile).sort_stats("tottime").print_stats(15)
 
+
+def report(
+    args: argparse.Namespace,
+    timestep: float,
+    results: list,
+    times: tuple[float, float],
+    clock: Clock,
+    loop: str,
+    simulated: int,
+    bare: dict[str, list[float]],
+) -> None:
+    """Print the measurements of :func:`main`."""
+    cpu, wall = times
     n = len(results)
     sim_time = sum(r.sim_time for r in results)
-    steps = sim_time / plain.opt.timestep
+    steps = sim_time / timestep
     settle = [r.settle_time for r in results if r.settled]
+    rollout = clock.cpu.get("rollout", 0.0)
     print(f"machine: {platform.machine()}, {os.cpu_count()} CPUs, Python "
           f"{platform.python_version()}, mujoco {mujoco.__version__}")  # fmt: skip
     print(f"settings: solver {args.solver}, motion {args.motion}, timestep "
-          f"{plain.opt.timestep} s, {n} trials (9 paper targets x {args.repeats})")  # fmt: skip
+          f"{timestep} s, {n} trials (9 paper targets x {args.repeats})")  # fmt: skip
     print(f"trials per second (one core, CPU time): {n / cpu:.0f}; wall clock: {n / wall:.0f}")
     ik = 1e3 * sum(r.ik_time for r in results) / n
     print(f"CPU time per trial: {1e3 * cpu / n:.2f} ms: solve + plan "
           f"{1e3 * clock.cpu['_schedule'] / n:.2f} ms (IK {ik:.2f} ms wall), control loop "
-          f"{1e3 * clock.cpu[loop] / n:.2f} ms, rest "
-          f"{1e3 * (cpu - clock.cpu['_schedule'] - clock.cpu[loop]) / n:.2f} ms")  # fmt: skip
+          f"{1e3 * clock.cpu[loop] / n:.2f} ms (of which mujoco.rollout {1e3 * rollout / n:.2f} "
+          f"ms), rest {1e3 * (cpu - clock.cpu['_schedule'] - clock.cpu[loop]) / n:.2f} "
+          "ms")  # fmt: skip
     print(f"simulated time to settle: median {statistics.median(settle):.3f} s, max "
           f"{max(settle):.3f} s; settled {len(settle)}/{n}")  # fmt: skip
     print(f"simulated time per trial: {sim_time / n:.3f} s ({steps / n:.0f} physics steps); "
           f"reach error max {max(r.reach_error for r in results):.2e} link units")  # fmt: skip
-    print(f"physics steps simulated per trial: {simulated.steps / n:.0f} "
-          f"({simulated.steps / steps:.2f} x those counted)")  # fmt: skip
+    print(f"physics steps simulated per trial: {simulated / n:.0f} "
+          f"({simulated / steps:.2f} x those counted)")  # fmt: skip
     for name, (bc, _) in bare.items():
         print(f"bare mj_step ({name}): {1e6 * bc / steps:.2f} us/step CPU -> real-time factor "
               f"{sim_time / bc:.0f}x")  # fmt: skip
+    if rollout:
+        print(f"mujoco.rollout in the trials: {1e6 * rollout / simulated:.2f} us per step "
+              "simulated (state and sensors recorded at every step)")  # fmt: skip
     bc, bw = bare["plain"]
     print(f"trial real-time factor: {sim_time / cpu:.0f}x CPU ({sim_time / wall:.0f}x wall)")
     print(f"ratio: trial RTF / bare RTF (paper scene) = {bc / cpu:.2f} CPU, {bw / wall:.2f} "
           f"wall; control loop alone {bc / clock.cpu[loop]:.2f}; without solve + plan "
           f"{bc / (cpu - clock.cpu['_schedule']):.2f}")  # fmt: skip
-    if profile:
-        pstats.Stats(profile).sort_stats("tottime").print_stats(15)
 
 
 if __name__ == "__main__":
