@@ -15,7 +15,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from bezier_ik.chain import as_joints, forward_kinematics, relative_angles
+from bezier_ik.chain import forward_kinematics, relative_angles
 
 __all__ = ["HINGE_AXIS", "joint_angles", "joint_positions"]
 
@@ -38,10 +38,10 @@ def joint_angles(joints: npt.ArrayLike, *, base_angle: float = math.pi / 2) -> n
         ValueError: Not an (m, 2) array of finite numbers with positive link lengths, or a
             non-finite ``base_angle``.
     """
-    chain = as_joints(joints)
+    angles = relative_angles(joints, base_angle=base_angle)  # validates the chain (as_joints)
     if not math.isfinite(base_angle):
         raise ValueError(f"base_angle: expected a finite angle [rad], got {base_angle!r}")
-    return relative_angles(chain, base_angle=base_angle)
+    return angles
 
 
 def joint_positions(
