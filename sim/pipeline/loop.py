@@ -10,11 +10,15 @@ Setpoints known ahead (a planned ramp, a held pose) are simulated in stretches o
 ``mujoco.rollout`` call each (:meth:`sim.pipeline.arm.Arm.rollout`): no Python runs between
 the physics steps, and contacts come from MuJoCo's contact sensors. A motion that re-solves
 from the measured pose (``track``) runs one period per stretch until its target stops. The
-trajectory, events and verdict are those of stepping period by period.
+trajectory, events and verdict are those of stepping period by period. What the loop does
+between stretches is numpy over the whole stretch, not Python per period: the setpoints and
+their feedforward (:meth:`sim.pipeline.servo.Feedforward.setpoints`), the settle rule, the
+frames due.
 """
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass, field
 from typing import Protocol
@@ -121,19 +125,18 @@ def simulate(arm: Arm, motion: Motion, record_hz: float, timeout: float) -> Reco
                 rule.check(t, float(np.abs(arm.data.qvel).max()), moved)
             tip_before = tip_now
             continue
-        setpoints = _setpoints_ahead(motion, arm, clock, rule.started)
+        setpoints = _setpoints_ahead(motion, arm, clock, rule)
         stretch = arm.rollout(setpoints, steps)
         end, tip_before = rule.scan(stretch, clock, tip_before)
         arm.accept(stretch, end + 1)
         observe = getattr(motion, "observe", None)
         if observe is not None:  # a motion that measures how the arm followed it
             observe(stretch.times[: end + 1] - clock.t0, stretch.qpos[: end + 1, : arm.n_joints])
-        for k in range(end + 1):
-            t = float(stretch.times[k]) - t0
-            if clock.record_due(t):
-                rec.times.append(t)
-                rec.frames.append(stretch.qpos[k, : arm.n_joints].copy())
-                rec.iks.append(motion.ik)
+        times = stretch.times[: end + 1] - t0
+        for k in clock.records_due(times):
+            rec.times.append(float(times[k]))
+            rec.frames.append(stretch.qpos[k, : arm.n_joints].copy())
+            rec.iks.append(motion.ik)
     rec.settled, rec.settle_time = rule.settled, rule.settle_time
     if rec.times[-1] < arm.time - t0 - 1e-9:
         rec.times.append(arm.time - t0)
@@ -162,6 +165,21 @@ class _Clock:
             return True
         return False
 
+    def records_due(self, times: np.ndarray) -> list[int]:
+        """Indices of the periods ending at ``times`` (K,) [s] at which a frame is due.
+
+        :meth:`record_due` of each time in turn (at most one frame per period, the next one
+        set after each), without a Python step per period: the loop jumps from frame to frame.
+        """
+        due = (times + 1e-9).tolist()  # bisect on floats: a fraction of numpy's call cost
+        out: list[int] = []
+        k = bisect.bisect_left(due, self.next_record)
+        while k < len(due):
+            out.append(k)
+            self.next_record += self.record_dt
+            k = bisect.bisect_left(due, self.next_record, lo=k + 1)
+        return out
+
     def period_starts(self, now: float, periods: int, timestep: float) -> np.ndarray:
         """Start times of the next ``periods`` periods from ``now`` [s], as MuJoCo counts.
 
@@ -173,23 +191,29 @@ class _Clock:
         return times[: periods * self.steps : self.steps]
 
 
-STRETCH_LOOKAHEAD = 0.33
-"""Simulated time run past the end of the motion in the first stretch [s]: most trials end
-within it (the servos come to rest about 0.3 s after the motion: median 0.31 s over the
-paper's nine targets), and a trial that ends sooner wastes only the rest of it."""
+STRETCH_LOOKAHEAD = 0.23
+"""Simulated time run past the end of the motion in the first stretch [s]. A trial ends
+0.14-0.30 s after its motion (median 0.21 s over the random sweep's 360 trials, 0.20-0.28 s
+over the paper's nine targets); steps simulated past that end are wasted, and so is each
+later stretch's Python (~0.17 ms, as much as ~45 physics steps): 0.23 simulated 331 steps
+per paper trial for 324 used (0.33: 372), 344 per random target (0.33: 390), and was 2-3 %
+faster than 0.33 on both (0.25 and 0.28 in between)."""
 STRETCH_HOLD = 0.05
-"""Simulated time of each later stretch while waiting for the arm to settle [s] (each
-``mujoco.rollout`` call costs about as much as ten physics steps)."""
+"""Simulated time of the first later stretch while waiting for the arm to settle [s]; each
+one after it runs as long as everything simulated past the first stretch's lookahead (about
+0.05, 0.1, 0.2, ...), up to the timeout: a slow settle (``step``: ~0.25 s past the first
+stretch) or a trial that never settles (5 s) takes a few stretches, not one per 0.05 s."""
 
 
-def _setpoints_ahead(motion: Motion, arm: Arm, clock: _Clock, started: bool) -> np.ndarray:
+def _setpoints_ahead(motion: Motion, arm: Arm, clock: _Clock, rule: _SettleRule) -> np.ndarray:
     """The setpoints of the next stretch (K, n), for a motion that does not re-solve."""
     now = arm.time
     elapsed = now - clock.t0
-    if not started:
+    if not rule.started:
         ahead = max(0.0, motion.duration - elapsed) + STRETCH_LOOKAHEAD
     else:
-        ahead = STRETCH_HOLD
+        waited = max(0.0, elapsed - motion.duration - STRETCH_LOOKAHEAD)
+        ahead = min(STRETCH_HOLD + waited, motion.duration + rule.timeout - elapsed)
     periods = max(1, math.ceil(ahead / clock.control_dt - 1e-9))
     starts = clock.period_starts(now, periods, arm.model.opt.timestep)
     return motion.setpoints(starts - clock.t0, arm)
@@ -216,17 +240,7 @@ class _SettleRule:
             fastest: The fastest joint's speed [rad/s].
             moved: The tip's speed over the period [link units/s].
         """
-        self.started = True
-        if not (fastest < SETTLE_JOINT_SPEED and moved < SETTLE_TIP_SPEED):
-            self.hold_start = None
-        elif self.hold_start is None:
-            self.hold_start = t
-        elif t - self.hold_start >= SETTLE_HOLD - 1e-9:
-            self.done = self.settled = True
-            self.settle_time = self.hold_start
-            return True
-        if t - self.duration >= self.timeout:
-            self.done = True
+        self._apply(np.array([t]), np.array([fastest]), np.array([moved]))
         return self.done
 
     def scan(
@@ -241,7 +255,40 @@ class _SettleRule:
         tips = stretch.tips
         moved = np.hypot(*(tips - np.vstack([tip_before, tips[:-1]])).T) / self.control_dt
         fastest = np.abs(stretch.qvel).max(axis=1)
-        for k, t in enumerate((stretch.times - clock.t0).tolist()):
-            if t >= self.duration and self.check(t, fastest[k], moved[k]):
-                return k, tips[k]
-        return len(tips) - 1, tips[-1]
+        end = self._apply(stretch.times - clock.t0, fastest, moved)
+        k = len(tips) - 1 if end < 0 else end
+        return k, tips[k]
+
+    def _apply(self, times: np.ndarray, fastest: np.ndarray, moved: np.ndarray) -> int:
+        """The rule over consecutive periods ending at ``times`` (K,) [s], all at once.
+
+        Period by period it would keep the start of the current run of slow periods (reset by
+        a period that is not slow) and end at the first period whose run has lasted
+        :data:`SETTLE_HOLD`, or that is :attr:`timeout` past the motion. The run's start is a
+        running maximum of the last period that was not slow, so no Python runs per period;
+        a run may go on from the last call (:attr:`hold_start`).
+
+        Returns:
+            The index of the period at which the trial ends, or -1 if it goes on.
+        """
+        first = int(np.searchsorted(times >= self.duration, True))  # times increase
+        if first == len(times):
+            return -1
+        self.started = True
+        t = times[first:]
+        slow = (fastest[first:] < SETTLE_JOINT_SPEED) & (moved[first:] < SETTLE_TIP_SPEED)
+        index = np.arange(len(t))
+        last_break = np.maximum.accumulate(np.where(slow, -1, index))
+        run_start = np.minimum(last_break + 1, len(t) - 1)
+        carried = (last_break < 0) & (self.hold_start is not None)  # a run from the last call
+        hold = np.where(carried, self.hold_start if carried.any() else 0.0, t[run_start])
+        held = slow & ((index > run_start) | carried) & (t - hold >= SETTLE_HOLD - 1e-9)
+        ended = np.flatnonzero(held | (t - self.duration >= self.timeout))
+        k = int(ended[0]) if len(ended) else len(t) - 1
+        self.hold_start = float(hold[k]) if slow[k] else None
+        if not len(ended):
+            return -1
+        self.done = True
+        if held[k]:
+            self.settled, self.settle_time = True, float(hold[k])
+        return first + k
