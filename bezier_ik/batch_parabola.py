@@ -15,8 +15,9 @@ from typing import Any
 import numpy as np
 
 from .batch_libm import exact
-from .batch_rows import Working, py_max, py_min
+from .batch_rows import Working, choose, lanes, py_max, py_min
 from .frame import EPS
+from .parabola import FIRST_CROSSING_STEPS, first_crossing_newton
 
 __all__ = [
     "chord_walk",
@@ -42,14 +43,17 @@ def _cold_start(d: Any, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray) -> np.nd
 def _chord_newton(s: np.ndarray, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray, d: Any):
     """The step ``s`` with ``|C(t + s) - C(t)| = d``: chord_walk's bracketed Newton (60 steps).
 
-    Rows that stop keep their step and ride along (masked) until fewer than half the working
-    set is live, then the set is compacted; the arithmetic is in place, in the scalar order.
+    Rows that stop keep their step (frozen) and ride along until fewer than half the working
+    set is live, then the set is compacted and the stopped rows' steps written out; the
+    arithmetic is in place, in the scalar order. The bracket and the step are updated by
+    bitwise selects (:func:`~bezier_ik.batch_rows.choose`): a row's bracket is read only while
+    it is live, so the residual's sign bit is the mask (a zero or NaN residual stops the row).
     """
-    out = s.copy()
+    out = np.empty(len(s))
     k = len(s)
     w = Working(np.arange(k), s=s.copy(), vv=vv, vb=vb, bb=bb, d=d, lo=np.zeros(k),
                 hi=np.full(k, np.inf), going=np.ones(k, dtype=bool))  # fmt: skip
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         for _ in range(60):
             v = w.values
             s, vv, vb, bb, d, lo, hi, going = (v[n] for n in _NEWTON)
@@ -62,9 +66,11 @@ def _chord_newton(s: np.ndarray, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray,
             q *= s2
             dist = np.sqrt(q, out=q)
             g = dist - d
-            neg, pos = g < 0.0, g > 0.0
-            np.copyto(lo, s, where=neg)
-            np.copyto(hi, s, where=pos)
+            sign = g.view(np.int64) >> 63  # -1 where g < 0: lo = s there
+            choose(sign, s, lo)
+            np.negative(g, out=b)
+            np.right_shift(b.view(np.int64), 63, out=sign)  # -1 where g > 0: hi = s there
+            choose(sign, s, hi)
             slope = 3.0 * s  # s (vv + 3 s vb + 2 s2 bb) / dist
             slope *= vb
             np.add(vv, slope, out=slope)
@@ -76,7 +82,7 @@ def _chord_newton(s: np.ndarray, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray,
             flat = ~(dist > 0.0)
             if flat.any():
                 slope[flat] = 0.0
-            step = g / slope
+            step = np.divide(g, slope, out=s2)
             new = s - step
             rising = slope > 0.0
             np.abs(step, out=step)
@@ -84,25 +90,23 @@ def _chord_newton(s: np.ndarray, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray,
             if not rising.all():
                 stop &= rising
                 new[~rising] = -1.0
-            stop |= ~(neg | pos)
-            outside = ~((lo < new) & (new < hi))
-            if outside.any():
-                bounded = hi < np.inf
-                new = np.where(
-                    outside, np.where(bounded, 0.5 * (lo + hi), 2.0 * py_max(s, lo)), new
+            stop |= ~(np.abs(g, out=g) > 0.0)  # a zero (or NaN) residual
+            outside = np.flatnonzero(~((lo < new) & (new < hi)))
+            if outside.size:
+                lo_o, hi_o = lo[outside], hi[outside]
+                new[outside] = np.where(
+                    hi_o < np.inf, 0.5 * (lo_o + hi_o), 2.0 * py_max(s[outside], lo_o)
                 )
-            stop &= going
-            if stop.any():
-                out[w.index[stop]] = s[stop]
-                going &= ~stop
-            np.copyto(s, new, where=going)
+            going &= ~stop
+            choose(lanes(going), new, s)
             live = np.count_nonzero(going)
             if not live:
-                return out
+                break
             if 2 * live < len(going):
+                done = np.flatnonzero(~going)
+                out[w.index[done]] = s[done]
                 w.keep(going)
-    going = w.values["going"]
-    out[w.index[going]] = w.values["s"][going]  # the budget is spent: the last step stands
+    out[w.index] = w.values["s"]  # stopped rows' frozen steps; where the budget is spent, the last
     return out
 
 
@@ -169,12 +173,23 @@ def _first_start(d: Any, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray):
     return lo, hi, s, d2
 
 
+_TAIL = 24
+"""Rows below which a vectorised Newton loop finishes its rows one by one in Python floats
+(the same operations, so the same bits): a numpy step costs ~1 us a call whatever its size."""
+
+
 def _first_newton(s, lo, hi, vv, vb, bb, d2) -> np.ndarray:
     """first_crossing_walk's bracketed Newton on the squared distance (200 steps)."""
     out = s.copy()
     w = Working(np.arange(len(s)), s=s, lo=lo, hi=hi, vv=vv, vb=vb, bb=bb, d2=d2)
-    for _ in range(200):
+    for done in range(FIRST_CROSSING_STEPS):
         s, lo, hi, vv, vb, bb, d2 = (w.values[n] for n in ("s", "lo", "hi", "vv", "vb", "bb", "d2"))
+        if len(w) <= _TAIL:
+            rest = FIRST_CROSSING_STEPS - done
+            rows = zip(s.tolist(), lo.tolist(), hi.tolist(), vv.tolist(), vb.tolist(),
+                       bb.tolist(), d2.tolist(), strict=True)  # fmt: skip
+            out[w.index] = [first_crossing_newton(*row, rest) for row in rows]
+            return out
         f = s * s * (vv + s * (2.0 * vb + s * bb)) - d2
         neg, pos = f < 0.0, f > 0.0
         lo = np.where(neg, s, lo)

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Working", "py_max", "py_min"]
+__all__ = ["Working", "choose", "lanes", "py_max", "py_min"]
 
 
 def py_min(a: Any, b: Any) -> np.ndarray:
@@ -27,6 +27,25 @@ def py_min(a: Any, b: Any) -> np.ndarray:
 def py_max(a: Any, b: Any) -> np.ndarray:
     """Python's ``max(a, b)`` elementwise: ``b`` where ``b > a``, else ``a``."""
     return np.where(b > a, b, a)
+
+
+def lanes(mask: np.ndarray) -> np.ndarray:
+    """A boolean mask as int64 lanes for :func:`choose`: -1 (every bit set) where True, else 0."""
+    return np.negative(mask, dtype=np.int64)
+
+
+def choose(lane: np.ndarray, a: np.ndarray, b: np.ndarray) -> None:
+    """``b[...] = np.where(lane, a, b)`` in place, for float64 ``a``/``b`` and int64 ``lane``.
+
+    ``lane`` is -1 (every bit set) or 0 per row (:func:`lanes`, or a sign bit spread by an
+    arithmetic shift): the select is three bitwise passes that copy the bits exactly, NaN and
+    signed zeros included, without the per-element branch that makes ``np.where`` and
+    ``np.copyto(where=)`` several times slower than arithmetic on a mixed mask.
+    """
+    bits = b.view(np.int64)
+    diff = np.bitwise_xor(a.view(np.int64), bits)
+    diff &= lane
+    bits ^= diff
 
 
 class Working:

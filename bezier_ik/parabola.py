@@ -226,22 +226,36 @@ def first_crossing_walk(px: float, py: float, tx: float, lengths: Sequence[float
             else:
                 lo = (-3.0 * vb + math.sqrt(disc)) / (4.0 * bb)
         s = 0.5 * (lo + hi) if hi < math.inf else lo + (d / math.sqrt(vv) if vv > 0.0 else 1.0)
-        for _ in range(200):
-            # |C(t + s) - C(t)|^2 - d^2 and its derivative, rising on (lo, hi)
-            f = s * s * (vv + s * (2.0 * vb + s * bb)) - d2
-            if f < 0.0:
-                lo = s
-            elif f > 0.0:
-                hi = s
-            else:
-                break
-            slope = 2.0 * s * (vv + s * (3.0 * vb + 2.0 * s * bb))
-            new = s - f / slope if slope > 0.0 else -1.0
-            if not lo < new < hi:
-                new = 0.5 * (lo + hi) if hi < math.inf else 2.0 * max(s, lo, 1e-300)
-            if abs(new - s) <= 4.0 * _EPS * s:
-                s = new
-                break
-            s = new
-        t += s
+        t += first_crossing_newton(s, lo, hi, vv, vb, bb, d2, FIRST_CROSSING_STEPS)
     return t
+
+
+FIRST_CROSSING_STEPS = 200
+"""Newton steps :func:`first_crossing_walk` allows each joint."""
+
+
+def first_crossing_newton(
+    s: float, lo: float, hi: float, vv: float, vb: float, bb: float, d2: float, steps: int
+) -> float:
+    """The step of :func:`first_crossing_walk`'s bracketed Newton from ``s`` in ``(lo, hi)``.
+
+    At most ``steps`` steps; the batch backend hands its last few rows over here mid-way
+    (:mod:`bezier_ik.batch_parabola`), with the steps they have left.
+    """
+    for _ in range(steps):
+        # |C(t + s) - C(t)|^2 - d^2 and its derivative, rising on (lo, hi)
+        f = s * s * (vv + s * (2.0 * vb + s * bb)) - d2
+        if f < 0.0:
+            lo = s
+        elif f > 0.0:
+            hi = s
+        else:
+            break
+        slope = 2.0 * s * (vv + s * (3.0 * vb + 2.0 * s * bb))
+        new = s - f / slope if slope > 0.0 else -1.0
+        if not lo < new < hi:
+            new = 0.5 * (lo + hi) if hi < math.inf else 2.0 * max(s, lo, 1e-300)
+        if abs(new - s) <= 4.0 * _EPS * s:
+            return new
+        s = new
+    return s
