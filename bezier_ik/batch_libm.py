@@ -44,12 +44,24 @@ def mapped(function: Callable[..., float], *arrays: np.ndarray) -> np.ndarray:
 
 
 def _square(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``x * x`` and its exact rounding error (Dekker's product; no overflow for |x| < 1)."""
+    """``x * x`` and its exact rounding error (Dekker's product; no overflow for |x| < 1).
+
+    In place where it can be (four temporaries for seven passes): the order of the scalar
+    ``((high * high - p) + 2 * (high * low)) + low * low`` is kept, so the bits are its.
+    """
     c = _SPLIT * x
-    high = c - (c - x)
+    high = c - x
+    np.subtract(c, high, out=high)  # high = c - (c - x)
     low = x - high
     p = x * x
-    return p, ((high * high - p) + 2.0 * (high * low)) + low * low
+    err = high * high
+    err -= p
+    np.multiply(high, low, out=c)
+    c *= 2.0
+    err += c
+    np.multiply(low, low, out=low)
+    err += low
+    return p, err
 
 
 def _hypot_port(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -57,25 +69,43 @@ def _hypot_port(x: np.ndarray, y: np.ndarray) -> np.ndarray:
 
     Scale by the power of two that brings the larger into [0.5, 1) (exact), square exactly,
     sum with compensation from 1.0, take the square root and correct it by one Newton step
-    on the residual, then scale back: CPython's steps in its order, so the same rounding.
+    on the residual, then scale back: CPython's steps in its order, so the same rounding
+    (written with ``out=`` to spare the temporaries; each comment gives the scalar step).
     """
-    big = np.maximum(np.abs(x), np.abs(y))
-    exponent = big.view(np.int64) >> 52
-    scale = ((2045 - exponent) << 52).view(np.float64)  # 2^-e with frexp(big) = (m, e)
+    exponent = np.maximum(np.abs(x), np.abs(y)).view(np.int64)
+    exponent >>= 52
+    np.subtract(2045, exponent, out=exponent)
+    exponent <<= 52
+    scale = exponent.view(np.float64)  # 2^-e with frexp(big) = (m, e)
     px, lx = _square(x * scale)
     py, ly = _square(y * scale)
     s1 = 1.0 + px
-    frac2 = (1.0 - s1) + px
+    frac2 = 1.0 - s1
+    frac2 += px  # frac2 = (1 - s1) + px
     s2 = s1 + py
-    frac2 = frac2 + ((s1 - s2) + py)
-    frac1 = lx + ly
-    h = np.sqrt(s2 - 1.0 + (frac1 + frac2))
+    np.subtract(s1, s2, out=s1)
+    s1 += py
+    frac2 += s1  # frac2 += (s1 - s2) + py
+    frac1 = lx
+    frac1 += ly  # frac1 = lx + ly
+    h = s2 - 1.0
+    total = frac1 + frac2
+    h += total
+    np.sqrt(h, out=h)  # h = sqrt(s2 - 1 + (frac1 + frac2))
     hh, hl = _square(h)  # dl_mul(-h, h) is the negated exact square of h
     s3 = s2 - hh
-    frac2 = frac2 + ((s2 - s3) - hh)
-    frac1 = frac1 - hl
-    h = h + (s3 - 1.0 + (frac1 + frac2)) / (2.0 * h)
-    return h / scale
+    np.subtract(s2, s3, out=s2)
+    s2 -= hh
+    frac2 += s2  # frac2 += (s2 - s3) - hh
+    frac1 -= hl
+    s3 -= 1.0
+    np.add(frac1, frac2, out=frac1)
+    s3 += frac1  # s3 - 1 + (frac1 + frac2)
+    np.multiply(2.0, h, out=total)
+    s3 /= total
+    h += s3  # h += (s3 - 1 + (frac1 + frac2)) / (2 h)
+    h /= scale
+    return h
 
 
 def hypot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
