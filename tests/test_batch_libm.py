@@ -14,8 +14,8 @@ from bezier_ik.batch_libm import _hypot_port, exact, hypot, mapped
 def test_the_numpy_port_of_hypot_is_math_hypot_bit_for_bit(scale: float) -> None:
     rng = np.random.default_rng(11)
     x = rng.standard_normal(20_000) * scale
-    y = rng.standard_normal(20_000) * np.exp(rng.uniform(-20.0, 20.0, 20_000)) * scale
     with np.errstate(over="ignore"):
+        y = rng.standard_normal(20_000) * np.exp(rng.uniform(-20.0, 20.0, 20_000)) * scale
         want = mapped(math.hypot, x, y)
         assert np.array_equal(hypot(x, y), want)
     big = np.maximum(np.abs(x), np.abs(y))
