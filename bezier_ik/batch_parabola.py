@@ -122,6 +122,7 @@ def chord_walk(
     """
     bx, by = tx - 2.0 * px, -2.0 * py
     bb = bx * bx + by * by
+    bb4 = 4.0 * bb
     k = len(px)
     t = np.zeros(k)
     tau = np.zeros(k)
@@ -129,28 +130,43 @@ def chord_walk(
     ts = [t]
     with np.errstate(divide="ignore", invalid="ignore"):
         for i, d in enumerate(lengths):
-            vx, vy = 2.0 * (px + t * bx), 2.0 * (py + t * by)
-            vv = vx * vx + vy * vy
-            vb = vx * bx + vy * by
+            vx = t * bx  # vx, vy = 2 (px + t bx), 2 (py + t by)
+            vx += px
+            vx *= 2.0
+            vy = t * by
+            vy += py
+            vy *= 2.0
+            vv = vx * vx
+            vv += vy * vy
+            vb = vx * bx
+            vb += vy * by
             s = np.broadcast_to(guesses[i], (k,))
             cold = s <= 0.0
             if cold.any():
                 s = np.where(cold, _cold_start(d, vv, vb, bb), s)
             s = _chord_newton(s, vv, vb, bb, d)
             guesses[i] = s
+            # The same operations as the scalar walk in its order; shared products once.
             disc = 9.0 * vb * vb - 8.0 * bb * vv
             turned = (vb < 0.0) & (bb > 0.0) & (disc >= 0.0)
-            turned &= s >= (-3.0 * vb - np.sqrt(disc)) / (4.0 * bb)
+            turned &= s >= (-3.0 * vb - np.sqrt(disc)) / bb4
             t2 = t + s
-            wx, wy = s * vx + s * s * bx, s * vy + s * s * by
-            v2x, v2y = vx + 2.0 * s * bx, vy + 2.0 * s * by
+            s2, s_twice = s * s, 2.0 * s
+            wx, wy = s * vx + s2 * bx, s * vy + s2 * by
+            v2x, v2y = vx + s_twice * bx, vy + s_twice * by
             f_s = wx * v2x + wy * v2y
             f_t = wx * (v2x - vx) + wy * (v2y - vy)
             f_h = wy * (2.0 * t2 * (1.0 - t2) - 2.0 * t * (1.0 - t))
             back = f_s <= 0.0
-            valid &= ~(turned | back)
-            f_s = np.where(back, py_max(f_s, 1e-300), f_s)
-            tau = tau + -(f_t * tau + f_h) / f_s
+            if back.any():
+                valid &= ~back
+                f_s = np.where(back, py_max(f_s, 1e-300), f_s)
+            valid &= ~turned
+            f_t *= tau
+            f_t += f_h
+            np.negative(f_t, out=f_t)
+            f_t /= f_s
+            tau = tau + f_t  # tau + -(f_t tau + f_h) / f_s
             t = t2
             ts.append(t)
     return t, tau, valid, ts
