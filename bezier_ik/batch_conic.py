@@ -21,7 +21,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from .batch_libm import hypot
-from .batch_rows import Working, py_max, py_min
+from .batch_rows import Working, choose, lanes, py_max, py_min
 from .frame import EPS
 
 __all__ = ["ConicWalk", "conic_walk"]
@@ -80,22 +80,29 @@ def _cubic_min(p: tuple[np.ndarray, ...], s: np.ndarray) -> np.ndarray:
 
 
 def _newton(s, t, wt, fx0, fy0, ex, ey, hx, hy, w2, g2x, g2y, d) -> np.ndarray:
-    """The crossing step of each row by the walk's bracketed Newton (60 steps); -1 if none."""
-    out = s.copy()
+    """The crossing step of each row by the walk's bracketed Newton (60 steps); -1 if none.
+
+    Rows that stop keep their step (frozen) and ride along until fewer than half the working
+    set is live, then the set is compacted; the bracket moves by bitwise selects on the
+    residual's sign (a zero or NaN residual stops its row, so its bracket is not read again).
+    """
+    out = np.empty(len(s))
     w = Working(np.arange(len(s)), s=s.copy(), t=t, wt=wt, fx0=fx0, fy0=fy0, ex=ex, ey=ey,
                 hx=hx, hy=hy, w2=w2, g2x=g2x, g2y=g2y, d=d, lo=np.zeros(len(s)),
-                hi=np.full(len(s), np.inf))  # fmt: skip
+                hi=np.full(len(s), np.inf), going=np.ones(len(s), dtype=bool))  # fmt: skip
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         for _ in range(60):
             v = w.values
-            s, lo, hi = v["s"], v["lo"], v["hi"]
+            s, lo, hi, going = v["s"], v["lo"], v["hi"], v["going"]
             u = v["t"] + s
             wu = 1.0 - v["w2"] * u * (1.0 - u)
             fx, fy = v["fx0"] + v["ex"] * s, v["fy0"] + v["ey"] * s
             fn = hypot(fx, fy)
             g = s * fn / (wu * v["wt"]) - v["d"]
-            neg, pos = g < 0.0, g > 0.0
-            lo, hi = np.where(neg, s, lo), np.where(pos, s, hi)
+            sign = g.view(np.int64) >> 63  # -1 where g < 0: lo = s there
+            choose(sign, s, lo)
+            np.right_shift(np.negative(g).view(np.int64), 63, out=sign)  # where g > 0: hi = s
+            choose(sign, s, hi)
             gx = v["fx0"] + s * (v["hx"] + v["g2x"] * s)
             gy = v["fy0"] + s * (v["hy"] + v["g2y"] * s)
             slope = np.where(fn > 0.0, (fx * gx + fy * gy) / (wu * wu * fn), 0.0)
@@ -106,14 +113,20 @@ def _newton(s, t, wt, fx0, fy0, ex, ey, hx, hy, w2, g2x, g2y, d) -> np.ndarray:
             fallback = np.where(hi < np.inf, 0.5 * (lo + hi), 2.0 * py_max(s, lo))
             lost = outside & ((fallback > 1e12) | (fallback == lo) | (fallback == hi))
             new = np.where(outside, fallback, new)
-            keep_s = ~(neg | pos) | converged
-            stop = keep_s | (lost & ~keep_s)
-            out[w.index[stop]] = np.where(keep_s, s, -1.0)[stop]
-            w.set(s=new, lo=lo, hi=hi)
-            w.keep(~stop)
-            if not len(w):
+            keep_s = ~(np.abs(g) > 0.0) | converged  # a zero (or NaN) residual, or converged
+            stop = (keep_s | lost) & going
+            if stop.any():
+                at = np.flatnonzero(stop)
+                out[w.index[at]] = np.where(keep_s[at], s[at], -1.0)
+                going &= ~stop
+            choose(lanes(going), new, s)
+            live = np.count_nonzero(going)
+            if not live:
                 return out
-    out[w.index] = -1.0  # no convergence in 60 steps
+            if 2 * live < len(going):
+                w.keep(going)
+    going = w.values["going"]
+    out[w.index[going]] = -1.0  # no convergence in 60 steps
     return out
 
 
