@@ -85,8 +85,7 @@ class Admissible:
         # is at most the target's distance from the base, so a target within two link radii
         # of the base has no admissible pose (whatever rounding leaves of the touch).
         self.impossible = None
-        tx, ty = problem.target.tolist()
-        distance = math.hypot(tx - self.base[0], ty - self.base[1])
+        distance = problem.distance
         if problem.n_links >= 3 and not distance > 2.0 * problem.link_radius:
             self.impossible = (
                 f"self-collision: the target is {distance:.3g} from the base, not more "

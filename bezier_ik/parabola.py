@@ -61,7 +61,7 @@ def chord_walk(
     """
     bx, by = tx - 2.0 * px, -2.0 * py  # B = P0 - 2 P1 + P2 (P0 at the origin)
     bb = bx * bx + by * by
-    sqrt = math.sqrt
+    sqrt, inf, tol = math.sqrt, math.inf, 4.0 * _EPS  # locals: this loop is the hot path
     t = 0.0
     tau = 0.0  # dt/dpy
     valid = True
@@ -78,7 +78,7 @@ def chord_walk(
                 s *= max(0.5, 1.0 - s * vb / vv)  # second order: |s v + s^2 B| ~ d
             else:
                 s = sqrt(d / sqrt(bb))
-        lo, hi = 0.0, math.inf
+        lo, hi = 0.0, inf
         for _ in range(60):
             # w = s v + s^2 B; |w|^2 = s^2 vv + 2 s^3 vb + s^4 bb
             s2 = s * s
@@ -93,13 +93,13 @@ def chord_walk(
             slope = s * (vv + 3.0 * s * vb + 2.0 * s2 * bb) / dist if dist > 0.0 else 0.0
             if slope > 0.0:
                 step = g / slope
-                if abs(step) <= 4.0 * _EPS * s:
+                if abs(step) <= tol * s:
                     break  # converged: the correction is below rounding
                 new = s - step
             else:
                 new = -1.0
             if not (lo < new < hi):
-                new = 0.5 * (lo + hi) if hi < math.inf else 2.0 * max(s, lo)
+                new = 0.5 * (lo + hi) if hi < inf else 2.0 * max(s, lo)
             s = new
         guesses[i] = s
         # Distance from C(t) grows along the curve while 2 bb s^2 + 3 vb s + vv > 0.
@@ -109,8 +109,9 @@ def chord_walk(
                 valid = False
         # Implicit derivative of the crossing with respect to py (F = |w|^2 - d^2 = 0).
         t2 = t + s
-        wx, wy = s * vx + s * s * bx, s * vy + s * s * by
-        v2x, v2y = vx + 2.0 * s * bx, vy + 2.0 * s * by  # C'(t + s)
+        s2, s_twice = s * s, 2.0 * s
+        wx, wy = s * vx + s2 * bx, s * vy + s2 * by
+        v2x, v2y = vx + s_twice * bx, vy + s_twice * by  # C'(t + s)
         f_s = wx * v2x + wy * v2y
         f_t = wx * (v2x - vx) + wy * (v2y - vy)
         f_h = wy * (2.0 * t2 * (1.0 - t2) - 2.0 * t * (1.0 - t))

@@ -153,7 +153,17 @@ def make_problem(
     limits = None
     if joint_limits is not None:
         limits = as_joint_limits(joint_limits, len(values), chain.tolist(), angle)
-    return Problem(chain, point, lengths, total, r_min, items, radius, limits, angle)
+    problem = Problem(chain, point, lengths, total, r_min, items, radius, limits, angle)
+    # Every solve reads these; set them now from the values at hand (what the cached
+    # properties would compute, bit for bit) instead of paying the properties' lookups.
+    (bx, by), (tx, ty) = chain[0].tolist(), point.tolist()
+    problem.__dict__.update(
+        base_xy=(bx, by),
+        target_xy=(tx, ty),
+        lengths_list=values,
+        distance=math.hypot(tx - bx, ty - by),
+    )
+    return problem
 
 
 def limit_options(options: Mapping[str, Any]) -> dict[str, Any]:
