@@ -83,9 +83,8 @@ class Frame:
 
 def frame(problem: Problem, side: int) -> Frame:
     """The base->target frame bending to ``side`` (+1 left, -1 right)."""
-    ox, oy = problem.base.tolist()
-    tx, ty = problem.target.tolist()
-    dist = math.hypot(tx - ox, ty - oy)
+    # The problem's Python floats (set once per problem): this runs a few times per solve.
+    (ox, oy), (tx, ty), dist = problem.base_xy, problem.target_xy, problem.distance
     if dist > 0.0:
         ux, uy = (tx - ox) / dist, (ty - oy) / dist
     else:
@@ -124,4 +123,4 @@ def bend_side(problem: Problem) -> int:
 
 def control_polygon(problem: Problem, f: Frame, px: float, py: float) -> np.ndarray:
     """The control points (3, 2) P0, P1, P2 with P1 at local ``(px, py)``."""
-    return np.array([problem.base.tolist(), f.world(px, py), problem.target.tolist()])
+    return np.array([problem.base_xy, f.world(px, py), problem.target_xy])
