@@ -119,10 +119,13 @@ def _newton(s, t, wt, fx0, fy0, ex, ey, hx, hy, w2, g2x, g2y, d) -> np.ndarray:
                 at = np.flatnonzero(stop)
                 out[w.index[at]] = np.where(keep_s[at], s[at], -1.0)
                 going &= ~stop
-            choose(lanes(going), new, s)
             live = np.count_nonzero(going)
             if not live:
                 return out
+            if live == len(going):
+                np.copyto(s, new)  # nothing has stopped since the last compaction
+            else:
+                choose(lanes(going), new, s)
             if 2 * live < len(going):
                 w.keep(going)
     going = w.values["going"]

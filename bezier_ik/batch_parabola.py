@@ -98,8 +98,11 @@ def _chord_newton(s: np.ndarray, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray,
                     hi_o < np.inf, 0.5 * (lo_o + hi_o), 2.0 * py_max(s[outside], lo_o)
                 )
             going &= ~stop
-            choose(lanes(going), new, s)
             live = np.count_nonzero(going)
+            if live == len(going):
+                np.copyto(s, new)  # nothing has stopped since the last compaction
+            else:
+                choose(lanes(going), new, s)
             if not live:
                 break
             if 2 * live < len(going):
