@@ -33,6 +33,8 @@ def test_every_size_times_every_method_on_its_own_rows(measured):
         assert [r["n"] for r in rows] == [entry["n"], loop, entry["n"], entry["n"]]
         for r in rows:
             assert r["seconds"] > 0 and r["rate"] == pytest.approx(r["n"] / r["seconds"])
+            assert r["cpu_seconds"] >= 0.0
+            assert r["cpu_rate"] * r["cpu_seconds"] == pytest.approx(r["n"])
         assert rows[0]["reached"] == 1.0 and rows[1]["reached"] == 1.0  # the whole disc
         assert 0.9 <= rows[2]["reached"] <= 1.0
         assert rows[3]["iterations_mean"] > rows[2]["iterations_mean"]  # the tighter tolerance
@@ -47,6 +49,10 @@ def test_ratios_are_the_rates_of_the_same_run(measured):
         assert ratios["batch_over_loop"] == pytest.approx(rate[0] / rate[1])
         assert ratios["batch_over_fabrik_default"] == pytest.approx(rate[0] / rate[2])
         assert ratios["batch_over_fabrik_same_tol"] == pytest.approx(rate[0] / rate[3])
+        cpu = [r["cpu_rate"] for r in entry["rows"]]
+        assert ratios["batch_over_loop_cpu"] == pytest.approx(cpu[0] / cpu[1])
+        assert ratios["batch_over_fabrik_default_cpu"] == pytest.approx(cpu[0] / cpu[2])
+        assert ratios["batch_over_fabrik_same_tol_cpu"] == pytest.approx(cpu[0] / cpu[3])
 
 
 def test_targets_are_seeded_prefixes_inside_the_reachable_disc():

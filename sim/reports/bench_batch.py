@@ -17,6 +17,8 @@ UNITS = {
     "batch.n": "rows",
     "batch.seconds": "s",
     "batch.rate": "solves/s",
+    "batch.cpu_seconds": "s (CPU time of the process)",
+    "batch.cpu_rate": "solves/s (per CPU second)",
     "batch.reached": "fraction of n",
     "batch.iterations_mean": "iterations",
     "batch.iterations_max": "iterations",
@@ -35,6 +37,8 @@ _HEADER = (
     "batch / fabrik 5e-12",
     "reached: batch, loop, fabrik 1e-6, fabrik 5e-12",
     "batch rows vectorised",
+    "solve_batch CPU [solves/s]",
+    "batch / loop (CPU)",
 )
 
 
@@ -58,6 +62,8 @@ def markdown_section(batch: Mapping[str, Any]) -> list[str]:
                 f"{ratio['batch_over_fabrik_same_tol']:.2f}",
                 ", ".join(f"{100 * r['reached']:.1f} %" for r in order),
                 f"{100 * order[0].get('vectorised', 0.0):.1f} %",
+                _rate(order[0]["cpu_rate"]),
+                f"{ratio['batch_over_loop_cpu']:.2f}",
             ]
         )
     loop_rows = s["loop_rows"]
@@ -71,7 +77,8 @@ def markdown_section(batch: Mapping[str, Any]) -> list[str]:
         "loop: `bezier_ik.solve` called per "
         f"target, timed on min(N, {loop_rows}) rows; `fabrik_batch`: the numpy batch FABRIK at "
         "its default tolerance (1e-6) and at the Bezier solver's (5e-12). Ratios are rates "
-        "measured in this run.",
+        "measured in this run; the CPU columns divide by the process's CPU time instead (one "
+        "thread: the rate on a core of its own, steadier on a shared machine).",
         "",
         *reporting.markdown_table(_HEADER, rows),
     ]

@@ -15,8 +15,11 @@ targets uniform by area over the reachable disc), in one run:
 Each timing is one wall-clock measurement of the whole call (validation and result included;
 the one-off probe of the ``math`` functions the vectorised backend runs on first use,
 :func:`bezier_ik.batch_libm.exact`, is done before the first timing);
-ratios compare rates measured in the same run. The share of rows REACHED comes with each rate:
-a fast solver that does not reach is no faster. numpy only.
+ratios compare rates measured in the same run. Each call's CPU time (``time.process_time``)
+comes with it: every method here runs on one thread, so its CPU rate is its rate on a core of
+its own, steadier than the wall clock on a shared machine (``cpu_rate``, ``*_cpu`` ratios).
+The share of rows REACHED comes with each rate: a fast solver that does not reach is no
+faster. numpy only.
 """
 
 from __future__ import annotations
@@ -54,18 +57,28 @@ def batch_targets(seed: int, n: int) -> np.ndarray:
     return PAPER_JOINTS[0] + annulus_points(stream(seed, "batch"), n, 0.0, total)
 
 
-def _timed(call: Callable[[], Any]) -> tuple[Any, float]:
-    began = time.perf_counter()
+def _timed(call: Callable[[], Any]) -> tuple[Any, tuple[float, float]]:
+    """``call()`` and its ``(wall, cpu)`` seconds."""
+    began, cpu = time.perf_counter(), time.process_time()
     result = call()
-    return result, time.perf_counter() - began
+    return result, (time.perf_counter() - began, time.process_time() - cpu)
 
 
-def _row(method: str, n: int, seconds: float, reached: float, **extra: Any) -> dict[str, Any]:
+def _per_second(n: int, seconds: float) -> float:
+    return n / seconds if seconds > 0 else float("inf")
+
+
+def _row(
+    method: str, n: int, seconds: tuple[float, float], reached: float, **extra: Any
+) -> dict[str, Any]:
+    wall, cpu = seconds
     return {
         "method": method,
         "n": n,
-        "seconds": seconds,
-        "rate": n / seconds if seconds > 0 else float("inf"),
+        "seconds": wall,
+        "rate": _per_second(n, wall),
+        "cpu_seconds": cpu,
+        "cpu_rate": _per_second(n, cpu),
         "reached": reached,
         **extra,
     }
@@ -113,14 +126,17 @@ def _measure(targets: np.ndarray, tol_same: float) -> list[dict[str, Any]]:
 
 
 def _ratios(rows: list[dict[str, Any]]) -> dict[str, float]:
-    batch = next(r for r in rows if r["method"] == "solve_batch")["rate"]
-    loop = next(r for r in rows if r["method"] == "loop")["rate"]
-    peers = [r for r in rows if r["method"] == "fabrik_batch"]
-    return {
-        "batch_over_loop": batch / loop,
-        "batch_over_fabrik_default": batch / peers[0]["rate"],
-        "batch_over_fabrik_same_tol": batch / peers[1]["rate"],
-    }
+    out = {}
+    for key, suffix in (("rate", ""), ("cpu_rate", "_cpu")):
+        batch = next(r for r in rows if r["method"] == "solve_batch")[key]
+        loop = next(r for r in rows if r["method"] == "loop")[key]
+        peers = [r for r in rows if r["method"] == "fabrik_batch"]
+        out |= {
+            f"batch_over_loop{suffix}": batch / loop,
+            f"batch_over_fabrik_default{suffix}": batch / peers[0][key],
+            f"batch_over_fabrik_same_tol{suffix}": batch / peers[1][key],
+        }
+    return out
 
 
 def run_batch_bench(
@@ -140,9 +156,11 @@ def run_batch_bench(
 
     Returns:
         ``settings`` and ``sizes``: per N its ``rows`` (one per method: ``method``, ``n`` rows
-        timed, ``seconds``, ``rate`` [solves/s], ``reached`` share, ``tol``; ``solve_batch``
-        also ``vectorised``, the share of rows its backend solved, and ``paths``) and ``ratios``
-        (``batch_over_loop``, ``batch_over_fabrik_default``, ``batch_over_fabrik_same_tol``).
+        timed, ``seconds`` and ``cpu_seconds``, ``rate`` and ``cpu_rate`` [solves/s],
+        ``reached`` share, ``tol``; ``solve_batch`` also ``vectorised``, the share of rows its
+        backend solved, and ``paths``) and ``ratios`` (``batch_over_loop``,
+        ``batch_over_fabrik_default``, ``batch_over_fabrik_same_tol``, and each of them
+        ``*_cpu`` from the CPU rates).
 
     Raises:
         ValueError: A size below 1.
