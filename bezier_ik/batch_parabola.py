@@ -18,6 +18,8 @@ from .batch_libm import exact
 from .batch_rows import Working, choose, lanes, py_max, py_min
 from .frame import EPS
 from .parabola import FIRST_CROSSING_STEPS, first_crossing_newton
+from .parabola import chord_walk as scalar_chord_walk
+from .parabola import first_crossing_walk as scalar_first_crossing_walk
 
 __all__ = [
     "chord_walk",
@@ -123,6 +125,8 @@ def chord_walk(
     Returns:
         ``(t_tip, dt_tip/dpy, valid, ts)``, each per row (``ts``: one array per joint).
     """
+    if len(px) <= _WALK_TAIL:
+        return _chord_walk_rows(px, py, tx, lengths, guesses)
     bx, by = tx - 2.0 * px, -2.0 * py
     bb = bx * bx + by * by
     bb4 = 4.0 * bb
@@ -175,6 +179,23 @@ def chord_walk(
     return t, tau, valid, ts
 
 
+def _chord_walk_rows(
+    px: np.ndarray, py: np.ndarray, tx: np.ndarray, lengths: Sequence[Any], guesses: list[Any]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[np.ndarray]]:
+    """:func:`chord_walk` for a few rows: the scalar walk itself, row by row (the same bits)."""
+    k, links = len(px), len(lengths)
+    per_link = [np.broadcast_to(d, (k,)).tolist() for d in lengths]
+    starts = [np.broadcast_to(g, (k,)).tolist() for g in guesses]
+    t_tip, tau, valid = np.empty(k), np.empty(k), np.empty(k, dtype=bool)
+    ts, steps = np.empty((links + 1, k)), np.empty((links, k))
+    for r, (x, y, d) in enumerate(zip(px.tolist(), py.tolist(), tx.tolist(), strict=True)):
+        row = [g[r] for g in starts]
+        t_tip[r], tau[r], valid[r], walk = scalar_chord_walk(x, y, d, [c[r] for c in per_link], row)
+        ts[:, r], steps[:, r] = walk, row
+    guesses[:] = list(steps)
+    return t_tip, tau, valid, list(ts)
+
+
 def _first_start(d: Any, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray):
     """The rising piece ``(lo, hi)`` that holds the first crossing, and Newton's start."""
     k = len(vv)
@@ -195,6 +216,9 @@ def _first_start(d: Any, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray):
 _TAIL = 24
 """Rows below which a vectorised Newton loop finishes its rows one by one in Python floats
 (the same operations, so the same bits): a numpy step costs ~1 us a call whatever its size."""
+_WALK_TAIL = 48
+"""Rows up to which a walk is the scalar walk row by row: a vectorised walk costs ~1 ms of
+numpy calls whatever its size, a scalar one ~10 us a row."""
 
 
 def _first_newton(s, lo, hi, vv, vb, bb, d2) -> np.ndarray:
@@ -236,6 +260,14 @@ def first_crossing_walk(
     px: np.ndarray, py: np.ndarray, tx: np.ndarray, lengths: Sequence[Any]
 ) -> np.ndarray:
     """:func:`bezier_ik.parabola.first_crossing_walk` over rows: the tip's curve parameter."""
+    if len(px) <= _WALK_TAIL:  # a few rows: the scalar walk itself, row by row
+        k = len(px)
+        per_link = [np.broadcast_to(d, (k,)).tolist() for d in lengths]
+        rows = zip(px.tolist(), py.tolist(), tx.tolist(), strict=True)
+        return np.array(
+            [scalar_first_crossing_walk(x, y, d, [c[r] for c in per_link])
+             for r, (x, y, d) in enumerate(rows)], dtype=float,
+        )  # fmt: skip
     bx, by = tx - 2.0 * px, -2.0 * py
     bb = bx * bx + by * by
     t = np.zeros(len(px))

@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from strategies import ANGLES, LENGTHS, at_distance
 
-from bezier_ik import Capsule, Status, solve, solve_batch
+from bezier_ik import Capsule, Status, batch_parabola, solve, solve_batch
 from bezier_ik.batch import BEZIER_BACKENDS
 from bezier_ik.batch_bezier import TALLY, bezier_backend
 from bezier_ik.batch_input import validate_batch
@@ -128,12 +128,39 @@ def test_rows_the_backend_solves_are_solves_bit_for_bit(batch, with_obstacle, si
         centre = 0.5 * (joints[0, 0] + targets[0])
         kwargs |= {"obstacles": [Capsule.disc(centre, 0.05 * total)], "link_radius": 0.01}
     _check_solved(joints, targets, **kwargs)
+    with pytest.MonkeyPatch.context() as patch:  # the vectorised walks, not the scalar tails
+        patch.setattr(batch_parabola, "_WALK_TAIL", 0)
+        patch.setattr(batch_parabola, "_TAIL", 0)
+        _check_solved(joints, targets, **kwargs)
     result = solve_batch(joints, targets, **kwargs)
     for i, target in enumerate(targets):
         ref = solve(joints[i], target, **kwargs)
         assert result[i].status is ref.status and result[i].curve == ref.curve
         length = float(np.hypot(*np.diff(joints[i], axis=0).T).sum())
         assert np.abs(result[i].joints - ref.joints).max() <= 1e-9 * length
+
+
+def test_few_rows_take_the_scalar_walks_and_end_where_the_vectorised_walks_do(monkeypatch):
+    # Per-row chains (length arrays) and the shared paper arm, below the tail size.
+    rng = np.random.default_rng(4)
+    cases = [(PAPER_JOINTS, _disc_targets(rng, 40))]
+    chains = np.array(
+        [forward_kinematics((0.0, 0.0), rng.uniform(0.3, 2.0, 4), rng.uniform(-1.0, 1.0, 4))
+         for _ in range(30)]
+    )  # fmt: skip
+    totals = np.hypot(*np.diff(chains, axis=1).transpose(2, 0, 1)).sum(axis=1)
+    cases.append((chains, _disc_targets(rng, 30, total=1.0) * totals[:, None]))
+    for joints, targets in cases:
+        assert len(targets) <= batch_parabola._WALK_TAIL
+        tail_rows, tail = _backend_rows(joints, targets)
+        monkeypatch.setattr(batch_parabola, "_WALK_TAIL", 0)
+        monkeypatch.setattr(batch_parabola, "_TAIL", 0)
+        rows, vectorised = _backend_rows(joints, targets)
+        monkeypatch.undo()
+        np.testing.assert_array_equal(tail_rows, rows)
+        assert len(rows) >= 0.9 * len(targets)
+        for name in ("joints", "iterations", "error", "link_error", "status", "curve_code"):
+            np.testing.assert_array_equal(getattr(tail, name), getattr(vectorised, name))
 
 
 def test_a_row_on_the_clearance_threshold_goes_to_solve():
