@@ -22,9 +22,14 @@ import numpy as np
 
 from .batch_libm import hypot
 from .batch_rows import Working, choose, lanes, py_max, py_min
+from .conic import conic_walk as scalar_conic_walk
 from .frame import EPS
 
-__all__ = ["ConicWalk", "conic_walk"]
+__all__ = ["WALK_TAIL", "ConicWalk", "conic_walk"]
+
+WALK_TAIL = 48
+"""Rows up to which a walk is the scalar walk row by row: a vectorised walk costs ~1 ms of
+numpy calls whatever its size, a scalar one ~10-20 us a row."""
 
 _TOL = 4.0 * EPS
 
@@ -161,7 +166,10 @@ def conic_walk(
     """:func:`bezier_ik.conic.conic_walk` over rows, with the family slope ``dq``.
 
     ``guesses`` (per link: an array of steps, or 0.0) is updated as the scalar walk does.
+    Up to :data:`WALK_TAIL` rows walk the scalar walk itself, row by row.
     """
+    if len(qx) <= WALK_TAIL:
+        return _conic_walk_rows(qx, qy, w, dist, lengths, guesses, dq)
     coef = _coefficients(qx, qy, w, dist)
     n1x, n1y, n2x, n2y, w2, g2x, g2y = coef
     k = len(qx)
@@ -194,6 +202,32 @@ def conic_walk(
             t = t + s
             ts.append(t)
     return ConicWalk(t, ~odd, ts, margin, slope_t, odd)
+
+
+def _conic_walk_rows(qx, qy, w, dist, lengths, guesses, dq) -> ConicWalk:
+    """:func:`conic_walk` for a few rows: the scalar walk itself, row by row (the same bits).
+
+    The scalar walk takes its exact first-crossing steps itself, so no row is ``odd`` but one
+    that it stops early (the chain outruns the curve: fewer joints than links).
+    """
+    k, links = len(qx), len(lengths)
+    per_link = [np.broadcast_to(d, (k,)).tolist() for d in lengths]
+    starts = [np.broadcast_to(g, (k,)).tolist() for g in guesses]
+    slopes = [np.broadcast_to(v, (k,)).tolist() for v in dq]
+    t_tip, margin, slope = np.empty(k), np.empty(k), np.empty(k)
+    valid, odd = np.zeros(k, dtype=bool), np.zeros(k, dtype=bool)
+    ts, steps = np.zeros((links + 1, k)), np.zeros((links, k))
+    rows = zip(qx.tolist(), qy.tolist(), w.tolist(), dist.tolist(), strict=True)
+    for r, (x, y, weight, d) in enumerate(rows):
+        row = [g[r] for g in starts]
+        walk = scalar_conic_walk(x, y, weight, d, [c[r] for c in per_link], row,
+                                 tuple(v[r] for v in slopes))  # fmt: skip
+        t_tip[r], valid[r], margin[r], slope[r] = walk.t_tip, walk.valid, walk.margin, walk.slope
+        odd[r] = len(walk.ts) != links + 1
+        if not odd[r]:
+            ts[:, r], steps[:, r] = walk.ts, row
+    guesses[:] = list(steps)
+    return ConicWalk(t_tip, valid & ~odd, list(ts), margin, slope, odd)
 
 
 def _rows(d: Any, k: int) -> np.ndarray:
