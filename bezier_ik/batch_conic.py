@@ -21,10 +21,15 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from .batch_libm import hypot
-from .batch_rows import Working, py_max, py_min
+from .batch_rows import Working, choose, lanes, py_max, py_min
+from .conic import conic_walk as scalar_conic_walk
 from .frame import EPS
 
-__all__ = ["ConicWalk", "conic_walk"]
+__all__ = ["WALK_TAIL", "ConicWalk", "conic_walk"]
+
+WALK_TAIL = 48
+"""Rows up to which a walk is the scalar walk row by row: a vectorised walk costs ~1 ms of
+numpy calls whatever its size, a scalar one ~10-20 us a row."""
 
 _TOL = 4.0 * EPS
 
@@ -80,22 +85,29 @@ def _cubic_min(p: tuple[np.ndarray, ...], s: np.ndarray) -> np.ndarray:
 
 
 def _newton(s, t, wt, fx0, fy0, ex, ey, hx, hy, w2, g2x, g2y, d) -> np.ndarray:
-    """The crossing step of each row by the walk's bracketed Newton (60 steps); -1 if none."""
-    out = s.copy()
+    """The crossing step of each row by the walk's bracketed Newton (60 steps); -1 if none.
+
+    Rows that stop keep their step (frozen) and ride along until fewer than half the working
+    set is live, then the set is compacted; the bracket moves by bitwise selects on the
+    residual's sign (a zero or NaN residual stops its row, so its bracket is not read again).
+    """
+    out = np.empty(len(s))
     w = Working(np.arange(len(s)), s=s.copy(), t=t, wt=wt, fx0=fx0, fy0=fy0, ex=ex, ey=ey,
                 hx=hx, hy=hy, w2=w2, g2x=g2x, g2y=g2y, d=d, lo=np.zeros(len(s)),
-                hi=np.full(len(s), np.inf))  # fmt: skip
+                hi=np.full(len(s), np.inf), going=np.ones(len(s), dtype=bool))  # fmt: skip
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         for _ in range(60):
             v = w.values
-            s, lo, hi = v["s"], v["lo"], v["hi"]
+            s, lo, hi, going = v["s"], v["lo"], v["hi"], v["going"]
             u = v["t"] + s
             wu = 1.0 - v["w2"] * u * (1.0 - u)
             fx, fy = v["fx0"] + v["ex"] * s, v["fy0"] + v["ey"] * s
             fn = hypot(fx, fy)
             g = s * fn / (wu * v["wt"]) - v["d"]
-            neg, pos = g < 0.0, g > 0.0
-            lo, hi = np.where(neg, s, lo), np.where(pos, s, hi)
+            sign = g.view(np.int64) >> 63  # -1 where g < 0: lo = s there
+            choose(sign, s, lo)
+            np.right_shift(np.negative(g).view(np.int64), 63, out=sign)  # where g > 0: hi = s
+            choose(sign, s, hi)
             gx = v["fx0"] + s * (v["hx"] + v["g2x"] * s)
             gy = v["fy0"] + s * (v["hy"] + v["g2y"] * s)
             slope = np.where(fn > 0.0, (fx * gx + fy * gy) / (wu * wu * fn), 0.0)
@@ -106,14 +118,23 @@ def _newton(s, t, wt, fx0, fy0, ex, ey, hx, hy, w2, g2x, g2y, d) -> np.ndarray:
             fallback = np.where(hi < np.inf, 0.5 * (lo + hi), 2.0 * py_max(s, lo))
             lost = outside & ((fallback > 1e12) | (fallback == lo) | (fallback == hi))
             new = np.where(outside, fallback, new)
-            keep_s = ~(neg | pos) | converged
-            stop = keep_s | (lost & ~keep_s)
-            out[w.index[stop]] = np.where(keep_s, s, -1.0)[stop]
-            w.set(s=new, lo=lo, hi=hi)
-            w.keep(~stop)
-            if not len(w):
+            keep_s = ~(np.abs(g) > 0.0) | converged  # a zero (or NaN) residual, or converged
+            stop = (keep_s | lost) & going
+            if stop.any():
+                at = np.flatnonzero(stop)
+                out[w.index[at]] = np.where(keep_s[at], s[at], -1.0)
+                going &= ~stop
+            live = np.count_nonzero(going)
+            if not live:
                 return out
-    out[w.index] = -1.0  # no convergence in 60 steps
+            if live == len(going):
+                np.copyto(s, new)  # nothing has stopped since the last compaction
+            else:
+                choose(lanes(going), new, s)
+            if 2 * live < len(going):
+                w.keep(going)
+    going = w.values["going"]
+    out[w.index[going]] = -1.0  # no convergence in 60 steps
     return out
 
 
@@ -145,7 +166,10 @@ def conic_walk(
     """:func:`bezier_ik.conic.conic_walk` over rows, with the family slope ``dq``.
 
     ``guesses`` (per link: an array of steps, or 0.0) is updated as the scalar walk does.
+    Up to :data:`WALK_TAIL` rows walk the scalar walk itself, row by row.
     """
+    if len(qx) <= WALK_TAIL:
+        return _conic_walk_rows(qx, qy, w, dist, lengths, guesses, dq)
     coef = _coefficients(qx, qy, w, dist)
     n1x, n1y, n2x, n2y, w2, g2x, g2y = coef
     k = len(qx)
@@ -178,6 +202,32 @@ def conic_walk(
             t = t + s
             ts.append(t)
     return ConicWalk(t, ~odd, ts, margin, slope_t, odd)
+
+
+def _conic_walk_rows(qx, qy, w, dist, lengths, guesses, dq) -> ConicWalk:
+    """:func:`conic_walk` for a few rows: the scalar walk itself, row by row (the same bits).
+
+    The scalar walk takes its exact first-crossing steps itself, so no row is ``odd`` but one
+    that it stops early (the chain outruns the curve: fewer joints than links).
+    """
+    k, links = len(qx), len(lengths)
+    per_link = [np.broadcast_to(d, (k,)).tolist() for d in lengths]
+    starts = [np.broadcast_to(g, (k,)).tolist() for g in guesses]
+    slopes = [np.broadcast_to(v, (k,)).tolist() for v in dq]
+    t_tip, margin, slope = np.empty(k), np.empty(k), np.empty(k)
+    valid, odd = np.zeros(k, dtype=bool), np.zeros(k, dtype=bool)
+    ts, steps = np.zeros((links + 1, k)), np.zeros((links, k))
+    rows = zip(qx.tolist(), qy.tolist(), w.tolist(), dist.tolist(), strict=True)
+    for r, (x, y, weight, d) in enumerate(rows):
+        row = [g[r] for g in starts]
+        walk = scalar_conic_walk(x, y, weight, d, [c[r] for c in per_link], row,
+                                 tuple(v[r] for v in slopes))  # fmt: skip
+        t_tip[r], valid[r], margin[r], slope[r] = walk.t_tip, walk.valid, walk.margin, walk.slope
+        odd[r] = len(walk.ts) != links + 1
+        if not odd[r]:
+            ts[:, r], steps[:, r] = walk.ts, row
+    guesses[:] = list(steps)
+    return ConicWalk(t_tip, valid & ~odd, list(ts), margin, slope, odd)
 
 
 def _rows(d: Any, k: int) -> np.ndarray:

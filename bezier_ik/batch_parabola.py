@@ -15,8 +15,11 @@ from typing import Any
 import numpy as np
 
 from .batch_libm import exact
-from .batch_rows import Working, py_max, py_min
+from .batch_rows import Working, choose, lanes, py_max, py_min
 from .frame import EPS
+from .parabola import FIRST_CROSSING_STEPS, first_crossing_newton
+from .parabola import chord_walk as scalar_chord_walk
+from .parabola import first_crossing_walk as scalar_first_crossing_walk
 
 __all__ = [
     "chord_walk",
@@ -42,14 +45,17 @@ def _cold_start(d: Any, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray) -> np.nd
 def _chord_newton(s: np.ndarray, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray, d: Any):
     """The step ``s`` with ``|C(t + s) - C(t)| = d``: chord_walk's bracketed Newton (60 steps).
 
-    Rows that stop keep their step and ride along (masked) until fewer than half the working
-    set is live, then the set is compacted; the arithmetic is in place, in the scalar order.
+    Rows that stop keep their step (frozen) and ride along until fewer than half the working
+    set is live, then the set is compacted and the stopped rows' steps written out; the
+    arithmetic is in place, in the scalar order. The bracket and the step are updated by
+    bitwise selects (:func:`~bezier_ik.batch_rows.choose`): a row's bracket is read only while
+    it is live, so the residual's sign bit is the mask (a zero or NaN residual stops the row).
     """
-    out = s.copy()
+    out = np.empty(len(s))
     k = len(s)
     w = Working(np.arange(k), s=s.copy(), vv=vv, vb=vb, bb=bb, d=d, lo=np.zeros(k),
                 hi=np.full(k, np.inf), going=np.ones(k, dtype=bool))  # fmt: skip
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         for _ in range(60):
             v = w.values
             s, vv, vb, bb, d, lo, hi, going = (v[n] for n in _NEWTON)
@@ -62,9 +68,11 @@ def _chord_newton(s: np.ndarray, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray,
             q *= s2
             dist = np.sqrt(q, out=q)
             g = dist - d
-            neg, pos = g < 0.0, g > 0.0
-            np.copyto(lo, s, where=neg)
-            np.copyto(hi, s, where=pos)
+            sign = g.view(np.int64) >> 63  # -1 where g < 0: lo = s there
+            choose(sign, s, lo)
+            np.negative(g, out=b)
+            np.right_shift(b.view(np.int64), 63, out=sign)  # -1 where g > 0: hi = s there
+            choose(sign, s, hi)
             slope = 3.0 * s  # s (vv + 3 s vb + 2 s2 bb) / dist
             slope *= vb
             np.add(vv, slope, out=slope)
@@ -76,7 +84,7 @@ def _chord_newton(s: np.ndarray, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray,
             flat = ~(dist > 0.0)
             if flat.any():
                 slope[flat] = 0.0
-            step = g / slope
+            step = np.divide(g, slope, out=s2)
             new = s - step
             rising = slope > 0.0
             np.abs(step, out=step)
@@ -84,25 +92,26 @@ def _chord_newton(s: np.ndarray, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray,
             if not rising.all():
                 stop &= rising
                 new[~rising] = -1.0
-            stop |= ~(neg | pos)
-            outside = ~((lo < new) & (new < hi))
-            if outside.any():
-                bounded = hi < np.inf
-                new = np.where(
-                    outside, np.where(bounded, 0.5 * (lo + hi), 2.0 * py_max(s, lo)), new
+            stop |= ~(np.abs(g, out=g) > 0.0)  # a zero (or NaN) residual
+            outside = np.flatnonzero(~((lo < new) & (new < hi)))
+            if outside.size:
+                lo_o, hi_o = lo[outside], hi[outside]
+                new[outside] = np.where(
+                    hi_o < np.inf, 0.5 * (lo_o + hi_o), 2.0 * py_max(s[outside], lo_o)
                 )
-            stop &= going
-            if stop.any():
-                out[w.index[stop]] = s[stop]
-                going &= ~stop
-            np.copyto(s, new, where=going)
+            going &= ~stop
             live = np.count_nonzero(going)
+            if live == len(going):
+                np.copyto(s, new)  # nothing has stopped since the last compaction
+            else:
+                choose(lanes(going), new, s)
             if not live:
-                return out
+                break
             if 2 * live < len(going):
+                done = np.flatnonzero(~going)
+                out[w.index[done]] = s[done]
                 w.keep(going)
-    going = w.values["going"]
-    out[w.index[going]] = w.values["s"][going]  # the budget is spent: the last step stands
+    out[w.index] = w.values["s"]  # stopped rows' frozen steps; where the budget is spent, the last
     return out
 
 
@@ -116,8 +125,11 @@ def chord_walk(
     Returns:
         ``(t_tip, dt_tip/dpy, valid, ts)``, each per row (``ts``: one array per joint).
     """
+    if len(px) <= _WALK_TAIL:
+        return _chord_walk_rows(px, py, tx, lengths, guesses)
     bx, by = tx - 2.0 * px, -2.0 * py
     bb = bx * bx + by * by
+    bb4 = 4.0 * bb
     k = len(px)
     t = np.zeros(k)
     tau = np.zeros(k)
@@ -125,31 +137,63 @@ def chord_walk(
     ts = [t]
     with np.errstate(divide="ignore", invalid="ignore"):
         for i, d in enumerate(lengths):
-            vx, vy = 2.0 * (px + t * bx), 2.0 * (py + t * by)
-            vv = vx * vx + vy * vy
-            vb = vx * bx + vy * by
+            vx = t * bx  # vx, vy = 2 (px + t bx), 2 (py + t by)
+            vx += px
+            vx *= 2.0
+            vy = t * by
+            vy += py
+            vy *= 2.0
+            vv = vx * vx
+            vv += vy * vy
+            vb = vx * bx
+            vb += vy * by
             s = np.broadcast_to(guesses[i], (k,))
             cold = s <= 0.0
             if cold.any():
                 s = np.where(cold, _cold_start(d, vv, vb, bb), s)
             s = _chord_newton(s, vv, vb, bb, d)
             guesses[i] = s
+            # The same operations as the scalar walk in its order; shared products once.
             disc = 9.0 * vb * vb - 8.0 * bb * vv
             turned = (vb < 0.0) & (bb > 0.0) & (disc >= 0.0)
-            turned &= s >= (-3.0 * vb - np.sqrt(disc)) / (4.0 * bb)
+            turned &= s >= (-3.0 * vb - np.sqrt(disc)) / bb4
             t2 = t + s
-            wx, wy = s * vx + s * s * bx, s * vy + s * s * by
-            v2x, v2y = vx + 2.0 * s * bx, vy + 2.0 * s * by
+            s2, s_twice = s * s, 2.0 * s
+            wx, wy = s * vx + s2 * bx, s * vy + s2 * by
+            v2x, v2y = vx + s_twice * bx, vy + s_twice * by
             f_s = wx * v2x + wy * v2y
             f_t = wx * (v2x - vx) + wy * (v2y - vy)
             f_h = wy * (2.0 * t2 * (1.0 - t2) - 2.0 * t * (1.0 - t))
             back = f_s <= 0.0
-            valid &= ~(turned | back)
-            f_s = np.where(back, py_max(f_s, 1e-300), f_s)
-            tau = tau + -(f_t * tau + f_h) / f_s
+            if back.any():
+                valid &= ~back
+                f_s = np.where(back, py_max(f_s, 1e-300), f_s)
+            valid &= ~turned
+            f_t *= tau
+            f_t += f_h
+            np.negative(f_t, out=f_t)
+            f_t /= f_s
+            tau = tau + f_t  # tau + -(f_t tau + f_h) / f_s
             t = t2
             ts.append(t)
     return t, tau, valid, ts
+
+
+def _chord_walk_rows(
+    px: np.ndarray, py: np.ndarray, tx: np.ndarray, lengths: Sequence[Any], guesses: list[Any]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[np.ndarray]]:
+    """:func:`chord_walk` for a few rows: the scalar walk itself, row by row (the same bits)."""
+    k, links = len(px), len(lengths)
+    per_link = [np.broadcast_to(d, (k,)).tolist() for d in lengths]
+    starts = [np.broadcast_to(g, (k,)).tolist() for g in guesses]
+    t_tip, tau, valid = np.empty(k), np.empty(k), np.empty(k, dtype=bool)
+    ts, steps = np.empty((links + 1, k)), np.empty((links, k))
+    for r, (x, y, d) in enumerate(zip(px.tolist(), py.tolist(), tx.tolist(), strict=True)):
+        row = [g[r] for g in starts]
+        t_tip[r], tau[r], valid[r], walk = scalar_chord_walk(x, y, d, [c[r] for c in per_link], row)
+        ts[:, r], steps[:, r] = walk, row
+    guesses[:] = list(steps)
+    return t_tip, tau, valid, list(ts)
 
 
 def _first_start(d: Any, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray):
@@ -169,12 +213,26 @@ def _first_start(d: Any, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray):
     return lo, hi, s, d2
 
 
+_TAIL = 24
+"""Rows below which a vectorised Newton loop finishes its rows one by one in Python floats
+(the same operations, so the same bits): a numpy step costs ~1 us a call whatever its size."""
+_WALK_TAIL = 48
+"""Rows up to which a walk is the scalar walk row by row: a vectorised walk costs ~1 ms of
+numpy calls whatever its size, a scalar one ~10 us a row."""
+
+
 def _first_newton(s, lo, hi, vv, vb, bb, d2) -> np.ndarray:
     """first_crossing_walk's bracketed Newton on the squared distance (200 steps)."""
     out = s.copy()
     w = Working(np.arange(len(s)), s=s, lo=lo, hi=hi, vv=vv, vb=vb, bb=bb, d2=d2)
-    for _ in range(200):
+    for done in range(FIRST_CROSSING_STEPS):
         s, lo, hi, vv, vb, bb, d2 = (w.values[n] for n in ("s", "lo", "hi", "vv", "vb", "bb", "d2"))
+        if len(w) <= _TAIL:
+            rest = FIRST_CROSSING_STEPS - done
+            rows = zip(s.tolist(), lo.tolist(), hi.tolist(), vv.tolist(), vb.tolist(),
+                       bb.tolist(), d2.tolist(), strict=True)  # fmt: skip
+            out[w.index] = [first_crossing_newton(*row, rest) for row in rows]
+            return out
         f = s * s * (vv + s * (2.0 * vb + s * bb)) - d2
         neg, pos = f < 0.0, f > 0.0
         lo = np.where(neg, s, lo)
@@ -202,6 +260,14 @@ def first_crossing_walk(
     px: np.ndarray, py: np.ndarray, tx: np.ndarray, lengths: Sequence[Any]
 ) -> np.ndarray:
     """:func:`bezier_ik.parabola.first_crossing_walk` over rows: the tip's curve parameter."""
+    if len(px) <= _WALK_TAIL:  # a few rows: the scalar walk itself, row by row
+        k = len(px)
+        per_link = [np.broadcast_to(d, (k,)).tolist() for d in lengths]
+        rows = zip(px.tolist(), py.tolist(), tx.tolist(), strict=True)
+        return np.array(
+            [scalar_first_crossing_walk(x, y, d, [c[r] for c in per_link])
+             for r, (x, y, d) in enumerate(rows)], dtype=float,
+        )  # fmt: skip
     bx, by = tx - 2.0 * px, -2.0 * py
     bb = bx * bx + by * by
     t = np.zeros(len(px))
