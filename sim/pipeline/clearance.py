@@ -24,11 +24,12 @@ from collections.abc import Sequence
 import numpy as np
 import numpy.typing as npt
 
-from bezier_ik.obstacles import Capsule, ClearanceFunction, Floor, Obstacle, _segment_distance
+from bezier_ik.obstacles import Capsule, Floor, Obstacle, _segment_distance
+from bezier_ik.obstacles import _point_segment as _point_gap
 
 __all__ = ["PathChecker"]
 
-_SCALAR_BATCH = 6
+_SCALAR_BATCH = 16
 """Batches up to this size are evaluated in Python floats, larger ones in numpy."""
 
 
@@ -110,28 +111,67 @@ class PathChecker:
         self.checks = 0
         # A few configurations at a time (the search's usual batch) cost less in Python floats
         # than numpy's per-call overhead; both compute the same gaps.
-        self._field = ClearanceFunction(obstacles, self.link_radius)
-        self._pairs = pairs
         self._lengths = self.lengths.tolist()
+        self._halves = (0.5 * self.lengths).tolist()
         self._base = tuple(self.base.tolist())
+        self._capsules = [
+            (*c.a.tolist(), *c.b.tolist(), float(c.radius) + self.link_radius,
+             *(0.5 * (c.a + c.b)).tolist(), 0.5 * float(np.hypot(*(c.b - c.a))))
+            for c in capsules
+        ]  # fmt: skip
+        self._self_pairs = [
+            (i, j, self._halves[i] + self._halves[j] + 2.0 * self.link_radius) for i, j in pairs
+        ]
+        self._bounds = None if self.limits is None else self.limits.tolist()
 
     def _one(self, angles: list[float]) -> float:
-        """Smallest gap of one configuration, in Python floats (see :meth:`clearances`)."""
+        """Smallest gap of one configuration, in Python floats (see :meth:`clearances`).
+
+        The same exact gaps as the numpy path; a pair is measured only when a cheap lower
+        bound (the distance of the two pieces' midpoints less their half lengths, every point
+        of a segment lying within half its length of its midpoint) does not already rule out
+        that it is the smallest.
+        """
+        if self._bounds is not None:
+            for angle, (low, high) in zip(angles, self._bounds, strict=True):
+                if not low <= angle <= high:
+                    return -math.inf
         x, y = self._base
         heading = math.pi / 2
-        rows = [(x, y)]
+        xs, ys = [x], [y]
         for angle, length in zip(angles, self._lengths, strict=True):
             heading += angle
             x += length * math.cos(heading)
             y += length * math.sin(heading)
-            rows.append((x, y))
-        gap = self._field(np.array(rows))
-        reach = 2.0 * self.link_radius
-        for i, j in self._pairs:
-            (px, py), (qx, qy) = rows[i], rows[i + 1]
-            (ax, ay), (bx, by) = rows[j], rows[j + 1]
-            gap = min(gap, _segment_distance(px, py, qx, qy, ax, ay, bx, by) - reach)
-        return gap
+            xs.append(x)
+            ys.append(y)
+        best = math.inf
+        if self._floor is not None:
+            # The base stands on the floor; every other joint must stay above it.
+            best = min(ys[1:]) - self.link_radius - self._floor
+        links = range(len(self._lengths))
+        mx = [0.5 * (xs[k] + xs[k + 1]) for k in links]
+        my = [0.5 * (ys[k] + ys[k + 1]) for k in links]
+        hypot, halves = math.hypot, self._halves
+        for ax, ay, bx, by, reach, cx, cy, half in self._capsules:
+            for k in links:
+                # 1e-12: the bound's own rounding never hides the smallest gap.
+                if hypot(mx[k] - cx, my[k] - cy) - halves[k] - half - reach - 1e-12 >= best:
+                    continue
+                px, py, qx, qy = xs[k], ys[k], xs[k + 1], ys[k + 1]
+                if half == 0.0:  # a disc
+                    gap = _point_gap(cx, cy, px, py, qx, qy) - reach
+                else:
+                    gap = _segment_distance(px, py, qx, qy, ax, ay, bx, by) - reach
+                best = min(best, gap)
+        for i, j, slack in self._self_pairs:
+            if hypot(mx[i] - mx[j], my[i] - my[j]) - slack - 1e-12 >= best:
+                continue
+            gap = _segment_distance(
+                xs[i], ys[i], xs[i + 1], ys[i + 1], xs[j], ys[j], xs[j + 1], ys[j + 1]
+            )
+            best = min(best, gap - 2.0 * self.link_radius)
+        return best
 
     def positions(self, angles: npt.ArrayLike) -> np.ndarray:
         """Joint positions (..., n+1, 2) of angles (..., n) [rad] by forward kinematics.
@@ -154,8 +194,7 @@ class PathChecker:
         q = np.atleast_2d(np.asarray(angles, dtype=float))
         self.checks += len(q)
         if len(q) <= _SCALAR_BATCH:
-            gap = np.array([self._one(row) for row in q.tolist()])
-            return self._limit(q, gap)
+            return np.array([self._one(row) for row in q.tolist()])
         joints = self.positions(q)
         p, r = joints[:, :-1], joints[:, 1:]
         gap = np.full(len(q), math.inf)

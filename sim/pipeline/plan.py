@@ -185,12 +185,19 @@ class _Trees:
         self.alive: tuple[list[bool], list[bool]] = ([True], [True])
         self.certified: tuple[list[bool], list[bool]] = ([True], [True])
         self.grown = 2
+        # Each tree's nodes as rows of one growing array (capacity doubles), removed nodes
+        # at infinity: nearest() then reads one array instead of rebuilding it per call.
+        self._rows = [np.vstack([start, start]), np.vstack([goal, goal])]
 
     def __len__(self) -> int:
         return self.grown
 
     def add(self, k: int, node: np.ndarray, parent: int) -> int:
         self.nodes[k].append(node)
+        count = len(self.nodes[k])
+        if count > len(self._rows[k]):
+            self._rows[k] = np.concatenate([self._rows[k], np.empty_like(self._rows[k])])
+        self._rows[k][count - 1] = node
         self.parents[k].append(parent)
         self.children[k].append([])
         self.alive[k].append(True)
@@ -201,9 +208,8 @@ class _Trees:
 
     def nearest(self, k: int, target: np.ndarray) -> int:
         """The live node of tree ``k`` nearest to ``target`` in the max-norm."""
-        distance = np.abs(np.array(self.nodes[k]) - target).max(axis=1)
-        distance[~np.array(self.alive[k])] = np.inf
-        return int(np.argmin(distance))
+        rows = self._rows[k][: len(self.nodes[k])]
+        return int(np.argmin(np.abs(rows - target).max(axis=1)))
 
     def remove(self, k: int, index: int) -> None:
         """Remove a node and every node that hangs from it."""
@@ -211,6 +217,7 @@ class _Trees:
         while stack:
             i = stack.pop()
             self.alive[k][i] = False
+            self._rows[k][i] = math.inf
             stack.extend(self.children[k][i])
         self.children[k][self.parents[k][index]].remove(index)
 

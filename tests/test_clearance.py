@@ -1,0 +1,110 @@
+"""The path checker's clearance is the solver library's, in Python floats and in numpy batches.
+
+:class:`sim.pipeline.clearance.PathChecker` computes the exact capsule geometry itself (both
+paths skip pairs by a lower bound): here it is held against
+:func:`bezier_ik.obstacles.clearance` and :func:`bezier_ik.self_clearance` on seeded random
+chains, scenes and configurations, close to contact included.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from bezier_ik import Capsule, Floor, clearance, self_clearance
+from sim.pipeline.clearance import _SCALAR_BATCH, PathChecker
+from sim.pipeline.setpoints import joint_positions
+
+RADIUS = 0.05
+
+
+def scene(rng: np.random.Generator, links: int, base: np.ndarray) -> list:
+    """Discs and capsules over the chain's reach, and a floor just below the base."""
+    reach = float(links)
+    items: list = [Floor(float(base[1]) - 0.2)]
+    for _ in range(int(rng.integers(1, 5))):
+        centre = base + rng.uniform(-reach, reach, 2)
+        if rng.random() < 0.5:
+            items.append(Capsule.disc(centre, rng.uniform(0.05, 0.4)))
+        else:
+            half = rng.uniform(0.1, 1.0) * rng.normal(size=2)
+            items.append(Capsule(centre - half, centre + half, rng.uniform(0.02, 0.3)))
+    return items
+
+
+def reference(q: np.ndarray, lengths: np.ndarray, base: np.ndarray, items: list) -> float:
+    joints = joint_positions(q, lengths, base=base)
+    return min(clearance(joints, items, RADIUS), self_clearance(joints, RADIUS))
+
+
+def smallest_kind(q, lengths, base, items) -> str:
+    joints = joint_positions(q, lengths, base=base)
+    gaps = {
+        "self": self_clearance(joints, RADIUS),
+        "floor": clearance(joints, [o for o in items if isinstance(o, Floor)], RADIUS),
+        "disc": clearance(joints, [o for o in items if getattr(o, "is_disc", False)], RADIUS),
+        "capsule": clearance(
+            joints, [o for o in items if isinstance(o, Capsule) and not o.is_disc], RADIUS
+        ),
+    }
+    return min(gaps, key=gaps.get)
+
+
+def cases(seed: int, count: int):
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        links = int(rng.integers(2, 7))
+        lengths = rng.uniform(0.3, 1.5, links)
+        base = rng.uniform(-2.0, 2.0, 2)
+        items = scene(rng, links, base)
+        q = rng.uniform(-2.9, 2.9, (2 * _SCALAR_BATCH + 3, links))
+        yield lengths, base, items, q
+
+
+@pytest.mark.parametrize("batch", ["one at a time (floats)", "all at once (numpy)"])
+def test_checker_clearance_equals_the_solver_librarys_world_and_self_clearance(batch):
+    kinds = set()
+    for lengths, base, items, q in cases(4, 60):
+        checker = PathChecker(lengths, base, items, RADIUS)
+        if batch.startswith("one"):
+            got = np.concatenate([checker.clearances(row[None]) for row in q])
+        else:
+            assert len(q) > _SCALAR_BATCH
+            got = checker.clearances(q)
+        want = [reference(row, lengths, base, items) for row in q]
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
+        kinds |= {smallest_kind(row, lengths, base, items) for row in q}
+    # Every kind of gap was the smallest somewhere, so each one's code was held to account.
+    assert kinds == {"self", "floor", "disc", "capsule"}
+
+
+def test_both_paths_agree_near_contact_where_the_lower_bounds_are_tight():
+    """Configurations whose smallest gap is within 0.05 of zero (where a skip matters most)."""
+    rng = np.random.default_rng(5)
+    near = 0
+    for lengths, base, items, q in cases(6, 80):
+        checker = PathChecker(lengths, base, items, RADIUS)
+        # A dense fan through each configuration: some of its members graze something.
+        fan = q[:1] + np.linspace(-0.6, 0.6, 40)[:, None] * rng.normal(size=q.shape[1])
+        scalar = np.array([checker.clearance(row) for row in fan])
+        batch = checker.clearances(fan)
+        want = [reference(row, lengths, base, items) for row in fan]
+        np.testing.assert_allclose(scalar, want, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(batch, want, rtol=0, atol=1e-12)
+        near += int(np.sum(np.abs(want) < 0.05))
+    assert near >= 50
+
+
+def test_both_paths_count_one_check_per_configuration_and_refuse_configurations_out_of_limits():
+    limits = np.array([[-1.0, 1.0], [-0.5, 0.5], [-2.0, 2.0]])
+    checker = PathChecker(np.ones(3), (0.0, 0.0), [Floor(-0.1)], RADIUS, limits=limits)
+    q = np.zeros((2 * _SCALAR_BATCH, 3))
+    q[1, 0], q[3, 1], q[5, 2] = 1.01, -0.51, 2.5
+    for rows in (q[:_SCALAR_BATCH], q):
+        before = checker.checks
+        gaps = checker.clearances(rows)
+        assert checker.checks - before == len(rows)
+        assert np.all(gaps[[1, 3, 5]] == -math.inf)
+        assert np.all(np.isfinite(np.delete(gaps, [1, 3, 5])))
