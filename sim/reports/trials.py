@@ -116,6 +116,8 @@ class _Summary:
         self.errors: Counter[str] = Counter()
         self.numbers: dict[str, list[float]] = defaultdict(list)
         self.groups: dict[str, dict[Any, dict[str, Any]]] = {f: {} for f in FACTORS}
+        # Wall and plan time per set, for the tail of the time distribution (issue 17).
+        self.times: dict[str, dict[str, list[float]]] = {}
 
     def add(self, row: Mapping[str, Any]) -> None:
         self.n += 1
@@ -135,6 +137,10 @@ class _Summary:
             ):
                 if value is not None:
                     self.numbers[key].append(float(value))
+            times = self.times.setdefault(str(row.get("set")), {"wall_time": [], "plan_time": []})
+            for key, values in times.items():
+                if row.get(key) is not None:
+                    values.append(float(row[key]))
         for factor in FACTORS:
             group = self.groups[factor].setdefault(
                 row.get(factor), {"n": 0, "success": 0, "collided": 0, "error": 0,
@@ -208,6 +214,33 @@ def _factor_figure(factor: str, groups: Mapping[Any, Mapping[str, Any]], out: Pa
     return name
 
 
+def _time_lines(s: _Summary) -> list[str]:
+    """A table of wall and plan time per set and over all trials: median, p95, max, p95/median."""
+    groups = dict(sorted(s.times.items()))
+    if len(groups) > 1:
+        groups["all trials"] = {
+            key: [v for g in s.times.values() for v in g[key]] for key in ("wall_time", "plan_time")
+        }
+    rows = []
+    for name, times in groups.items():
+        cells: list[Any] = [name, len(times["wall_time"])]
+        for key in ("wall_time", "plan_time"):
+            median, p95, top = _percentiles(times[key], (50, 95, 100))
+            ratio = None if median is None or median <= 0 else p95 / median
+            cells += [*(fmt(None if v is None else 1e3 * v, ".3g") for v in (median, p95, top)),
+                      fmt(ratio, ".2f")]  # fmt: skip
+        rows.append(cells)
+    header = (
+        "set", "trials", "wall time median [ms]", "p95", "max", "p95/median",
+        "plan time median [ms]", "p95", "max", "p95/median",
+    )  # fmt: skip
+    intro = (
+        "Trial wall time (solve, plan, simulate, record) and plan time (the straight ramp's "
+        "certificate, or the search) per set, and the tail as p95/median:"
+    )
+    return ["", intro, "", *markdown_table(header, rows)]
+
+
 def _summary_lines(s: _Summary, planned: int | None, duplicates: int) -> list[str]:
     nums = {k: np.array(v) for k, v in s.numbers.items()}
     counts = ", ".join(
@@ -238,6 +271,8 @@ def _summary_lines(s: _Summary, planned: int | None, duplicates: int) -> list[st
             f"{sim_t / wall_t if wall_t > 0 else math.inf:.0f}, per worker); Python "
             f"{platform.python_version()}, {platform.machine()}",
         ]
+    if any(t["wall_time"] for t in s.times.values()):
+        lines += _time_lines(s)
     return lines
 
 
