@@ -73,8 +73,8 @@ def test_certify_stops_at_its_effort_budget_without_a_proof():
 class _Dip(PathChecker):
     """One unit link whose clearance is a V-shaped dip at ``q0``, as steep as certify allows.
 
-    On the segment 0 -> 1 the certificate assumes a Lipschitz constant of 2 (twice the reach
-    of the one joint); the dip's slope is up to that, so every dip below the floor between two
+    On the segment 0 -> 1 the certificate assumes a Lipschitz constant of 1 (the reach of the
+    one joint); the dip's slope is up to that, so every dip below the floor between two
     samples is exactly what the bound must not prove away.
     """
 
@@ -88,12 +88,16 @@ class _Dip(PathChecker):
         q0, bottom, slope, top = self.dip
         return np.minimum(top, bottom + slope * np.abs(q - q0))
 
+    def _one(self, angles):  # certify's one-configuration evaluation
+        q0, bottom, slope, top = self.dip
+        return min(top, bottom + slope * abs(angles[0] - q0))
+
 
 def test_certify_never_proves_a_segment_whose_clearance_dips_below_the_floor():
     rng = np.random.default_rng(0)
     a, b = np.zeros(1), np.ones(1)
     for _ in range(300):
-        q0, slope, top = rng.uniform(0.05, 0.95), rng.uniform(1.0, 2.0), rng.uniform(0.1, 2.0)
+        q0, slope, top = rng.uniform(0.05, 0.95), rng.uniform(0.5, 1.0), rng.uniform(0.1, 2.0)
         depth = rng.uniform(1e-4, 0.05)
         assert not _Dip(q0, -depth, slope, top).certify(a, b, 0.0), (q0, depth, slope, top)
         # The same dip kept above the floor is proved (the bound does not refuse everything).

@@ -108,3 +108,54 @@ def test_both_paths_count_one_check_per_configuration_and_refuse_configurations_
         assert checker.checks - before == len(rows)
         assert np.all(gaps[[1, 3, 5]] == -math.inf)
         assert np.all(np.isfinite(np.delete(gaps, [1, 3, 5])))
+
+
+def test_the_clearance_self_gaps_included_changes_no_faster_than_d_along_a_segment():
+    """The certificate's constant D = sum_i R_i |b_i - a_i| bounds the slope of every gap.
+
+    A gap between two links changes no faster than one to an obstacle (in the first link's
+    frame only the joints between them move the second): sampled slopes stay within D, and
+    come close to it, so D is not loose by a factor the certificate could have used instead.
+    """
+    rng = np.random.default_rng(7)
+    worst = {"self": 0.0, "world": 0.0}
+    for _ in range(150):
+        links = int(rng.integers(3, 7))
+        lengths = rng.uniform(0.3, 1.5, links)
+        base = np.zeros(2)
+        items = scene(rng, links, base)
+        for kind, obstacles in (("self", []), ("world", items)):
+            checker = PathChecker(lengths, base, obstacles, RADIUS)
+            a = rng.uniform(-2.9, 2.9, links)
+            b = a + rng.uniform(-0.3, 0.3, links)
+            s = np.linspace(0.0, 1.0, 2001)
+            gaps = checker.clearances(a + s[:, None] * (b - a))
+            finite = np.isfinite(gaps[:-1]) & np.isfinite(gaps[1:])
+            slope = np.abs(np.diff(gaps))[finite] / np.diff(s)[finite]
+            d = float(checker.reach @ np.abs(b - a))
+            assert np.all(slope <= d * (1 + 1e-6) + 1e-9)
+            if slope.size:
+                worst[kind] = max(worst[kind], float(slope.max()) / d)
+    assert worst["self"] > 0.5 and worst["world"] > 0.5
+
+
+def tip_disc(q0: float, radius: float) -> Capsule:
+    """A disc on the tip's arc of the straight two-link arm, at base angle ``q0`` [rad]."""
+    return Capsule.disc((-2.0 * math.sin(q0), 2.0 * math.cos(q0)), radius)
+
+
+@pytest.mark.parametrize(
+    ("where", "q0", "radius", "most"),
+    [
+        ("at the far end", -0.9, 0.1, 2),  # refuted by the ends
+        ("at the grid's middle sample", -0.3, 0.1, 3),  # refuted by the first grid
+        ("between samples", -0.336, 0.005, 10),  # refuted by halving toward it
+    ],
+)
+def test_certify_stops_at_the_first_configuration_below_the_floor(where, q0, radius, most):
+    checker = PathChecker(np.ones(2), (0.0, 0.0), [tip_disc(q0, radius)], RADIUS)
+    a, b = np.array([0.3, 0.0]), np.array([-0.9, 0.0])  # the tip sweeps through the disc
+    assert checker.clearance(np.array([q0, 0.0])) < 0
+    before = checker.checks
+    assert not checker.certify(a, b, 0.01)
+    assert checker.checks - before <= most

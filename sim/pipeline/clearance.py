@@ -2,22 +2,26 @@
 
 **The certificate.** Every point of a link beyond joint ``i`` lies within ``R_i`` (the length
 of the chain beyond it) of that joint, so along a straight joint-space segment from ``a`` to
-``b`` no point of the arm moves farther than ``D = sum_i R_i |b_i - a_i|``: every gap (to an
-obstacle or the floor) changes by at most ``D`` per unit of the segment parameter, and a gap
-between two links by at most ``2 D``. With clearances ``c0`` and ``c1`` at the ends of a
-sub-interval of length ``h``, the clearance inside it is at least ``(c0 + c1 - 2 D h) / 2``.
-:meth:`PathChecker.certify` evaluates clearances in numpy batches and halves every
-sub-interval whose bound is below the margin until all bounds hold (certified) or a sample
-falls below it (not). Joint limits are a box, so a segment whose ends lie within them does too.
-The clearance itself is the solver library's exact capsule geometry.
+``b`` no point of the arm moves farther than ``D = sum_i R_i |b_i - a_i|`` per unit of the
+segment parameter: every gap to an obstacle or the floor changes by at most ``D``. So does a
+gap between links ``i < j``: distances do not change under a rigid motion, and in link ``i``'s
+own frame only joints ``i+1 .. j`` move link ``j``, each point of it by at most
+``sum_{k=i+1..j} R_k |b_k - a_k| <= D``. The clearance (the smallest gap) is therefore
+``D``-Lipschitz, and with clearances ``c0`` and ``c1`` at the ends of a sub-interval of length
+``h`` the clearance inside it is at least ``(c0 + c1 - D h) / 2``.
+:meth:`PathChecker.certify` halves every sub-interval whose bound is below the margin until
+all bounds hold (certified) or a sample falls below it (not). Joint limits are a box, so a
+segment whose ends lie within them does too.
 
-Numpy for batches, Python floats for the few configurations at a time a search usually asks
-for; both compute the solver library's exact capsule geometry (obstacles, the floor, and the
-arm's own non-adjacent links).
+The clearance is the solver library's exact capsule geometry (obstacles, the floor, and the
+arm's own non-adjacent links), computed here in Python floats for one configuration (what
+certify and the search ask for; no numpy call per configuration) and in numpy for batches
+(the sampled estimates); the float path skips pairs that a cheap lower bound rules out.
 """
 
 from __future__ import annotations
 
+import heapq
 import math
 from collections.abc import Sequence
 
@@ -228,37 +232,59 @@ class PathChecker:
         Sound (module doc): True only when the Lipschitz bound proves it; False when a sample
         falls below ``floor``, when sub-intervals shrink below 1e-9 without a proof, or when
         :attr:`checks` would pass ``budget``.
+
+        Configurations are evaluated one at a time, in Python floats, and the search stops at
+        the first one below ``floor``: first the ends and a grid as fine as the ends' room asks
+        for, then the midpoint of the sub-interval with the lowest bound, until the lowest bound
+        keeps ``floor``. Every sub-interval whose bound is below ``floor`` is halved either
+        way, so a segment that certifies costs what halving them all at once costs; one that
+        does not is refuted sooner, at the weakest place.
         """
-        delta = b - a
-        lipschitz = 2.0 * float(self.reach @ np.abs(delta))
-        ends = self.clearances(np.array([a, b]))
-        if ends.min() < floor:
+        start, step = np.asarray(a, dtype=float).tolist(), (b - a).tolist()
+        lipschitz = float(self.reach @ np.abs(b - a))  # D of the module doc
+        limit = math.inf if budget is None else budget
+
+        def at(s: float) -> float:
+            self.checks += 1
+            return self._one([x + s * d for x, d in zip(start, step, strict=True)])
+
+        if self.checks + 2 > limit:
             return False
-        # A first batch as fine as the ends' room asks for, then halve where it did not suffice.
-        room = float(ends.min()) - floor
+        c0 = at(0.0)
+        if c0 < floor:
+            return False
+        c1 = at(1.0)
+        if c1 < floor:
+            return False
+        room = min(c0, c1) - floor
         count = min(16, max(1, math.ceil(lipschitz / (2.0 * room)))) if room > 0 else 1
-        s = np.linspace(0.0, 1.0, count + 1)
-        inner = self.clearances(a + s[1:-1, None] * delta) if count > 1 else np.empty(0)
-        if inner.size and inner.min() < floor:
-            return False
-        values = np.concatenate([ends[:1], inner, ends[1:]])
-        lo, hi, c_lo, c_hi = s[:-1], s[1:], values[:-1], values[1:]
-        while True:
-            width = hi - lo
-            unproven = 0.5 * (c_lo + c_hi - lipschitz * width) < floor
-            if not unproven.any():
-                return True
-            lo, hi, c_lo, c_hi = lo[unproven], hi[unproven], c_lo[unproven], c_hi[unproven]
-            if width[unproven].min() < 1e-9:
+        s = np.linspace(0.0, 1.0, count + 1).tolist()
+        values = [c0]
+        for inner in s[1:-1]:
+            if self.checks + 1 > limit:
                 return False
-            if budget is not None and self.checks + len(lo) > budget:
+            values.append(at(inner))
+            if values[-1] < floor:
+                return False
+        values.append(c1)
+
+        def bound(lo: float, hi: float, c_lo: float, c_hi: float) -> float:
+            return 0.5 * (c_lo + c_hi - lipschitz * (hi - lo))
+
+        pieces = zip(s, s[1:], values, values[1:], strict=False)
+        heap = [(bound(*piece), *piece) for piece in pieces]
+        heapq.heapify(heap)
+        while heap[0][0] < floor:
+            _, lo, hi, c_lo, c_hi = heapq.heappop(heap)
+            if hi - lo < 1e-9 or self.checks + 1 > limit:
                 return False
             mid = 0.5 * (lo + hi)
-            c_mid = self.clearances(a + mid[:, None] * delta)
-            if c_mid.min() < floor:
+            c_mid = at(mid)
+            if c_mid < floor:
                 return False
-            lo, hi = np.concatenate([lo, mid]), np.concatenate([mid, hi])
-            c_lo, c_hi = np.concatenate([c_lo, c_mid]), np.concatenate([c_mid, c_hi])
+            heapq.heappush(heap, (bound(lo, mid, c_lo, c_mid), lo, mid, c_lo, c_mid))
+            heapq.heappush(heap, (bound(mid, hi, c_mid, c_hi), mid, hi, c_mid, c_hi))
+        return True
 
     def sampled(self, a: np.ndarray, b: np.ndarray) -> float:
         """Smallest clearance at samples every :attr:`resolution` along a->b (an estimate)."""
