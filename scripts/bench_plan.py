@@ -129,7 +129,11 @@ def main() -> None:
         counts = {k: kinds[name].count(k) for k in ("straight", "planned", "no_free_path")}
         print(f"{name}: outcomes {counts}")
     same = sum(a == b for a, b in zip(kinds["old"], kinds["new"], strict=True))
-    print(f"same outcome on {same} of {len(inputs)} scenes")
+    equal = sum(
+        a.waypoints.shape == b.waypoints.shape and bool(np.all(a.waypoints == b.waypoints))
+        for a, b in zip(paths["old"], paths["new"], strict=True)
+    )
+    print(f"same outcome on {same} of {len(inputs)} scenes, the same path on {equal}")
     for group in ("planned", "straight"):
         # Grouped by the old planner's outcome so both columns hold the same scenes.
         straight = group == "straight"

@@ -159,3 +159,24 @@ def test_certify_stops_at_the_first_configuration_below_the_floor(where, q0, rad
     before = checker.checks
     assert not checker.certify(a, b, 0.01)
     assert checker.checks - before <= most
+
+
+def test_keeps_stops_at_the_first_configuration_below_the_floor():
+    checker = PathChecker(np.ones(2), (0.0, 0.0), [tip_disc(-0.3, 0.1)], RADIUS)
+    free, hit = np.zeros(2), np.array([-0.3, 0.0])
+    assert checker.keeps([free, free + 0.1], 0.01) and checker.checks == 2
+    assert not checker.keeps([free + 0.2, hit, free + 0.3], 0.01)
+    assert checker.checks == 4  # the third was never evaluated
+
+
+def test_certify_evaluates_a_known_end_once_and_decides_the_same():
+    checker = PathChecker(np.ones(3), (0.0, 0.0), [tip_disc(-0.3, 0.1), Floor(-0.1)], RADIUS)
+    a, b = np.array([0.3, 0.2, -0.1]), np.array([0.9, -0.4, 0.2])
+    first = checker.certify(a, b, 0.01)
+    spent = checker.checks
+    assert spent > 2
+    assert checker.certify(a, b, 0.01) == first
+    assert checker.checks - spent == spent - 2  # the ends were remembered
+    fresh = PathChecker(np.ones(3), (0.0, 0.0), [tip_disc(-0.3, 0.1), Floor(-0.1)], RADIUS)
+    assert fresh.keeps([a, b], 0.01)
+    assert fresh.certify(a, b, 0.01) == first and fresh.checks == spent

@@ -33,6 +33,8 @@ from bezier_ik.obstacles import _point_segment as _point_gap
 
 __all__ = ["PathChecker"]
 
+_MEMO_SIZE = 100_000
+"""Remembered configurations at most (the memo starts over when full)."""
 _SCALAR_BATCH = 16
 """Batches up to this size are evaluated in Python floats, larger ones in numpy."""
 
@@ -113,6 +115,9 @@ class PathChecker:
         # R_i: the chain's length beyond joint i bounds how far joint i moves any point.
         self.reach = np.cumsum(self.lengths[::-1])[::-1].copy()
         self.checks = 0
+        # Clearances of configurations certify met as a segment's end, or keeps() evaluated:
+        # a search certifies many edges between the same few nodes.
+        self._memo: dict[tuple[float, ...], float] = {}
         # A few configurations at a time (the search's usual batch) cost less in Python floats
         # than numpy's per-call overhead; both compute the same gaps.
         self._lengths = self.lengths.tolist()
@@ -248,12 +253,10 @@ class PathChecker:
             self.checks += 1
             return self._one([x + s * d for x, d in zip(start, step, strict=True)])
 
-        if self.checks + 2 > limit:
-            return False
-        c0 = at(0.0)
+        c0 = self._remembered(start, limit)
         if c0 < floor:
             return False
-        c1 = at(1.0)
+        c1 = self._remembered(np.asarray(b, dtype=float).tolist(), limit)
         if c1 < floor:
             return False
         room = min(c0, c1) - floor
@@ -284,6 +287,30 @@ class PathChecker:
                 return False
             heapq.heappush(heap, (bound(lo, mid, c_lo, c_mid), lo, mid, c_lo, c_mid))
             heapq.heappush(heap, (bound(mid, hi, c_mid, c_hi), mid, hi, c_mid, c_hi))
+        return True
+
+    def _remembered(self, angles: list[float], limit: float) -> float:
+        """The clearance of one configuration, evaluated once; ``-inf`` past the budget."""
+        key = tuple(angles)
+        gap = self._memo.get(key)
+        if gap is None:
+            if self.checks + 1 > limit:
+                return -math.inf
+            if len(self._memo) >= _MEMO_SIZE:
+                self._memo.clear()
+            self.checks += 1
+            gap = self._memo[key] = self._one(angles)
+        return gap
+
+    def keeps(self, angles: Sequence[npt.ArrayLike], floor: float) -> bool:
+        """Whether every configuration (n,) keeps ``floor`` [link units].
+
+        Evaluated in order, one at a time, up to the first that does not; each is remembered
+        as a possible end of a segment to :meth:`certify` later.
+        """
+        for q in angles:
+            if self._remembered(np.asarray(q, dtype=float).tolist(), math.inf) < floor:
+                return False
         return True
 
     def sampled(self, a: np.ndarray, b: np.ndarray) -> float:

@@ -305,15 +305,15 @@ def plan_path(
         low, high = np.full_like(a, -math.pi), np.full_like(a, math.pi)
     trees = _Trees(a, b)
 
-    def extend(k: int, target: np.ndarray) -> int | None:
-        near = trees.nearest(k, target)
+    def extend(k: int, target: np.ndarray, near: int | None = None) -> int | None:
+        near = trees.nearest(k, target) if near is None else near
         base = trees.nodes[k][near]
         delta = target - base
         dist = float(np.abs(delta).max())
         new = target if dist <= step else base + delta * (step / dist)
         # Lazy: the new configuration and the edge's midpoint now, the whole edge only when a
         # path runs through it.
-        if checker.clearances(np.array([new, 0.5 * (base + new)])).min() < margin:
+        if not checker.keeps((new, 0.5 * (base + new)), margin):
             return None
         return trees.add(k, new, near)
 
@@ -322,10 +322,12 @@ def plan_path(
         sample = rng.uniform(low, high) if rng.random() > 0.1 else trees.nodes[1 - grow][0]
         new = extend(grow, sample)
         other = 1 - grow
-        # Connect: pull the other tree toward the new node until blocked or joined.
+        # Connect: pull the other tree toward the new node until blocked or joined. After the
+        # first step the node just added is the nearest (one step closer than any other was).
+        reached = None
         while new is not None:
             target = trees.nodes[grow][new]
-            reached = extend(other, target)
+            reached = extend(other, target, reached)
             if reached is None:
                 break
             if float(np.abs(trees.nodes[other][reached] - target).max()) < 1e-12:
