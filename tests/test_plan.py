@@ -193,3 +193,24 @@ def test_joint_path_positions_along_its_arc_length():
     np.testing.assert_allclose(path.at(1.0), [0.5, -0.5])
     np.testing.assert_array_equal(path.at(-1.0), [0.0, 0.0])
     np.testing.assert_array_equal(path.at(9.0), [0.5, -1.0])
+
+
+def test_tree_nearest_is_the_live_node_nearest_in_the_max_norm_as_the_tree_grows():
+    from sim.pipeline.plan import _Trees
+
+    rng = np.random.default_rng(8)
+    trees = _Trees(np.zeros(3), np.ones(3))
+    for step in range(300):  # past several doublings of the node table
+        k = int(rng.integers(2))
+        parent = int(rng.integers(len(trees.nodes[k])))
+        trees.add(k, rng.uniform(-3, 3, 3), parent)
+        if step % 37 == 36:  # cut a live subtree (not the root) out now and then
+            alive = [i for i, a in enumerate(trees.alive[k]) if a and i > 0]
+            trees.remove(k, alive[int(rng.integers(len(alive)))])
+        target = rng.uniform(-3, 3, 3)
+        for tree in (0, 1):
+            alive = [i for i, a in enumerate(trees.alive[tree]) if a]
+            nodes = np.array(trees.nodes[tree])[alive]
+            want = alive[int(np.argmin(np.abs(nodes - target).max(axis=1)))]
+            assert trees.nearest(tree, target) == want
+    assert not all(trees.alive[0]) and not all(trees.alive[1])

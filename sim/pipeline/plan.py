@@ -185,9 +185,11 @@ class _Trees:
         self.alive: tuple[list[bool], list[bool]] = ([True], [True])
         self.certified: tuple[list[bool], list[bool]] = ([True], [True])
         self.grown = 2
-        # Each tree's nodes as rows of one growing array (capacity doubles), removed nodes
-        # at infinity: nearest() then reads one array instead of rebuilding it per call.
-        self._rows = [np.vstack([start, start]), np.vstack([goal, goal])]
+        # Each tree's nodes as the columns of one growing array (a row per joint, capacity
+        # doubling), removed nodes at infinity: nearest() reads contiguous rows instead of
+        # rebuilding an array per call, and takes the max-norm without a reduction over the
+        # short joint axis (slow in numpy).
+        self._table = [np.column_stack([start, start]), np.column_stack([goal, goal])]
 
     def __len__(self) -> int:
         return self.grown
@@ -195,9 +197,10 @@ class _Trees:
     def add(self, k: int, node: np.ndarray, parent: int) -> int:
         self.nodes[k].append(node)
         count = len(self.nodes[k])
-        if count > len(self._rows[k]):
-            self._rows[k] = np.concatenate([self._rows[k], np.empty_like(self._rows[k])])
-        self._rows[k][count - 1] = node
+        if count > self._table[k].shape[1]:
+            grown = np.concatenate([self._table[k], np.empty_like(self._table[k])], axis=1)
+            self._table[k] = grown
+        self._table[k][:, count - 1] = node
         self.parents[k].append(parent)
         self.children[k].append([])
         self.alive[k].append(True)
@@ -208,8 +211,11 @@ class _Trees:
 
     def nearest(self, k: int, target: np.ndarray) -> int:
         """The live node of tree ``k`` nearest to ``target`` in the max-norm."""
-        rows = self._rows[k][: len(self.nodes[k])]
-        return int(np.argmin(np.abs(rows - target).max(axis=1)))
+        table = self._table[k][:, : len(self.nodes[k])]
+        distance = np.abs(table[0] - target[0])
+        for row, value in zip(table[1:], target[1:], strict=True):
+            np.maximum(distance, np.abs(row - value), out=distance)
+        return int(np.argmin(distance))
 
     def remove(self, k: int, index: int) -> None:
         """Remove a node and every node that hangs from it."""
@@ -217,7 +223,7 @@ class _Trees:
         while stack:
             i = stack.pop()
             self.alive[k][i] = False
-            self._rows[k][i] = math.inf
+            self._table[k][:, i] = math.inf
             stack.extend(self.children[k][i])
         self.children[k][self.parents[k][index]].remove(index)
 
