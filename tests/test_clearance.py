@@ -147,8 +147,9 @@ def tip_disc(q0: float, radius: float) -> Capsule:
 @pytest.mark.parametrize(
     ("where", "q0", "radius", "most"),
     [
+        ("at the near end", 0.3, 0.1, 1),  # refuted by the first end
         ("at the far end", -0.9, 0.1, 2),  # refuted by the ends
-        ("at the grid's middle sample", -0.3, 0.1, 3),  # refuted by the first grid
+        ("at the segment's midpoint", -0.3, 0.1, 3),  # refuted by the first halving
         ("between samples", -0.336, 0.005, 10),  # refuted by halving toward it
     ],
 )

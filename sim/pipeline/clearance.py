@@ -239,54 +239,38 @@ class PathChecker:
         :attr:`checks` would pass ``budget``.
 
         Configurations are evaluated one at a time, in Python floats, and the search stops at
-        the first one below ``floor``: first the ends and a grid as fine as the ends' room asks
-        for, then the midpoint of the sub-interval with the lowest bound, until the lowest bound
-        keeps ``floor``. Every sub-interval whose bound is below ``floor`` is halved either
-        way, so a segment that certifies costs what halving them all at once costs; one that
-        does not is refuted sooner, at the weakest place.
+        the first one below ``floor``: the ends, then the midpoint of the sub-interval with the
+        lowest bound, until the lowest bound keeps ``floor``. Every sub-interval whose bound is
+        below ``floor`` is halved whatever the order, so a segment that certifies costs what
+        halving them all level by level costs; one that does not is refuted sooner, at its
+        weakest place.
         """
         start, step = np.asarray(a, dtype=float).tolist(), (b - a).tolist()
         lipschitz = float(self.reach @ np.abs(b - a))  # D of the module doc
         limit = math.inf if budget is None else budget
-
-        def at(s: float) -> float:
-            self.checks += 1
-            return self._one([x + s * d for x, d in zip(start, step, strict=True)])
-
         c0 = self._remembered(start, limit)
         if c0 < floor:
             return False
         c1 = self._remembered(np.asarray(b, dtype=float).tolist(), limit)
         if c1 < floor:
             return False
-        room = min(c0, c1) - floor
-        count = min(16, max(1, math.ceil(lipschitz / (2.0 * room)))) if room > 0 else 1
-        s = np.linspace(0.0, 1.0, count + 1).tolist()
-        values = [c0]
-        for inner in s[1:-1]:
-            if self.checks + 1 > limit:
-                return False
-            values.append(at(inner))
-            if values[-1] < floor:
-                return False
-        values.append(c1)
 
-        def bound(lo: float, hi: float, c_lo: float, c_hi: float) -> float:
-            return 0.5 * (c_lo + c_hi - lipschitz * (hi - lo))
+        def piece(lo: float, hi: float, c_lo: float, c_hi: float) -> tuple[float, ...]:
+            # (the sub-interval's lower bound on the clearance, the sub-interval)
+            return (0.5 * (c_lo + c_hi - lipschitz * (hi - lo)), lo, hi, c_lo, c_hi)
 
-        pieces = zip(s, s[1:], values, values[1:], strict=False)
-        heap = [(bound(*piece), *piece) for piece in pieces]
-        heapq.heapify(heap)
+        heap = [piece(0.0, 1.0, c0, c1)]
         while heap[0][0] < floor:
             _, lo, hi, c_lo, c_hi = heapq.heappop(heap)
             if hi - lo < 1e-9 or self.checks + 1 > limit:
                 return False
             mid = 0.5 * (lo + hi)
-            c_mid = at(mid)
+            self.checks += 1
+            c_mid = self._one([x + mid * d for x, d in zip(start, step, strict=True)])
             if c_mid < floor:
                 return False
-            heapq.heappush(heap, (bound(lo, mid, c_lo, c_mid), lo, mid, c_lo, c_mid))
-            heapq.heappush(heap, (bound(mid, hi, c_mid, c_hi), mid, hi, c_mid, c_hi))
+            heapq.heappush(heap, piece(lo, mid, c_lo, c_mid))
+            heapq.heappush(heap, piece(mid, hi, c_mid, c_hi))
         return True
 
     def _remembered(self, angles: list[float], limit: float) -> float:
