@@ -277,9 +277,12 @@ def plan_path(
         goal: Goal joint angles (n,) [rad].
         checker: The configuration and segment checker.
         margin: Clearance every configuration of the path must keep [link units].
-        step: RRT extension step in the max-norm [rad]. On the random obstacle scenes (128
-            planned), 0.5 with 40 shortcuts spent a median 1494 clearance evaluations against
-            3334 at 0.25 with 150 (paths 8 % longer); edges are certified lazily either way.
+        step: RRT extension step in the max-norm [rad]. On the random obstacle scenes, 0.5
+            with 40 shortcuts spent a median 1494 clearance evaluations against 3334 at 0.25
+            with 150 (paths 8 % longer); edges are certified lazily either way. Since (D, not
+            2D, and bisection lowest bound first; ``scripts/bench_plan.py``): a median 613 on
+            the 251 of 300 scenes that search. 0.75 and 1.0 spent 16-19 % fewer (150 scenes)
+            for paths 22-32 % longer, so longer motions.
         max_nodes: Bound on the nodes of both trees together.
         max_checks: Effort budget: clearance evaluations for the whole plan.
         seed: Seed of the sampler (the plan is deterministic for a seed).
