@@ -2,33 +2,40 @@
 
 **The certificate.** Every point of a link beyond joint ``i`` lies within ``R_i`` (the length
 of the chain beyond it) of that joint, so along a straight joint-space segment from ``a`` to
-``b`` no point of the arm moves farther than ``D = sum_i R_i |b_i - a_i|``: every gap (to an
-obstacle or the floor) changes by at most ``D`` per unit of the segment parameter, and a gap
-between two links by at most ``2 D``. With clearances ``c0`` and ``c1`` at the ends of a
-sub-interval of length ``h``, the clearance inside it is at least ``(c0 + c1 - 2 D h) / 2``.
-:meth:`PathChecker.certify` evaluates clearances in numpy batches and halves every
-sub-interval whose bound is below the margin until all bounds hold (certified) or a sample
-falls below it (not). Joint limits are a box, so a segment whose ends lie within them does too.
-The clearance itself is the solver library's exact capsule geometry.
+``b`` no point of the arm moves farther than ``D = sum_i R_i |b_i - a_i|`` per unit of the
+segment parameter: every gap to an obstacle or the floor changes by at most ``D``. So does a
+gap between links ``i < j``: distances do not change under a rigid motion, and in link ``i``'s
+own frame only joints ``i+1 .. j`` move link ``j``, each point of it by at most
+``sum_{k=i+1..j} R_k |b_k - a_k| <= D``. The clearance (the smallest gap) is therefore
+``D``-Lipschitz, and with clearances ``c0`` and ``c1`` at the ends of a sub-interval of length
+``h`` the clearance inside it is at least ``(c0 + c1 - D h) / 2``.
+:meth:`PathChecker.certify` halves every sub-interval whose bound is below the margin until
+all bounds hold (certified) or a sample falls below it (not). Joint limits are a box, so a
+segment whose ends lie within them does too.
 
-Numpy for batches, Python floats for the few configurations at a time a search usually asks
-for; both compute the solver library's exact capsule geometry (obstacles, the floor, and the
-arm's own non-adjacent links).
+The clearance is the solver library's exact capsule geometry (obstacles, the floor, and the
+arm's own non-adjacent links), computed here in Python floats for one configuration (what
+certify and the search ask for; no numpy call per configuration) and in numpy for batches
+(the sampled estimates); the float path skips pairs that a cheap lower bound rules out.
 """
 
 from __future__ import annotations
 
+import heapq
 import math
 from collections.abc import Sequence
 
 import numpy as np
 import numpy.typing as npt
 
-from bezier_ik.obstacles import Capsule, ClearanceFunction, Floor, Obstacle, _segment_distance
+from bezier_ik.obstacles import Capsule, Floor, Obstacle, _segment_distance
+from bezier_ik.obstacles import _point_segment as _point_gap
 
 __all__ = ["PathChecker"]
 
-_SCALAR_BATCH = 6
+_MEMO_SIZE = 100_000
+"""Remembered configurations at most (the memo starts over when full)."""
+_SCALAR_BATCH = 16
 """Batches up to this size are evaluated in Python floats, larger ones in numpy."""
 
 
@@ -108,30 +115,72 @@ class PathChecker:
         # R_i: the chain's length beyond joint i bounds how far joint i moves any point.
         self.reach = np.cumsum(self.lengths[::-1])[::-1].copy()
         self.checks = 0
+        # Clearances of configurations certify met as a segment's end, or keeps() evaluated:
+        # a search certifies many edges between the same few nodes.
+        self._memo: dict[tuple[float, ...], float] = {}
         # A few configurations at a time (the search's usual batch) cost less in Python floats
         # than numpy's per-call overhead; both compute the same gaps.
-        self._field = ClearanceFunction(obstacles, self.link_radius)
-        self._pairs = pairs
         self._lengths = self.lengths.tolist()
+        self._halves = (0.5 * self.lengths).tolist()
         self._base = tuple(self.base.tolist())
+        self._capsules = [
+            (*c.a.tolist(), *c.b.tolist(), float(c.radius) + self.link_radius,
+             *(0.5 * (c.a + c.b)).tolist(), 0.5 * float(np.hypot(*(c.b - c.a))))
+            for c in capsules
+        ]  # fmt: skip
+        self._self_pairs = [
+            (i, j, self._halves[i] + self._halves[j] + 2.0 * self.link_radius) for i, j in pairs
+        ]
+        self._bounds = None if self.limits is None else self.limits.tolist()
 
     def _one(self, angles: list[float]) -> float:
-        """Smallest gap of one configuration, in Python floats (see :meth:`clearances`)."""
+        """Smallest gap of one configuration, in Python floats (see :meth:`clearances`).
+
+        The same exact gaps as the numpy path; a pair is measured only when a cheap lower
+        bound (the distance of the two pieces' midpoints less their half lengths, every point
+        of a segment lying within half its length of its midpoint) does not already rule out
+        that it is the smallest.
+        """
+        if self._bounds is not None:
+            for angle, (low, high) in zip(angles, self._bounds, strict=True):
+                if not low <= angle <= high:
+                    return -math.inf
         x, y = self._base
         heading = math.pi / 2
-        rows = [(x, y)]
+        xs, ys = [x], [y]
         for angle, length in zip(angles, self._lengths, strict=True):
             heading += angle
             x += length * math.cos(heading)
             y += length * math.sin(heading)
-            rows.append((x, y))
-        gap = self._field(np.array(rows))
-        reach = 2.0 * self.link_radius
-        for i, j in self._pairs:
-            (px, py), (qx, qy) = rows[i], rows[i + 1]
-            (ax, ay), (bx, by) = rows[j], rows[j + 1]
-            gap = min(gap, _segment_distance(px, py, qx, qy, ax, ay, bx, by) - reach)
-        return gap
+            xs.append(x)
+            ys.append(y)
+        best = math.inf
+        if self._floor is not None:
+            # The base stands on the floor; every other joint must stay above it.
+            best = min(ys[1:]) - self.link_radius - self._floor
+        links = range(len(self._lengths))
+        mx = [0.5 * (xs[k] + xs[k + 1]) for k in links]
+        my = [0.5 * (ys[k] + ys[k + 1]) for k in links]
+        hypot, halves = math.hypot, self._halves
+        for ax, ay, bx, by, reach, cx, cy, half in self._capsules:
+            for k in links:
+                # 1e-12: the bound's own rounding never hides the smallest gap.
+                if hypot(mx[k] - cx, my[k] - cy) - halves[k] - half - reach - 1e-12 >= best:
+                    continue
+                px, py, qx, qy = xs[k], ys[k], xs[k + 1], ys[k + 1]
+                if half == 0.0:  # a disc
+                    gap = _point_gap(cx, cy, px, py, qx, qy) - reach
+                else:
+                    gap = _segment_distance(px, py, qx, qy, ax, ay, bx, by) - reach
+                best = min(best, gap)
+        for i, j, slack in self._self_pairs:
+            if hypot(mx[i] - mx[j], my[i] - my[j]) - slack - 1e-12 >= best:
+                continue
+            gap = _segment_distance(
+                xs[i], ys[i], xs[i + 1], ys[i + 1], xs[j], ys[j], xs[j + 1], ys[j + 1]
+            )
+            best = min(best, gap - 2.0 * self.link_radius)
+        return best
 
     def positions(self, angles: npt.ArrayLike) -> np.ndarray:
         """Joint positions (..., n+1, 2) of angles (..., n) [rad] by forward kinematics.
@@ -154,8 +203,7 @@ class PathChecker:
         q = np.atleast_2d(np.asarray(angles, dtype=float))
         self.checks += len(q)
         if len(q) <= _SCALAR_BATCH:
-            gap = np.array([self._one(row) for row in q.tolist()])
-            return self._limit(q, gap)
+            return np.array([self._one(row) for row in q.tolist()])
         joints = self.positions(q)
         p, r = joints[:, :-1], joints[:, 1:]
         gap = np.full(len(q), math.inf)
@@ -189,37 +237,65 @@ class PathChecker:
         Sound (module doc): True only when the Lipschitz bound proves it; False when a sample
         falls below ``floor``, when sub-intervals shrink below 1e-9 without a proof, or when
         :attr:`checks` would pass ``budget``.
+
+        Configurations are evaluated one at a time, in Python floats, and the search stops at
+        the first one below ``floor``: the ends, then the midpoint of the sub-interval with the
+        lowest bound, until the lowest bound keeps ``floor``. Every sub-interval whose bound is
+        below ``floor`` is halved whatever the order, so a segment that certifies costs what
+        halving them all level by level costs; one that does not is refuted sooner, at its
+        weakest place.
         """
-        delta = b - a
-        lipschitz = 2.0 * float(self.reach @ np.abs(delta))
-        ends = self.clearances(np.array([a, b]))
-        if ends.min() < floor:
+        start, step = np.asarray(a, dtype=float).tolist(), (b - a).tolist()
+        lipschitz = float(self.reach @ np.abs(b - a))  # D of the module doc
+        limit = math.inf if budget is None else budget
+        c0 = self._remembered(start, limit)
+        if c0 < floor:
             return False
-        # A first batch as fine as the ends' room asks for, then halve where it did not suffice.
-        room = float(ends.min()) - floor
-        count = min(16, max(1, math.ceil(lipschitz / (2.0 * room)))) if room > 0 else 1
-        s = np.linspace(0.0, 1.0, count + 1)
-        inner = self.clearances(a + s[1:-1, None] * delta) if count > 1 else np.empty(0)
-        if inner.size and inner.min() < floor:
+        c1 = self._remembered(np.asarray(b, dtype=float).tolist(), limit)
+        if c1 < floor:
             return False
-        values = np.concatenate([ends[:1], inner, ends[1:]])
-        lo, hi, c_lo, c_hi = s[:-1], s[1:], values[:-1], values[1:]
-        while True:
-            width = hi - lo
-            unproven = 0.5 * (c_lo + c_hi - lipschitz * width) < floor
-            if not unproven.any():
-                return True
-            lo, hi, c_lo, c_hi = lo[unproven], hi[unproven], c_lo[unproven], c_hi[unproven]
-            if width[unproven].min() < 1e-9:
-                return False
-            if budget is not None and self.checks + len(lo) > budget:
+
+        def piece(lo: float, hi: float, c_lo: float, c_hi: float) -> tuple[float, ...]:
+            # (the sub-interval's lower bound on the clearance, the sub-interval)
+            return (0.5 * (c_lo + c_hi - lipschitz * (hi - lo)), lo, hi, c_lo, c_hi)
+
+        heap = [piece(0.0, 1.0, c0, c1)]
+        while heap[0][0] < floor:
+            _, lo, hi, c_lo, c_hi = heapq.heappop(heap)
+            if hi - lo < 1e-9 or self.checks + 1 > limit:
                 return False
             mid = 0.5 * (lo + hi)
-            c_mid = self.clearances(a + mid[:, None] * delta)
-            if c_mid.min() < floor:
+            self.checks += 1
+            c_mid = self._one([x + mid * d for x, d in zip(start, step, strict=True)])
+            if c_mid < floor:
                 return False
-            lo, hi = np.concatenate([lo, mid]), np.concatenate([mid, hi])
-            c_lo, c_hi = np.concatenate([c_lo, c_mid]), np.concatenate([c_mid, c_hi])
+            heapq.heappush(heap, piece(lo, mid, c_lo, c_mid))
+            heapq.heappush(heap, piece(mid, hi, c_mid, c_hi))
+        return True
+
+    def _remembered(self, angles: list[float], limit: float) -> float:
+        """The clearance of one configuration, evaluated once; ``-inf`` past the budget."""
+        key = tuple(angles)
+        gap = self._memo.get(key)
+        if gap is None:
+            if self.checks + 1 > limit:
+                return -math.inf
+            if len(self._memo) >= _MEMO_SIZE:
+                self._memo.clear()
+            self.checks += 1
+            gap = self._memo[key] = self._one(angles)
+        return gap
+
+    def keeps(self, angles: Sequence[npt.ArrayLike], floor: float) -> bool:
+        """Whether every configuration (n,) keeps ``floor`` [link units].
+
+        Evaluated in order, one at a time, up to the first that does not; each is remembered
+        as a possible end of a segment to :meth:`certify` later.
+        """
+        for q in angles:
+            if self._remembered(np.asarray(q, dtype=float).tolist(), math.inf) < floor:
+                return False
+        return True
 
     def sampled(self, a: np.ndarray, b: np.ndarray) -> float:
         """Smallest clearance at samples every :attr:`resolution` along a->b (an estimate)."""

@@ -185,12 +185,22 @@ class _Trees:
         self.alive: tuple[list[bool], list[bool]] = ([True], [True])
         self.certified: tuple[list[bool], list[bool]] = ([True], [True])
         self.grown = 2
+        # Each tree's nodes as the columns of one growing array (a row per joint, capacity
+        # doubling), removed nodes at infinity: nearest() reads contiguous rows instead of
+        # rebuilding an array per call, and takes the max-norm without a reduction over the
+        # short joint axis (slow in numpy).
+        self._table = [np.column_stack([start, start]), np.column_stack([goal, goal])]
 
     def __len__(self) -> int:
         return self.grown
 
     def add(self, k: int, node: np.ndarray, parent: int) -> int:
         self.nodes[k].append(node)
+        count = len(self.nodes[k])
+        if count > self._table[k].shape[1]:
+            grown = np.concatenate([self._table[k], np.empty_like(self._table[k])], axis=1)
+            self._table[k] = grown
+        self._table[k][:, count - 1] = node
         self.parents[k].append(parent)
         self.children[k].append([])
         self.alive[k].append(True)
@@ -201,8 +211,10 @@ class _Trees:
 
     def nearest(self, k: int, target: np.ndarray) -> int:
         """The live node of tree ``k`` nearest to ``target`` in the max-norm."""
-        distance = np.abs(np.array(self.nodes[k]) - target).max(axis=1)
-        distance[~np.array(self.alive[k])] = np.inf
+        table = self._table[k][:, : len(self.nodes[k])]
+        distance = np.abs(table[0] - target[0])
+        for row, value in zip(table[1:], target[1:], strict=True):
+            np.maximum(distance, np.abs(row - value), out=distance)
         return int(np.argmin(distance))
 
     def remove(self, k: int, index: int) -> None:
@@ -211,6 +223,7 @@ class _Trees:
         while stack:
             i = stack.pop()
             self.alive[k][i] = False
+            self._table[k][:, i] = math.inf
             stack.extend(self.children[k][i])
         self.children[k][self.parents[k][index]].remove(index)
 
@@ -264,9 +277,12 @@ def plan_path(
         goal: Goal joint angles (n,) [rad].
         checker: The configuration and segment checker.
         margin: Clearance every configuration of the path must keep [link units].
-        step: RRT extension step in the max-norm [rad]. On the random obstacle scenes (128
-            planned), 0.5 with 40 shortcuts spent a median 1494 clearance evaluations against
-            3334 at 0.25 with 150 (paths 8 % longer); edges are certified lazily either way.
+        step: RRT extension step in the max-norm [rad]. On the random obstacle scenes, 0.5
+            with 40 shortcuts spent a median 1494 clearance evaluations against 3334 at 0.25
+            with 150 (paths 8 % longer); edges are certified lazily either way. Since (D, not
+            2D, and bisection lowest bound first; ``scripts/bench_plan.py``): a median 613 on
+            the 251 of 300 scenes that search. 0.75 and 1.0 spent 16-19 % fewer (150 scenes)
+            for paths 22-32 % longer, so longer motions.
         max_nodes: Bound on the nodes of both trees together.
         max_checks: Effort budget: clearance evaluations for the whole plan.
         seed: Seed of the sampler (the plan is deterministic for a seed).
@@ -298,15 +314,15 @@ def plan_path(
         low, high = np.full_like(a, -math.pi), np.full_like(a, math.pi)
     trees = _Trees(a, b)
 
-    def extend(k: int, target: np.ndarray) -> int | None:
-        near = trees.nearest(k, target)
+    def extend(k: int, target: np.ndarray, near: int | None = None) -> int | None:
+        near = trees.nearest(k, target) if near is None else near
         base = trees.nodes[k][near]
         delta = target - base
         dist = float(np.abs(delta).max())
         new = target if dist <= step else base + delta * (step / dist)
         # Lazy: the new configuration and the edge's midpoint now, the whole edge only when a
         # path runs through it.
-        if checker.clearances(np.array([new, 0.5 * (base + new)])).min() < margin:
+        if not checker.keeps((new, 0.5 * (base + new)), margin):
             return None
         return trees.add(k, new, near)
 
@@ -315,10 +331,12 @@ def plan_path(
         sample = rng.uniform(low, high) if rng.random() > 0.1 else trees.nodes[1 - grow][0]
         new = extend(grow, sample)
         other = 1 - grow
-        # Connect: pull the other tree toward the new node until blocked or joined.
+        # Connect: pull the other tree toward the new node until blocked or joined. After the
+        # first step the node just added is the nearest (one step closer than any other was).
+        reached = None
         while new is not None:
             target = trees.nodes[grow][new]
-            reached = extend(other, target)
+            reached = extend(other, target, reached)
             if reached is None:
                 break
             if float(np.abs(trees.nodes[other][reached] - target).max()) < 1e-12:
