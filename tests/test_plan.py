@@ -142,6 +142,36 @@ def test_a_free_straight_ramp_is_kept_without_a_search():
     assert path.clearance == path.direct_clearance > PLAN_MARGIN
 
 
+def test_a_free_straight_ramp_is_certified_once_at_half_its_sampled_clearance():
+    # Proving the larger floor proves the margin too: the ramp costs one certificate, not two.
+    checker = two_link(obstacles=(FLOOR,))
+    path = plan_path(START, GOAL, checker)
+    assert path.certified == 0.5 * path.direct_clearance > PLAN_MARGIN
+    alone = two_link(obstacles=(FLOOR,))
+    sampled = alone.sampled(START, GOAL)
+    alone.clearance(START), alone.clearance(GOAL)
+    assert alone.certify(START, GOAL, 0.5 * sampled)
+    assert path.checks == alone.checks
+
+
+def test_a_straight_ramp_is_never_reported_certified_beyond_what_it_keeps(monkeypatch):
+    # An estimate far above the truth: the larger floor fails, the margin is what is proven.
+    checker = two_link(obstacles=(FLOOR,))
+    truth = dense_min(checker, START, GOAL)
+    monkeypatch.setattr(checker, "sampled", lambda a, b: 10.0 * truth)
+    path = plan_path(START, GOAL, checker)
+    assert path.certified == PLAN_MARGIN < truth
+
+
+def test_a_configurations_clearance_is_evaluated_once():
+    checker = two_link()
+    first = checker.clearance(GOAL)
+    spent = checker.checks
+    assert checker.clearance(GOAL.copy()) == first
+    assert checker.checks == spent == 1
+    assert first == checker.clearances(GOAL[None] + 0.0)[0]
+
+
 @pytest.fixture(scope="module")
 def planned() -> JointPath:
     return plan_path(START, GOAL, two_link(), margin=PLAN_MARGIN, seed=0)

@@ -227,7 +227,7 @@ class PathChecker:
 
     def clearance(self, angles: npt.ArrayLike) -> float:
         """Smallest gap of one configuration (n,) [link units]; ``-inf`` outside the limits."""
-        return float(self.clearances(np.asarray(angles, dtype=float)[None])[0])
+        return self._remembered(np.asarray(angles, dtype=float).tolist(), math.inf)
 
     def certify(
         self, a: np.ndarray, b: np.ndarray, floor: float, budget: int | None = None

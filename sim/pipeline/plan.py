@@ -305,8 +305,13 @@ def plan_path(
 
     if min(checker.clearance(a), checker.clearance(b)) < margin:
         return straight(-math.inf, f"the start or the goal is closer than {margin:g} to contact")
+    # Half the sampled clearance first (what _best_floor would report): proving it proves
+    # the margin too, with a subset of its evaluations, so the ramp is certified once.
+    candidate = 0.5 * direct
+    if candidate > margin and checker.certify(a, b, candidate, budget):
+        return straight(candidate)
     if checker.certify(a, b, margin, budget):
-        return straight(_best_floor(checker, (a, b), margin, direct, budget))
+        return straight(margin)
     rng = np.random.default_rng(seed)
     if checker.limits is not None:
         low, high = checker.limits.T
