@@ -183,3 +183,52 @@ def test_a_trial_that_never_settles_takes_a_few_growing_stretches_and_none_past_
     assert len(lengths) <= 7, lengths  # 0.05 s stretches would take 40
     # The last stretch stops at the timeout: nothing simulated past the period that ends it.
     assert 0.01 * sum(lengths) == pytest.approx(result.sim_time, abs=1e-9)
+
+
+def _stretch_lengths(monkeypatch) -> list[int]:
+    from sim.pipeline.arm import Arm
+
+    lengths: list[int] = []
+    rollout = Arm.rollout
+
+    def counted(arm, setpoints, steps):
+        lengths.append(len(setpoints))
+        return rollout(arm, setpoints, steps)
+
+    monkeypatch.setattr(Arm, "rollout", counted)
+    return lengths
+
+
+@pytest.mark.parametrize("target", [(3.0, 2.0), (-2.0, 0.5), (1.0, 4.0)])
+def test_a_step_trial_simulates_at_most_one_stretch_past_its_settle_point(monkeypatch, target):
+    from sim.pipeline import trial
+
+    lengths = _stretch_lengths(monkeypatch)
+    result = trial.run_trial(target, motion="step")
+    assert result.settled
+    assert lengths[0] == round(loop.STEP_LOOKAHEAD / loop.CONTROL_DT)
+    # A later stretch that starts inside the settled hold ends where the hold completes: the
+    # periods simulated past the trial's end are those of at most one stretch that found the
+    # arm still moving (0.05 s), never the 0.1-0.2 s of a grown one.
+    wasted = 0.01 * sum(lengths) - result.sim_time
+    assert -1e-9 <= wasted <= loop.STRETCH_HOLD + 1e-9, (lengths, result.sim_time)
+    assert len(lengths) <= 3, lengths
+
+
+def test_a_later_stretch_ends_where_a_running_hold_completes():
+    from sim.pipeline import trial
+    from sim.pipeline.trial import arm_for
+
+    chain = np.asarray(PAPER_JOINTS, dtype=float)
+    arm = arm_for(chain, 0.05, 0)
+    goal = np.zeros(5)
+    arm.reset(goal)
+    rule = loop._SettleRule(0.0, 5.0, loop.CONTROL_DT)
+    rule.started, rule.hold_start = True, 0.02  # slow since t = 0.02 s, 0.03 s ago
+    clock = loop._Clock(arm.time - 0.05, 5, loop.CONTROL_DT, 1 / 30)
+    hold = trial._Hold(goal, None)  # type: ignore[arg-type]
+    ahead = loop._setpoints_ahead(hold, arm, clock, rule)
+    assert len(ahead) == round((0.02 + loop.SETTLE_HOLD - 0.05) / loop.CONTROL_DT)  # 2 periods
+    rule.hold_start = None  # moving at the end of the last stretch: the stretch grows
+    stretch = loop._setpoints_ahead(hold, arm, clock, rule)
+    assert len(stretch) == round(loop.STRETCH_HOLD / loop.CONTROL_DT)

@@ -36,6 +36,7 @@ __all__ = [
     "SETTLE_JOINT_SPEED",
     "SETTLE_TIMEOUT",
     "SETTLE_TIP_SPEED",
+    "STEP_LOOKAHEAD",
     "STRETCH_HOLD",
     "STRETCH_LOOKAHEAD",
     "Motion",
@@ -65,6 +66,9 @@ class Motion(Protocol):
         moving: Whether the setpoints still depend on the arm's measured state (``track``
             before its target stops): the loop then runs one period at a time, and the settle
             rule waits.
+
+    A motion may also have ``lookahead``: how long past its end the first stretch runs [s]
+    (default :data:`STRETCH_LOOKAHEAD`).
     """
 
     duration: float
@@ -201,19 +205,37 @@ faster than 0.33 on both (0.25 and 0.28 in between)."""
 STRETCH_HOLD = 0.05
 """Simulated time of the first later stretch while waiting for the arm to settle [s]; each
 one after it runs as long as everything simulated past the first stretch's lookahead (about
-0.05, 0.1, 0.2, ...), up to the timeout: a slow settle (``step``: ~0.25 s past the first
-stretch) or a trial that never settles (5 s) takes a few stretches, not one per 0.05 s."""
+0.05, 0.1, 0.2, ...), up to the timeout: a trial that never settles (5 s) takes a few
+stretches, not one per 0.05 s. A stretch that starts while the arm holds still is shorter:
+it ends where the hold would complete (:func:`_setpoints_ahead`)."""
+
+
+STEP_LOOKAHEAD = 0.45
+"""The first stretch's lookahead after a motion that ends at once (``step``: the setpoints
+jump, the servos saturate) [s]. Such a trial ends 0.41-0.53 s after its start (median 0.475 s
+over 130 random targets); 0.23 took four stretches and simulated 1.2x the steps counted, 0.45
+takes two and 1.03x."""
 
 
 def _setpoints_ahead(motion: Motion, arm: Arm, clock: _Clock, rule: _SettleRule) -> np.ndarray:
-    """The setpoints of the next stretch (K, n), for a motion that does not re-solve."""
+    """The setpoints of the next stretch (K, n), for a motion that does not re-solve.
+
+    The first stretch runs the motion and its lookahead (``motion.lookahead`` where the motion
+    has one, else :data:`STRETCH_LOOKAHEAD`). A later one ends where the arm would have held
+    still for :data:`SETTLE_HOLD` when it is still at the end of the last (the earliest the
+    trial can end then), else it grows (:data:`STRETCH_HOLD`).
+    """
     now = arm.time
     elapsed = now - clock.t0
+    lookahead = getattr(motion, "lookahead", STRETCH_LOOKAHEAD)
     if not rule.started:
-        ahead = max(0.0, motion.duration - elapsed) + STRETCH_LOOKAHEAD
+        ahead = max(0.0, motion.duration - elapsed) + lookahead
     else:
-        waited = max(0.0, elapsed - motion.duration - STRETCH_LOOKAHEAD)
-        ahead = min(STRETCH_HOLD + waited, motion.duration + rule.timeout - elapsed)
+        if rule.hold_start is not None:
+            ahead = rule.hold_start + SETTLE_HOLD - elapsed
+        else:
+            ahead = STRETCH_HOLD + max(0.0, elapsed - motion.duration - lookahead)
+        ahead = min(ahead, motion.duration + rule.timeout - elapsed)
     periods = max(1, math.ceil(ahead / clock.control_dt - 1e-9))
     starts = clock.period_starts(now, periods, arm.model.opt.timestep)
     return motion.setpoints(starts - clock.t0, arm)

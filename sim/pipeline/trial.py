@@ -58,6 +58,7 @@ from .loop import (
     SETTLE_JOINT_SPEED,
     SETTLE_TIMEOUT,
     SETTLE_TIP_SPEED,
+    STEP_LOOKAHEAD,
     Motion,
     simulate,
 )
@@ -101,12 +102,19 @@ SolverArg = str | Callable[..., IKResult]
 # scene costs about as much as simulating a short trial.
 _ARMS: dict[tuple[Any, ...], Arm] = {}
 _MAX_CACHED = 16
+# The same chain, radius and slots as an earlier call, by exact value: a sweep starts every
+# trial from one pose, and rounding its link lengths for the key cost ~20 us per trial.
+_LAST: dict[tuple[bytes, float, int], Arm] = {}
 
 
 def arm_for(chain: np.ndarray, link_radius: float, n_obstacles: int) -> Arm:
     """A cached :class:`Arm` for this chain's base and link lengths, with enough obstacle slots."""
     # No slots for a free target: four empty ones cost 15 % of a physics step (broad phase).
     slots = 4 * math.ceil(n_obstacles / 4)
+    exact = (np.ascontiguousarray(chain, dtype=float).tobytes(), float(link_radius), slots)
+    arm = _LAST.get(exact)
+    if arm is not None and any(arm is cached for cached in _ARMS.values()):
+        return arm
     key = (
         tuple(np.round(chain[0], 12)),
         tuple(np.round(link_lengths(chain), 12)),
@@ -123,6 +131,8 @@ def arm_for(chain: np.ndarray, link_radius: float, n_obstacles: int) -> Arm:
             )
         )
         _ARMS[key] = arm
+    _LAST.clear()  # one entry: the exact key of the last chain asked for
+    _LAST[exact] = arm
     return arm
 
 
@@ -143,6 +153,7 @@ class _Hold:
     duration: float = 0.0
     out_of_range: set[int] = field(default_factory=set)
     moving: bool = False
+    lookahead: float = STEP_LOOKAHEAD  # the arm moves after the motion "ends"
 
     def setpoint(self, t: float, arm: Arm) -> np.ndarray:
         return self.goal
@@ -206,11 +217,15 @@ def _schedule(
     goal_point: np.ndarray,
     scene: tuple[Obstacle, ...],
     plan: bool,
-) -> Motion:
+) -> tuple[Motion, np.ndarray]:
     """Solve, then turn the solution into the motion that drives the arm there.
 
     ``start_angles`` are ``chain``'s (:func:`sim.pipeline.setpoints.joint_angles`), computed
     once per trial.
+
+    Returns:
+        The motion, and the angles of its first solution [rad] (computed once: each
+        :func:`sim.pipeline.setpoints.joint_angles` validates the chain again, ~40 us).
     """
     # Paths keep within the model's ranges whatever limits the solver was given.
     checker = PathChecker(
@@ -219,11 +234,12 @@ def _schedule(
     if motion == "track":
         ik = solver(chain, chain[-1].copy())  # the moving target starts at the tip
         line = TipLine.at_speed(chain[-1], goal_point, TRACK_SPEED, MIN_MOVE_TIME)
-        return Track(line, solver, checker, ik, start_angles, arm.feedforward)
+        first = joint_angles(ik.joints)
+        return Track(line, solver, checker, ik, start_angles, arm.feedforward), first
     ik = solver(chain, goal_point)
     goal = joint_angles(ik.joints)
     if motion == "step":
-        return _Hold(goal, ik)
+        return _Hold(goal, ik), goal
     margin = end_margin(checker, start_angles, goal, PLAN_MARGIN)
     if plan:
         path = plan_path(start_angles, goal, checker, margin=margin)
@@ -242,7 +258,7 @@ def _schedule(
         max_accel=scale**2 * MAX_JOINT_ACCEL,
         min_time=MIN_MOVE_TIME,
     )
-    return _Interpolate(schedule, path, ik, arm.feedforward, checker)
+    return _Interpolate(schedule, path, ik, arm.feedforward, checker), goal
 
 
 def _solver_limits(value: Any, named: bool, arm: Arm) -> np.ndarray | None:
@@ -343,10 +359,9 @@ def run_trial(
         solver_name, solve, scene if avoid_floor else items, radius, options, limits
     )
     tic = time.perf_counter()
-    moving = _schedule(arm, motion, bound, chain, start_angles, goal_point, scene, plan)
+    moving, first = _schedule(arm, motion, bound, chain, start_angles, goal_point, scene, plan)
     plan_time = time.perf_counter() - tic - bound.seconds
     first_ik = moving.ik  # track replaces it as it re-solves
-    first = joint_angles(first_ik.joints)
     out_of_range = set(arm.out_of_range(first))
     rec = simulate(arm, moving, record_hz, timeout)
     out_of_range |= moving.out_of_range
