@@ -232,3 +232,38 @@ def test_a_later_stretch_ends_where_a_running_hold_completes():
     rule.hold_start = None  # moving at the end of the last stretch: the stretch grows
     stretch = loop._setpoints_ahead(hold, arm, clock, rule)
     assert len(stretch) == round(loop.STRETCH_HOLD / loop.CONTROL_DT)
+
+
+@given(
+    st.integers(2, 5),
+    st.integers(0, 2**32 - 1),
+    st.sampled_from(["along", "past the end", "spanning"]),
+)
+def test_states_of_a_stretch_are_each_times_scalar_state_bit_for_bit(points, seed, when):
+    rng = np.random.default_rng(seed)
+    schedule = RestToRest.along(rng.normal(size=(points, 5)), 4.0, max_accel=25.0, min_time=0.2)
+    end = schedule.duration
+    times = {
+        "along": np.sort(rng.uniform(0.0, end, 40)),
+        "past the end": end + 1e-12 + np.sort(rng.uniform(0.0, 0.3, 7)),
+        "spanning": np.linspace(-0.05, end + 0.05, 50),
+    }[when]
+    many = schedule.state_many(times)
+    for k, t in enumerate(times.tolist()):
+        for got, want in zip(many, schedule.state(t), strict=True):
+            assert got[k].tobytes() == np.asarray(want, dtype=float).tobytes(), (when, t)
+
+
+def test_a_period_that_is_not_slow_restarts_the_hold():
+    # Slow 0.01-0.03, fast at 0.04, slow again from 0.05: held 0.05 only at 0.10.
+    slow = np.array([1, 1, 1, 0, 1, 1, 1, 1, 1, 1], dtype=bool)
+    times = 0.01 * np.arange(1, 11)
+    fastest = np.where(slow, 0.5, 2.0) * loop.SETTLE_JOINT_SPEED
+    moved = np.zeros(10)
+    rule = loop._SettleRule(duration=0.0, timeout=5.0, control_dt=0.01)
+    assert rule._apply(times[:8], fastest[:8], moved[:8]) == -1
+    assert rule.hold_start == pytest.approx(0.05)
+    assert rule._apply(times[8:], fastest[8:], moved[8:]) == 1  # 0.10, the second of these
+    assert rule.settle_time == pytest.approx(0.05)
+    expected = _settle_reference(0.0, 5.0, times.tolist(), fastest, moved)
+    assert expected == (9, True, rule.settle_time)

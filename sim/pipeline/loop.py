@@ -133,14 +133,15 @@ def simulate(arm: Arm, motion: Motion, record_hz: float, timeout: float) -> Reco
         stretch = arm.rollout(setpoints, steps)
         end, tip_before = rule.scan(stretch, clock, tip_before)
         arm.accept(stretch, end + 1)
+        times = stretch.times[: end + 1] - t0
         observe = getattr(motion, "observe", None)
         if observe is not None:  # a motion that measures how the arm followed it
-            observe(stretch.times[: end + 1] - clock.t0, stretch.qpos[: end + 1, : arm.n_joints])
-        times = stretch.times[: end + 1] - t0
-        for k in clock.records_due(times):
-            rec.times.append(float(times[k]))
-            rec.frames.append(stretch.qpos[k, : arm.n_joints].copy())
-            rec.iks.append(motion.ik)
+            observe(times, stretch.qpos[: end + 1, : arm.n_joints])
+        due = clock.records_due(times)
+        if due:
+            rec.times += times[due].tolist()
+            rec.frames += list(stretch.qpos[due, : arm.n_joints])  # rows of one new array
+            rec.iks += [motion.ik] * len(due)
     rec.settled, rec.settle_time = rule.settled, rule.settle_time
     if rec.times[-1] < arm.time - t0 - 1e-9:
         rec.times.append(arm.time - t0)
@@ -275,42 +276,45 @@ class _SettleRule:
             position there.
         """
         tips = stretch.tips
-        moved = np.hypot(*(tips - np.vstack([tip_before, tips[:-1]])).T) / self.control_dt
+        step = np.empty_like(tips)  # each period's tip displacement
+        step[0] = tips[0] - tip_before
+        np.subtract(tips[1:], tips[:-1], out=step[1:])
+        moved = np.hypot(step[:, 0], step[:, 1]) / self.control_dt
         fastest = np.abs(stretch.qvel).max(axis=1)
         end = self._apply(stretch.times - clock.t0, fastest, moved)
         k = len(tips) - 1 if end < 0 else end
         return k, tips[k]
 
     def _apply(self, times: np.ndarray, fastest: np.ndarray, moved: np.ndarray) -> int:
-        """The rule over consecutive periods ending at ``times`` (K,) [s], all at once.
+        """The rule over consecutive periods ending at ``times`` (K,) [s], in turn.
 
-        Period by period it would keep the start of the current run of slow periods (reset by
-        a period that is not slow) and end at the first period whose run has lasted
-        :data:`SETTLE_HOLD`, or that is :attr:`timeout` past the motion. The run's start is a
-        running maximum of the last period that was not slow, so no Python runs per period;
-        a run may go on from the last call (:attr:`hold_start`).
+        It keeps the start of the current run of slow periods (reset by a period that is not
+        slow) and ends at the first period whose run has lasted :data:`SETTLE_HOLD`, or that
+        is :attr:`timeout` past the motion; a run may go on from the last call
+        (:attr:`hold_start`). Which periods are slow is numpy over the stretch; the run is
+        Python floats over the periods after the motion (a stretch has a few tens: fewer
+        numpy calls than a vectorised run, which cost more than the loop).
 
         Returns:
             The index of the period at which the trial ends, or -1 if it goes on.
         """
-        first = int(np.searchsorted(times >= self.duration, True))  # times increase
-        if first == len(times):
+        clock = times.tolist()
+        first = bisect.bisect_left(clock, self.duration)  # times increase
+        if first == len(clock):
             return -1
         self.started = True
-        t = times[first:]
         slow = (fastest[first:] < SETTLE_JOINT_SPEED) & (moved[first:] < SETTLE_TIP_SPEED)
-        index = np.arange(len(t))
-        last_break = np.maximum.accumulate(np.where(slow, -1, index))
-        run_start = np.minimum(last_break + 1, len(t) - 1)
-        carried = (last_break < 0) & (self.hold_start is not None)  # a run from the last call
-        hold = np.where(carried, self.hold_start if carried.any() else 0.0, t[run_start])
-        held = slow & ((index > run_start) | carried) & (t - hold >= SETTLE_HOLD - 1e-9)
-        ended = np.flatnonzero(held | (t - self.duration >= self.timeout))
-        k = int(ended[0]) if len(ended) else len(t) - 1
-        self.hold_start = float(hold[k]) if slow[k] else None
-        if not len(ended):
-            return -1
-        self.done = True
-        if held[k]:
-            self.settled, self.settle_time = True, float(hold[k])
-        return first + k
+        hold = self.hold_start
+        for k, (t, still) in enumerate(zip(clock[first:], slow.tolist(), strict=True)):
+            if not still:
+                hold = None
+            elif hold is None:
+                hold = t  # a run starts: it cannot have lasted yet
+            elif t - hold >= SETTLE_HOLD - 1e-9:
+                self.hold_start, self.done, self.settled, self.settle_time = hold, True, True, hold
+                return first + k
+            if t - self.duration >= self.timeout:
+                self.hold_start, self.done = hold, True
+                return first + k
+        self.hold_start = hold
+        return -1

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import numpy.typing as npt
@@ -148,20 +149,45 @@ class RestToRest:
 
 
     def state_many(self, times: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """:meth:`state` of every time (K,) at once: angles, speeds, accelerations (K, n)."""
+        """:meth:`state` of every time (K,) at once: angles, speeds, accelerations (K, n).
+
+        The trial's control loop shapes a stretch of setpoints with it, so it costs few numpy
+        calls (each one, not the arithmetic, is the cost at these sizes): one segment needs no
+        look-up, and times all past the end are one row repeated.
+        """
         t = np.asarray(times, dtype=float)
-        starts = self.starts
-        last = len(self.durations) - 1
-        k = np.maximum(np.minimum(np.searchsorted(starts, t, side="right") - 1, last), 0)
-        duration = self.durations[k]
-        u = (t - starts[k]) / duration
+        starts, durations, points = self._starts, self.durations, self.waypoints
+        if len(t) and t.min() > starts[-1]:  # after the motion: at rest at its end
+            return self._rest_at_end(len(t))
+        if len(durations) == 1:  # a straight ramp: every time in segment 0, which starts at 0
+            a, delta, duration = points[0], points[1] - points[0], durations[0]
+            u = t / duration
+        else:
+            k = np.searchsorted(starts, t, side="right") - 1
+            k = np.maximum(np.minimum(k, len(durations) - 1), 0)
+            a, delta, duration = points[k], points[k + 1] - points[k], durations[k]
+            u = (t - starts[k]) / duration
+        # The operations, and their order, of the scalar state(): the same floats.
         inside = (u >= 0.0) & (u <= 1.0)
-        s = np.clip(u, 0.0, 1.0)
+        s = np.minimum(np.maximum(u, 0.0), 1.0)
+        rest = 1.0 - s
         profile = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
-        rate = np.where(inside, 30.0 * s * s * (1.0 - s) ** 2, 0.0) / duration
-        curvature = np.where(inside, 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s), 0.0) / duration**2
-        a, delta = self.waypoints[k], self.waypoints[k + 1] - self.waypoints[k]
-        return a + profile[:, None] * delta, rate[:, None] * delta, curvature[:, None] * delta
+        rate = np.where(inside, 30.0 * s * s * (rest * rest), 0.0) / duration
+        curve = np.where(inside, 60.0 * s * rest * (1.0 - 2.0 * s), 0.0) / (duration * duration)
+        return a + profile[:, None] * delta, rate[:, None] * delta, curve[:, None] * delta
+
+    def _rest_at_end(self, count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`state_many` of ``count`` times past the end, as its formulas give them."""
+        a, b = self.waypoints[-2], self.waypoints[-1]
+        delta = b - a
+        still = np.broadcast_to(0.0 * delta, (count, len(delta)))
+        return np.tile(a + delta, (count, 1)), still.copy(), still.copy()
+
+    @cached_property
+    def _starts(self) -> np.ndarray:
+        starts = self.starts
+        starts.setflags(write=False)
+        return starts
 
 
 @dataclass(frozen=True)
