@@ -114,7 +114,7 @@ class Roller:
         """
         model, nq, nv = self.model, self.model.nq, self.model.nv
         n = len(setpoints) * steps
-        control = np.ascontiguousarray(np.repeat(setpoints, steps, axis=0)[None])
+        control = np.repeat(setpoints, steps, axis=0)[None]  # a new, C-contiguous array
         initial = np.empty((1, self.nstate))
         mujoco.mj_getState(model, data, initial[0], FULL_STATE)
         warmstart = data.qacc_warmstart.copy()[None]
@@ -166,13 +166,13 @@ class Roller:
     def absorb(self, log: ContactLog, stretch: Stretch, periods: int) -> None:
         """Log the contacts and near misses of the first ``periods`` periods of ``stretch``."""
         steps = stretch.steps
-        counts = stretch.sensors[: periods * steps, self.sensors.contacts_column]
-        touched = np.flatnonzero(counts > 0)
+        # Steps whose contact count is not zero (a count is never negative).
+        touched = np.flatnonzero(stretch.sensors[: periods * steps, self.sensors.contacts_column])
         near = self._bounds.candidates(stretch.chains[:periods], log.near_gap)
+        if not len(touched) and not log.active and not near.any():
+            return  # nothing touched or came near: no period to log
         busy = near.any(axis=1)
         busy[touched // steps] = True
-        if not busy.any() and not log.active:
-            return
         pairs = [tuple(p) for p in self._pairs.tolist()]
         dt = self.model.opt.timestep
         for p in range(periods):
@@ -237,6 +237,15 @@ class _PlanarBounds:
         self.is_obstacle = role == OBSTACLE
         self.is_floor = role == FLOOR
         self.floor_top = np.array([self._floor_top(int(g)) for g in self.g2])
+        # Links and the floor stay where the model put them (checked above): their pairs'
+        # indices and offsets are made once; obstacles move, and are read at every call.
+        self.floor = np.flatnonzero(self.is_floor)
+        self.floor_link = self.link[self.floor]
+        self.floor_offset = size[self.g1[self.floor], 0] + self.floor_top[self.floor]
+        self.self_ = np.flatnonzero(self.is_self)
+        self.self_links = (self.link[self.self_], self.other_link[self.self_])
+        self.self_reach = self.link_reach[self.self_] + self.other_reach[self.self_]
+        self.obstacle = np.flatnonzero(self.is_obstacle)
 
     def _check_links(self) -> None:
         model, data, index = self.model, self.scratch, self.index
@@ -295,19 +304,20 @@ class _PlanarBounds:
         if not enabled.any():
             return out
         limit = gap + BOUND_SLACK
+        heights = chains[:, :, 1]
+        k = self.floor
+        if len(k):
+            low = np.minimum(heights[:, :-1], heights[:, 1:])[:, self.floor_link]
+            out[:, k] = low - self.floor_offset < limit
         middle = 0.5 * (chains[:, :-1] + chains[:, 1:])  # (K, n, 2)
-        k = np.flatnonzero(enabled & self.is_floor)
+        k = self.self_
         if len(k):
-            low = np.minimum(chains[:, :-1, 1], chains[:, 1:, 1])[:, self.link[k]]
-            out[:, k] = low - model.geom_size[g1[k], 0] - self.floor_top[k] < limit
-        k = np.flatnonzero(enabled & self.is_self)
-        if len(k):
-            d = middle[:, self.link[k]] - middle[:, self.other_link[k]]
-            reach = self.link_reach[k] + self.other_reach[k]
-            out[:, k] = np.hypot(d[..., 0], d[..., 1]) - reach < limit
-        k = np.flatnonzero(enabled & self.is_obstacle)
+            d = middle[:, self.self_links[0]] - middle[:, self.self_links[1]]
+            out[:, k] = np.hypot(d[..., 0], d[..., 1]) - self.self_reach < limit
+        k = self.obstacle[enabled[self.obstacle]]
         if len(k):
             centre, reach = self._obstacle_circles(k)
             d = middle[:, self.link[k]] - centre
             out[:, k] = np.hypot(d[..., 0], d[..., 1]) - self.link_reach[k] - reach < limit
+        out &= enabled
         return out
