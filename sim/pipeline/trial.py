@@ -136,6 +136,25 @@ def arm_for(chain: np.ndarray, link_radius: float, n_obstacles: int) -> Arm:
     return arm
 
 
+_START: dict[bytes, np.ndarray] = {}
+
+
+def _start_angles(chain: np.ndarray) -> np.ndarray:
+    """:func:`sim.pipeline.setpoints.joint_angles` of a start pose, read only.
+
+    A sweep starts every trial from the same pose: the angles of the last one are kept (each
+    call validates the chain again, ~40 us).
+    """
+    key = chain.tobytes()
+    angles = _START.get(key)
+    if angles is None:
+        angles = joint_angles(chain)
+        angles.setflags(write=False)
+        _START.clear()
+        _START[key] = angles
+    return angles
+
+
 def _resolve_solver(solver: SolverArg) -> tuple[str, Callable[..., IKResult]]:
     if callable(solver):
         return getattr(solver, "__name__", type(solver).__name__), solver
@@ -350,7 +369,7 @@ def run_trial(
 
     arm = arm_for(chain, radius, len(items))
     set_obstacles(arm.model, items, arm.index)
-    start_angles = joint_angles(chain)
+    start_angles = _start_angles(chain)
     arm.reset(start_angles)
     set_target(arm.model, arm.data, goal_point, arm.index)
     scene = (*items, Floor(floor_height(radius)))  # the arm in MuJoCo always has the floor
@@ -390,8 +409,8 @@ def run_trial(
         wall_time=time.perf_counter() - wall0,
         ik_time=bound.seconds,
         ik_solves=bound.calls,
-        times=np.array(rec.times),
-        qpos=np.array(rec.frames),
+        times=rec.times,  # TrialResult makes its own arrays
+        qpos=rec.frames,
         ik_frames=tuple(rec.iks) if motion == "track" else (moving.ik,),
         path=path.waypoints if path is not None else np.empty((0, len(chain) - 1)),
         planned=path.planned if path is not None else False,
