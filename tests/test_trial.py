@@ -355,18 +355,19 @@ def test_a_trial_that_never_settles_gives_up_timeout_after_the_motion(monkeypatc
     assert result.outcome == "not_settled"
 
 
-def test_the_start_angles_and_arm_kept_from_the_last_trial_are_those_of_this_chain():
-    from sim.pipeline import trial
+def test_the_start_angles_and_arm_kept_from_the_last_trial_are_those_of_this_chain(monkeypatch):
+    from sim.pipeline import arms
 
+    monkeypatch.setattr(arms, "_ARMS", dict(arms._ARMS))  # the other tests keep their arms
     straight = np.array(PAPER_JOINTS, dtype=float)
     bent = joint_positions([0.3, -0.2, 0.1, 0.4, -0.5], np.ones(5))
     for chain in (straight, bent, straight, bent):
-        angles = trial._start_angles(chain)
+        angles = arms.start_angles_of(chain)
         np.testing.assert_array_equal(angles, joint_angles(chain))
         assert not angles.flags.writeable  # shared between trials: nobody may change it
     thin, thick = arm_for(straight, 0.05, 0), arm_for(bent, 0.1, 0)
     assert arm_for(straight, 0.05, 0) is thin and arm_for(bent, 0.1, 0) is thick
     slotted = arm_for(straight, 0.05, 3)
     assert slotted is not thin  # more obstacle slots: another scene
-    trial._ARMS.clear()  # an arm evicted from the cache is not handed out again
+    arms._ARMS.clear()  # an arm evicted from the cache is not handed out again
     assert arm_for(straight, 0.05, 3) is not slotted

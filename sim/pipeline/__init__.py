@@ -5,6 +5,7 @@ Layers inside, each importing only those below it::
     runner      many trials over worker processes (a pool that survives dying workers)
     trial       solve -> schedule -> simulate -> record
     track       ``track`` motion: certified re-solves toward a moving target, then a detour
+    arms        compiled arms kept per process (scenes per chain), the start pose's angles
     loop        the control loop: setpoints in stretches, recorded frames, the settle rule
     plan        certified collision-free joint-space paths: RRT-Connect, budget (numpy)
     clearance   configurations' gaps and segment certificates (numpy)

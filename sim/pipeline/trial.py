@@ -51,6 +51,7 @@ from bezier_ik.solvers import get_solver
 
 from .. import _checks
 from .arm import Arm
+from .arms import arm_for, start_angles_of
 from .index import as_capsules, set_obstacles, set_target
 from .loop import (
     CONTROL_DT,
@@ -66,8 +67,6 @@ from .motion import MAX_JOINT_ACCEL, RestToRest, TipLine
 from .params import LINK_RADIUS, floor_height
 from .plan import PLAN_MARGIN, JointPath, PathChecker, end_margin, plan_path
 from .result import TrialResult
-from .scene import build_scene
-from .sensors import add_trial_sensors
 from .servo import Feedforward
 from .setpoints import joint_angles
 from .track import MAX_JOINT_SPEED, BoundSolver, Track
@@ -97,63 +96,6 @@ MIN_MOVE_TIME = 0.2
 """Shortest motion [s]."""
 
 SolverArg = str | Callable[..., IKResult]
-
-# Compiled scenes, per chain and link radius, reused across trials in one process: building a
-# scene costs about as much as simulating a short trial.
-_ARMS: dict[tuple[Any, ...], Arm] = {}
-_MAX_CACHED = 16
-# The same chain, radius and slots as an earlier call, by exact value: a sweep starts every
-# trial from one pose, and rounding its link lengths for the key cost ~20 us per trial.
-_LAST: dict[tuple[bytes, float, int], Arm] = {}
-
-
-def arm_for(chain: np.ndarray, link_radius: float, n_obstacles: int) -> Arm:
-    """A cached :class:`Arm` for this chain's base and link lengths, with enough obstacle slots."""
-    # No slots for a free target: four empty ones cost 15 % of a physics step (broad phase).
-    slots = 4 * math.ceil(n_obstacles / 4)
-    exact = (np.ascontiguousarray(chain, dtype=float).tobytes(), float(link_radius), slots)
-    arm = _LAST.get(exact)
-    if arm is not None and any(arm is cached for cached in _ARMS.values()):
-        return arm
-    key = (
-        tuple(np.round(chain[0], 12)),
-        tuple(np.round(link_lengths(chain), 12)),
-        float(link_radius),
-        slots,
-    )
-    arm = _ARMS.get(key)
-    if arm is None:
-        if len(_ARMS) >= _MAX_CACHED:
-            _ARMS.pop(next(iter(_ARMS)))
-        arm = Arm(
-            build_scene(
-                chain, link_radius=link_radius, obstacle_slots=slots, extend=add_trial_sensors
-            )
-        )
-        _ARMS[key] = arm
-    _LAST.clear()  # one entry: the exact key of the last chain asked for
-    _LAST[exact] = arm
-    return arm
-
-
-_START: dict[bytes, np.ndarray] = {}
-
-
-def _start_angles(chain: np.ndarray) -> np.ndarray:
-    """:func:`sim.pipeline.setpoints.joint_angles` of a start pose, read only.
-
-    A sweep starts every trial from the same pose: the angles of the last one are kept (each
-    call validates the chain again, ~40 us).
-    """
-    key = chain.tobytes()
-    angles = _START.get(key)
-    if angles is None:
-        angles = joint_angles(chain)
-        angles.setflags(write=False)
-        _START.clear()
-        _START[key] = angles
-    return angles
-
 
 def _resolve_solver(solver: SolverArg) -> tuple[str, Callable[..., IKResult]]:
     if callable(solver):
@@ -369,7 +311,7 @@ def run_trial(
 
     arm = arm_for(chain, radius, len(items))
     set_obstacles(arm.model, items, arm.index)
-    start_angles = _start_angles(chain)
+    start_angles = start_angles_of(chain)
     arm.reset(start_angles)
     set_target(arm.model, arm.data, goal_point, arm.index)
     scene = (*items, Floor(floor_height(radius)))  # the arm in MuJoCo always has the floor
