@@ -51,6 +51,7 @@ from bezier_ik.solvers import get_solver
 
 from .. import _checks
 from .arm import Arm
+from .arms import arm_for, start_angles_of
 from .index import as_capsules, set_obstacles, set_target
 from .loop import (
     CONTROL_DT,
@@ -58,6 +59,7 @@ from .loop import (
     SETTLE_JOINT_SPEED,
     SETTLE_TIMEOUT,
     SETTLE_TIP_SPEED,
+    STEP_LOOKAHEAD,
     Motion,
     simulate,
 )
@@ -65,8 +67,6 @@ from .motion import MAX_JOINT_ACCEL, RestToRest, TipLine
 from .params import LINK_RADIUS, floor_height
 from .plan import PLAN_MARGIN, JointPath, PathChecker, end_margin, plan_path
 from .result import TrialResult
-from .scene import build_scene
-from .sensors import add_trial_sensors
 from .servo import Feedforward
 from .setpoints import joint_angles
 from .track import MAX_JOINT_SPEED, BoundSolver, Track
@@ -97,35 +97,6 @@ MIN_MOVE_TIME = 0.2
 
 SolverArg = str | Callable[..., IKResult]
 
-# Compiled scenes, per chain and link radius, reused across trials in one process: building a
-# scene costs about as much as simulating a short trial.
-_ARMS: dict[tuple[Any, ...], Arm] = {}
-_MAX_CACHED = 16
-
-
-def arm_for(chain: np.ndarray, link_radius: float, n_obstacles: int) -> Arm:
-    """A cached :class:`Arm` for this chain's base and link lengths, with enough obstacle slots."""
-    # No slots for a free target: four empty ones cost 15 % of a physics step (broad phase).
-    slots = 4 * math.ceil(n_obstacles / 4)
-    key = (
-        tuple(np.round(chain[0], 12)),
-        tuple(np.round(link_lengths(chain), 12)),
-        float(link_radius),
-        slots,
-    )
-    arm = _ARMS.get(key)
-    if arm is None:
-        if len(_ARMS) >= _MAX_CACHED:
-            _ARMS.pop(next(iter(_ARMS)))
-        arm = Arm(
-            build_scene(
-                chain, link_radius=link_radius, obstacle_slots=slots, extend=add_trial_sensors
-            )
-        )
-        _ARMS[key] = arm
-    return arm
-
-
 def _resolve_solver(solver: SolverArg) -> tuple[str, Callable[..., IKResult]]:
     if callable(solver):
         return getattr(solver, "__name__", type(solver).__name__), solver
@@ -143,6 +114,7 @@ class _Hold:
     duration: float = 0.0
     out_of_range: set[int] = field(default_factory=set)
     moving: bool = False
+    lookahead: float = STEP_LOOKAHEAD  # the arm moves after the motion "ends"
 
     def setpoint(self, t: float, arm: Arm) -> np.ndarray:
         return self.goal
@@ -206,11 +178,15 @@ def _schedule(
     goal_point: np.ndarray,
     scene: tuple[Obstacle, ...],
     plan: bool,
-) -> Motion:
+) -> tuple[Motion, np.ndarray]:
     """Solve, then turn the solution into the motion that drives the arm there.
 
     ``start_angles`` are ``chain``'s (:func:`sim.pipeline.setpoints.joint_angles`), computed
     once per trial.
+
+    Returns:
+        The motion, and the angles of its first solution [rad] (computed once: each
+        :func:`sim.pipeline.setpoints.joint_angles` validates the chain again, ~40 us).
     """
     # Paths keep within the model's ranges whatever limits the solver was given.
     checker = PathChecker(
@@ -219,11 +195,12 @@ def _schedule(
     if motion == "track":
         ik = solver(chain, chain[-1].copy())  # the moving target starts at the tip
         line = TipLine.at_speed(chain[-1], goal_point, TRACK_SPEED, MIN_MOVE_TIME)
-        return Track(line, solver, checker, ik, start_angles, arm.feedforward)
+        first = joint_angles(ik.joints)
+        return Track(line, solver, checker, ik, start_angles, arm.feedforward), first
     ik = solver(chain, goal_point)
     goal = joint_angles(ik.joints)
     if motion == "step":
-        return _Hold(goal, ik)
+        return _Hold(goal, ik), goal
     margin = end_margin(checker, start_angles, goal, PLAN_MARGIN)
     if plan:
         path = plan_path(start_angles, goal, checker, margin=margin)
@@ -242,7 +219,7 @@ def _schedule(
         max_accel=scale**2 * MAX_JOINT_ACCEL,
         min_time=MIN_MOVE_TIME,
     )
-    return _Interpolate(schedule, path, ik, arm.feedforward, checker)
+    return _Interpolate(schedule, path, ik, arm.feedforward, checker), goal
 
 
 def _solver_limits(value: Any, named: bool, arm: Arm) -> np.ndarray | None:
@@ -334,7 +311,7 @@ def run_trial(
 
     arm = arm_for(chain, radius, len(items))
     set_obstacles(arm.model, items, arm.index)
-    start_angles = joint_angles(chain)
+    start_angles = start_angles_of(chain)
     arm.reset(start_angles)
     set_target(arm.model, arm.data, goal_point, arm.index)
     scene = (*items, Floor(floor_height(radius)))  # the arm in MuJoCo always has the floor
@@ -343,10 +320,9 @@ def run_trial(
         solver_name, solve, scene if avoid_floor else items, radius, options, limits
     )
     tic = time.perf_counter()
-    moving = _schedule(arm, motion, bound, chain, start_angles, goal_point, scene, plan)
+    moving, first = _schedule(arm, motion, bound, chain, start_angles, goal_point, scene, plan)
     plan_time = time.perf_counter() - tic - bound.seconds
     first_ik = moving.ik  # track replaces it as it re-solves
-    first = joint_angles(first_ik.joints)
     out_of_range = set(arm.out_of_range(first))
     rec = simulate(arm, moving, record_hz, timeout)
     out_of_range |= moving.out_of_range
@@ -375,8 +351,8 @@ def run_trial(
         wall_time=time.perf_counter() - wall0,
         ik_time=bound.seconds,
         ik_solves=bound.calls,
-        times=np.array(rec.times),
-        qpos=np.array(rec.frames),
+        times=rec.times,  # TrialResult makes its own arrays
+        qpos=rec.frames,
         ik_frames=tuple(rec.iks) if motion == "track" else (moving.ik,),
         path=path.waypoints if path is not None else np.empty((0, len(chain) - 1)),
         planned=path.planned if path is not None else False,
