@@ -8,10 +8,9 @@ link drift, clearance and self-clearance the same way and assigns statuses by th
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -75,27 +74,24 @@ class Problem:
         """The fixed base joint (2,)."""
         return self.joints[0]
 
-    @functools.cached_property
-    def base_xy(self) -> tuple[float, float]:
-        """The base as Python floats (for the inner loops)."""
-        x, y = self.joints[0].tolist()
-        return x, y
+    # Python floats the solvers' inner loops read, made once per problem (a cached property
+    # costs a lock on its first read, and every solve reads these).
+    base_xy: tuple[float, float] = field(init=False, repr=False, compare=False)
+    """The base as Python floats."""
+    target_xy: tuple[float, float] = field(init=False, repr=False, compare=False)
+    """The target as Python floats."""
+    lengths_list: list[float] = field(init=False, repr=False, compare=False)
+    """The link lengths as Python floats [link units] (do not modify)."""
+    distance: float = field(init=False, repr=False, compare=False)
+    """Base-to-target distance [link units]."""
 
-    @functools.cached_property
-    def distance(self) -> float:
-        """Base-to-target distance [link units] (computed once: the solvers ask often)."""
-        return math.hypot(*(self.target - self.joints[0]))
-
-    @functools.cached_property
-    def target_xy(self) -> tuple[float, float]:
-        """The target as Python floats (for the inner loops)."""
-        x, y = self.target.tolist()
-        return x, y
-
-    @functools.cached_property
-    def lengths_list(self) -> list[float]:
-        """The link lengths as Python floats [link units] (do not modify)."""
-        return self.lengths.tolist()
+    def __post_init__(self) -> None:
+        (bx, by), (tx, ty) = self.joints[0].tolist(), self.target.tolist()
+        put = object.__setattr__  # frozen: the derived fields are set once, here
+        put(self, "base_xy", (bx, by))
+        put(self, "target_xy", (tx, ty))
+        put(self, "lengths_list", self.lengths.tolist())
+        put(self, "distance", math.hypot(tx - bx, ty - by))
 
     @property
     def n_links(self) -> int:
@@ -153,17 +149,7 @@ def make_problem(
     limits = None
     if joint_limits is not None:
         limits = as_joint_limits(joint_limits, len(values), chain.tolist(), angle)
-    problem = Problem(chain, point, lengths, total, r_min, items, radius, limits, angle)
-    # Every solve reads these; set them now from the values at hand (what the cached
-    # properties would compute, bit for bit) instead of paying the properties' lookups.
-    (bx, by), (tx, ty) = chain[0].tolist(), point.tolist()
-    problem.__dict__.update(
-        base_xy=(bx, by),
-        target_xy=(tx, ty),
-        lengths_list=values,
-        distance=math.hypot(tx - bx, ty - by),
-    )
-    return problem
+    return Problem(chain, point, lengths, total, r_min, items, radius, limits, angle)
 
 
 def limit_options(options: Mapping[str, Any]) -> dict[str, Any]:
