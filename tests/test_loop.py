@@ -64,15 +64,20 @@ def test_one_state_feedforward_is_the_batch_of_one():
 )
 def test_frames_due_in_a_stretch_are_those_of_the_period_by_period_check(gaps, record_dt, parts):
     times = np.cumsum(gaps)
-    reference = loop._Clock(0.0, 5, 0.01, record_dt)
-    expected = [k for k, t in enumerate(times.tolist()) if reference.record_due(t)]
+    # The rule period by period: a frame at the first time that reaches the next record time
+    # (1e-9 early counts), then the next record time moves on by one interval.
+    next_record, expected = record_dt, []
+    for k, t in enumerate(times.tolist()):
+        if t + 1e-9 >= next_record:
+            expected.append(k)
+            next_record += record_dt
     clock = loop._Clock(0.0, 5, 0.01, record_dt)
     got: list[int] = []
     for chunk in np.array_split(np.arange(len(times)), parts):  # stretch after stretch
         if len(chunk):
             got += [int(chunk[0]) + k for k in clock.records_due(times[chunk])]
     assert got == expected
-    assert clock.next_record == reference.next_record
+    assert clock.next_record == next_record
 
 
 def _settle_reference(duration, timeout, times, fastest, moved):
@@ -161,16 +166,8 @@ def test_a_trial_that_never_settles_takes_a_few_growing_stretches_and_none_past_
     monkeypatch,
 ):
     from sim.pipeline import trial
-    from sim.pipeline.arm import Arm
 
-    lengths: list[int] = []
-    rollout = Arm.rollout
-
-    def counted(arm, setpoints, steps):
-        lengths.append(len(setpoints))
-        return rollout(arm, setpoints, steps)
-
-    monkeypatch.setattr(Arm, "rollout", counted)
+    lengths = _stretch_lengths(monkeypatch)
     monkeypatch.setattr(loop, "SETTLE_JOINT_SPEED", 0.0)  # nothing is ever slow enough
     result = trial.run_trial((3.0, 2.0), solver="fabrik", timeout=2.0)
     assert not result.settled

@@ -119,7 +119,7 @@ def simulate(arm: Arm, motion: Motion, record_hz: float, timeout: float) -> Reco
             rule.duration = motion.duration  # a re-solving motion may extend itself (track)
             arm.step(steps)
             t = arm.time - t0
-            if clock.record_due(t):
+            if clock.records_due(np.array([t])):
                 rec.times.append(t)
                 rec.frames.append(arm.qpos)
                 rec.iks.append(motion.ik)
@@ -163,18 +163,12 @@ class _Clock:
     def __post_init__(self) -> None:
         self.next_record = self.record_dt
 
-    def record_due(self, t: float) -> bool:
-        """Whether a frame is due at ``t`` [s] from the start (then the next one is set)."""
-        if t + 1e-9 >= self.next_record:
-            self.next_record += self.record_dt
-            return True
-        return False
-
     def records_due(self, times: np.ndarray) -> list[int]:
         """Indices of the periods ending at ``times`` (K,) [s] at which a frame is due.
 
-        :meth:`record_due` of each time in turn (at most one frame per period, the next one
-        set after each), without a Python step per period: the loop jumps from frame to frame.
+        A frame is due at the first period ending at or after the next record time (1e-9
+        early counts), at most one per period, the next record time set after each; the loop
+        jumps from frame to frame instead of stepping period by period.
         """
         due = (times + 1e-9).tolist()  # bisect on floats: a fraction of numpy's call cost
         out: list[int] = []
