@@ -116,7 +116,7 @@ class _Summary:
         self.errors: Counter[str] = Counter()
         self.numbers: dict[str, list[float]] = defaultdict(list)
         self.groups: dict[str, dict[Any, dict[str, Any]]] = {f: {} for f in FACTORS}
-        # Wall and plan time per set, for the tail of the time distribution (issue 17).
+        # Wall and plan time per set, for the tail of the time distribution.
         self.times: dict[str, dict[str, list[float]]] = {}
 
     def add(self, row: Mapping[str, Any]) -> None:
