@@ -27,7 +27,7 @@ _REGISTRY: dict[str, Solver] = {}
 _REGISTRY["bezier"] = solve
 _REGISTRY["bezier-paper-linear"] = solve_paper_linear
 _REGISTRY["bezier-paper-binary"] = solve_paper_binary
-# Baselines (issue 4): same signature, own tol / max_iter, honest statuses.
+# Baselines: same signature, own tol / max_iter, honest statuses.
 _REGISTRY["fabrik"] = fabrik
 _REGISTRY["fabrik-obstacles"] = fabrik_obstacles
 _REGISTRY["ccd"] = ccd
