@@ -32,6 +32,29 @@ def chains(draw, min_links: int = 2, max_links: int = 10, lengths=LENGTHS) -> np
     return forward_kinematics(base, values, angles)
 
 
+TARGET_KINDS = ("any", "base", "boundary", "beyond", "inner")
+"""Where a batch row's target lies: anywhere reachable, near the inner disc, near the outer
+boundary, beyond reach, inside the inner disc."""
+
+
+@st.composite
+def batch_rows(draw, m: int) -> tuple[np.ndarray, np.ndarray, float]:
+    """One batch row: a random chain of ``m`` joints, a target of a random kind, its length."""
+    lengths = [draw(LENGTHS) for _ in range(m - 1)]
+    base = [draw(st.floats(-5, 5)), draw(st.floats(-5, 5))]
+    chain = forward_kinematics(base, lengths, [draw(ANGLES) for _ in lengths])
+    total = sum(lengths)
+    r_min = max(0.0, 2 * max(lengths) - total)
+    low, high = {
+        "any": (r_min, total),
+        "base": (r_min, r_min + 0.1 * total),
+        "boundary": (0.97 * total, total),
+        "beyond": (1.05 * total, 2 * total),
+        "inner": (0.0, r_min),
+    }[draw(st.sampled_from(TARGET_KINDS))]
+    return chain, at_distance(chain, draw(st.floats(low, high)), draw(ANGLES)), total
+
+
 @st.composite
 def limited_chains(draw, min_links: int = 2, max_links: int = 7):
     """A start pose within random joint limits: ``(start, limits (n, 2) [rad])``.

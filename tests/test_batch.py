@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from strategies import ANGLES, LENGTHS, at_distance
+from strategies import batch_rows
 
 import bezier_ik
 from bezier_ik import (
@@ -112,24 +112,9 @@ def test_dominant_link_rows_inside_the_inner_disc_are_unreachable_as_in_solve():
 def mixed_batches(draw):
     """One m, then rows each with its own random chain and a target of a random kind."""
     m = draw(st.integers(2, 7))
-    rows, targets, totals = [], [], []
-    for _ in range(draw(st.integers(1, 5))):
-        lengths = [draw(LENGTHS) for _ in range(m - 1)]
-        base = [draw(st.floats(-5, 5)), draw(st.floats(-5, 5))]
-        chain = forward_kinematics(base, lengths, [draw(ANGLES) for _ in lengths])
-        total = sum(lengths)
-        r_min = max(0.0, 2 * max(lengths) - total)
-        kind = draw(st.sampled_from(["any", "base", "boundary", "beyond", "inner"]))
-        low, high = {
-            "any": (r_min, total),
-            "base": (r_min, r_min + 0.1 * total),
-            "boundary": (0.97 * total, total),
-            "beyond": (1.05 * total, 2 * total),
-            "inner": (0.0, r_min),
-        }[kind]
-        rows.append(chain)
-        targets.append(at_distance(chain, draw(st.floats(low, high)), draw(ANGLES)))
-        totals.append(total)
+    rows, targets, totals = zip(
+        *(draw(batch_rows(m)) for _ in range(draw(st.integers(1, 5)))), strict=True
+    )
     return np.array(rows), np.array(targets), max(totals)
 
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from strategies import ANGLES, LENGTHS, at_distance
+from strategies import batch_rows
 
 from bezier_ik import Capsule, Status, batch_conic, batch_parabola, solve, solve_batch
 from bezier_ik.batch import BEZIER_BACKENDS
@@ -107,21 +107,9 @@ def _no_tails(patch: pytest.MonkeyPatch) -> None:
 def chains_and_targets(draw):
     """Rows each with a random chain and a target of a random kind (as test_batch's)."""
     m = draw(st.integers(2, 8))
-    rows, targets = [], []
-    for _ in range(draw(st.integers(1, 6))):
-        lengths = [draw(LENGTHS) for _ in range(m - 1)]
-        base = [draw(st.floats(-5, 5)), draw(st.floats(-5, 5))]
-        chain = forward_kinematics(base, lengths, [draw(ANGLES) for _ in lengths])
-        total = sum(lengths)
-        r_min = max(0.0, 2 * max(lengths) - total)
-        low, high = draw(
-            st.sampled_from(
-                [(r_min, total), (r_min, r_min + 0.1 * total), (0.97 * total, total),
-                 (1.05 * total, 2 * total), (0.0, r_min)]
-            )
-        )  # fmt: skip
-        rows.append(chain)
-        targets.append(at_distance(chain, draw(st.floats(low, high)), draw(ANGLES)))
+    rows, targets, _ = zip(
+        *(draw(batch_rows(m)) for _ in range(draw(st.integers(1, 6)))), strict=True
+    )
     return np.array(rows), np.array(targets)
 
 
