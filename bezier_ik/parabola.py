@@ -17,6 +17,7 @@ from .frame import EPS as _EPS
 
 __all__ = [
     "chord_walk",
+    "finish_steps",
     "first_crossing_walk",
     "height_for_length",
     "parabola_length",
@@ -46,12 +47,33 @@ def valid_height_interval(a: float) -> tuple[float, float] | None:
 
 
 def chord_walk(
-    px: float, py: float, tx: float, lengths: Sequence[float], guesses: list[float]
+    px: float,
+    py: float,
+    tx: float,
+    lengths: Sequence[float],
+    guesses: list[float],
+    *,
+    stop_invalid: bool = False,
+    first: int = 0,
+    start: float = 0.0,
 ) -> tuple[float, float, bool, list[float]]:
     """Walk the chain along the local-frame parabola P0=(0,0), P1=(px,py), P2=(tx,0).
 
     Each step solves ``|C(t + s) - C(t)| = d`` for ``s > 0`` by Newton on the distance, kept
     inside a bracket; ``guesses`` holds the previous call's steps (warm start) and is updated.
+
+    Args:
+        px: P1's local x [link units].
+        py: P1's height [link units].
+        tx: The target's local x, the distance ``D`` [link units].
+        lengths: Link lengths [link units].
+        guesses: Each link's step of the previous walk (0 for none), updated in place.
+        stop_invalid: Return at the first crossing that is not valid (``valid`` False, ``ts``
+            up to that joint): a caller that drops invalid walks need not place the rest.
+            :func:`finish_steps` places them later, with the same bits, if it needs their
+            steps as the next walk's guesses.
+        first: The link to start from (with ``start``: the rest of an earlier walk).
+        start: The curve parameter of joint ``first``.
 
     Returns:
         ``(t_tip, dt_tip/dpy, valid, ts)``: the tip's curve parameter, its derivative with
@@ -62,11 +84,12 @@ def chord_walk(
     bx, by = tx - 2.0 * px, -2.0 * py  # B = P0 - 2 P1 + P2 (P0 at the origin)
     bb = bx * bx + by * by
     sqrt, inf, tol = math.sqrt, math.inf, 4.0 * _EPS  # locals: this loop is the hot path
-    t = 0.0
+    t = start
     tau = 0.0  # dt/dpy
     valid = True
-    ts = [0.0]
-    for i, d in enumerate(lengths):
+    ts = [start]
+    for i in range(first, len(lengths)):
+        d = lengths[i]
         # Tangent C'(t) = 2 P1 + 2 t B.
         vx, vy = 2.0 * (px + t * bx), 2.0 * (py + t * by)
         vv = vx * vx + vy * vy
@@ -121,7 +144,22 @@ def chord_walk(
         tau += -(f_t * tau + f_h) / f_s
         t = t2
         ts.append(t)
+        if stop_invalid and not valid:
+            break
     return t, tau, valid, ts
+
+
+def finish_steps(
+    px: float, py: float, tx: float, lengths: Sequence[float], guesses: list[float], ts: list[float]
+) -> None:
+    """Place the links a :func:`chord_walk` with ``stop_invalid`` left, updating ``guesses``.
+
+    ``ts`` is that walk's joint parameters; afterwards ``guesses`` holds every step the whole
+    walk would have left there (the same code from the same joint: the same bits).
+    """
+    first = len(ts) - 1
+    if first < len(lengths):
+        chord_walk(px, py, tx, lengths, guesses, first=first, start=ts[-1])
 
 
 def parabola_length(px: float, py: float, tx: float) -> float:
@@ -203,13 +241,18 @@ def parabola_margin(px: float, py: float, tx: float, ts: Sequence[float]) -> flo
     return margin
 
 
-def first_crossing_walk(px: float, py: float, tx: float, lengths: Sequence[float]) -> float:
+def first_crossing_walk(
+    px: float, py: float, tx: float, lengths: Sequence[float], stop_past: float = math.inf
+) -> float:
     """The tip's curve parameter when every joint is at the *first* crossing, valid or not.
 
     The distance from ``C(t)`` along the parabola rises to a local maximum at the first root
     ``s1`` of ``g`` (if any), falls to a minimum at ``s2``, then rises for ever: the first
     crossing is in ``(0, s1]`` if the maximum reaches ``d``, else the one beyond ``s2``:
     bracketed Newton on that rising piece.
+
+    The parameter only grows along the walk: once it exceeds ``stop_past`` the walk returns
+    it (a caller that wants to know on which side of ``stop_past`` the tip ends is answered).
     """
     bx, by = tx - 2.0 * px, -2.0 * py
     bb = bx * bx + by * by
@@ -228,6 +271,8 @@ def first_crossing_walk(px: float, py: float, tx: float, lengths: Sequence[float
                 lo = (-3.0 * vb + math.sqrt(disc)) / (4.0 * bb)
         s = 0.5 * (lo + hi) if hi < math.inf else lo + (d / math.sqrt(vv) if vv > 0.0 else 1.0)
         t += first_crossing_newton(s, lo, hi, vv, vb, bb, d2, FIRST_CROSSING_STEPS)
+        if t > stop_past:
+            break
     return t
 
 

@@ -15,6 +15,7 @@ from .frame import EPS as _EPS
 from .frame import Candidate, Frame, control_polygon, frame
 from .parabola import (
     chord_walk,
+    finish_steps,
     first_crossing_walk,
     height_for_length,
     parabola_margin,
@@ -43,19 +44,43 @@ class _Walks:
         self.count = 0
         self.height: float | None = None  # the last valid walk: its height and joint parameters
         self.ts: list[float] = []
+        # An invalid walk stops at its first invalid crossing (its residual is not used); the
+        # rest of its steps, the next walk's guesses, are placed only if a next walk comes.
+        self.unfinished: tuple[float, list[float]] | None = None
 
     def __call__(self, h: float) -> tuple[float, float, bool]:
-        """``(t_tip - 1, d t_tip / dh, valid)`` at height ``h``."""
+        """``(t_tip - 1, d t_tip / dh, valid)`` at height ``h`` (only ``valid`` if not valid)."""
         self.count += 1
-        t_tip, dt, ok, ts = chord_walk(self.px, h, self.dist, self.lengths, self.guesses)
+        self._finish()
+        t_tip, dt, ok, ts = chord_walk(
+            self.px, h, self.dist, self.lengths, self.guesses, stop_invalid=True
+        )
         if ok:
             self.height, self.ts = h, ts
+        else:
+            self.unfinished = h, ts
         return t_tip - 1.0, dt, ok
 
+    def steps(self) -> list[float]:
+        """Every link's step of the last walk (the guesses a next walk would start from)."""
+        self._finish()
+        return self.guesses
+
+    def _finish(self) -> None:
+        """Place the links an invalid walk left, so that ``guesses`` holds all its steps."""
+        if self.unfinished is not None:
+            h, ts = self.unfinished
+            finish_steps(self.px, h, self.dist, self.lengths, self.guesses, ts)
+            self.unfinished = None
+
     def first_crossings(self, h: float) -> float:
-        """``t_tip - 1`` of the walk that puts every joint at its first crossing."""
+        """``t_tip - 1`` of the walk that puts every joint at its first crossing.
+
+        Only its sign is used: the walk stops once its parameter is past 1, so a positive
+        value may be short of the tip's.
+        """
         self.count += 1
-        return first_crossing_walk(self.px, h, self.dist, self.lengths) - 1.0
+        return first_crossing_walk(self.px, h, self.dist, self.lengths, stop_past=1.0) - 1.0
 
 
 def _search_bounds(
@@ -188,7 +213,7 @@ def quadratic_candidate(
         # Predict the next solve's height from the last two (the search moves P1 steadily).
         previous = warm.get("height")
         warm["next"] = 2.0 * h - previous if previous is not None else h
-        warm["height"], warm["steps"] = h, list(walks.guesses)
+        warm["height"], warm["steps"] = h, list(walks.steps())
     return _quadratic_pose(problem, fr, px, h, walks.ts, walks.count, along, side)
 
 
