@@ -149,7 +149,7 @@ def arc_solution(problem: Problem, max_iter: int) -> ArcSolution | None:
     longest link as a diameter (``y = pi / 2``, the target at ``D_af`` of
     :mod:`bezier_ik.bridge`).
     """
-    lengths = problem.lengths.tolist()
+    lengths = problem.lengths_list
     dist = problem.distance
     if dist >= max(lengths):
         return _by_arc_angle(lengths, dist, problem.total, max_iter)

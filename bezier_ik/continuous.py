@@ -21,6 +21,7 @@ holds with a margin) would be seams; neither was met in the tests or the benchma
 
 from __future__ import annotations
 
+import functools
 import math
 
 from .arc import arc_candidate, arc_solution
@@ -31,6 +32,12 @@ from .problem import Problem
 from .quadratic import quadratic_candidate
 
 __all__ = ["continuous_candidate"]
+
+
+@functools.lru_cache(maxsize=256)
+def _fold_distance(lengths: tuple[float, ...]) -> float | None:
+    """:func:`~bezier_ik.bridge.arc_fold_distance`, once per chain (it depends on it alone)."""
+    return arc_fold_distance(lengths)
 
 
 def continuous_candidate(
@@ -48,7 +55,7 @@ def continuous_candidate(
         if lam == 0.0:
             return quad, tried
     tried.append(quad)
-    d_af = arc_fold_distance(problem.lengths.tolist())
+    d_af = _fold_distance(tuple(problem.lengths_list))
     arc = None
     if d_af is None or problem.distance >= d_af:
         arc = arc_solution(problem, max_iter)

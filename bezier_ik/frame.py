@@ -8,8 +8,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
-from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -21,9 +20,11 @@ EPS = 2.220446049250313e-16
 """Machine epsilon of float64."""
 
 
-@dataclass(frozen=True)
-class Candidate:
+class Candidate(NamedTuple):
     """One exact pose on one curve, before it is measured against obstacles.
+
+    A named tuple: every family makes a few per solve, and a frozen dataclass costs a
+    microsecond or two more to build.
 
     Attributes:
         joints: Joint positions (m, 2), or ``None`` when the family cannot hold the chain.
@@ -45,12 +46,12 @@ class Candidate:
     info: dict[str, Any] | None = None
 
 
-@dataclass(frozen=True)
-class Frame:
+class Frame(NamedTuple):
     """The base->target frame in Python floats: origin, unit ``u`` to the target, normal ``n``.
 
     ``n`` is the left normal of ``u`` times ``side``, so local ``(x, y)`` maps to the world as
-    ``origin + x u + y n`` and the curve bulges toward local +y.
+    ``origin + x u + y n`` and the curve bulges toward local +y. A named tuple: a solve makes
+    several.
     """
 
     ox: float
@@ -77,8 +78,9 @@ class Frame:
         )
 
     def points(self, local: Iterable[tuple[float, float]]) -> np.ndarray:
-        """Local points to a world (k, 2) array."""
-        return np.array([self.world(x, y) for x, y in local])
+        """Local points to a world (k, 2) array (:meth:`world` of each, inlined)."""
+        ox, oy, ux, uy, nx, ny = self[:6]
+        return np.array([(ox + x * ux + y * nx, oy + x * uy + y * ny) for x, y in local])
 
 
 def frame(problem: Problem, side: int) -> Frame:

@@ -194,7 +194,7 @@ def quadratic_candidate(
         return Candidate(None, "quadratic")
     lo, cap = bounds
     px = along * dist
-    walks = _Walks(px, dist, problem.lengths.tolist(), list(warm["steps"]) if warm else [])
+    walks = _Walks(px, dist, problem.lengths_list, list(warm["steps"]) if warm else [])
     if not walks.guesses:
         walks.guesses = [0.0] * problem.n_links
     if lo > 0.0 or not 0.0 <= along <= 0.5:

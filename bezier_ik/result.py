@@ -52,8 +52,12 @@ def _freeze(value: Any) -> Any:
         return value
     # Exact types first: ``isinstance`` against the Mapping ABC costs a microsecond, and this
     # runs on every solve (a dict of scalars and short tuples of floats, as a rule).
-    if kind is tuple and all(type(v) in _SCALARS for v in value):
-        return value
+    if kind is tuple:
+        for v in value:
+            if type(v) not in _SCALARS:
+                break
+        else:
+            return value
     if kind is dict:
         scalars = _SCALARS
         return types.MappingProxyType(
@@ -124,15 +128,18 @@ class IKResult:
     self_clearance: float = float("inf")
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "joints", _frozen_array(self.joints))
-        if self.control_points is not None:
-            object.__setattr__(self, "control_points", _frozen_array(self.control_points))
-        object.__setattr__(self, "error", float(self.error))
-        object.__setattr__(self, "link_error", float(self.link_error))
-        object.__setattr__(self, "clearance", float(self.clearance))
-        object.__setattr__(self, "self_clearance", float(self.self_clearance))
-        object.__setattr__(self, "iterations", int(self.iterations))
-        object.__setattr__(self, "info", _freeze(self.info))
+        control = self.control_points
+        # Frozen: the converted fields are set once, here, in one update of the instance dict.
+        self.__dict__.update(
+            joints=_frozen_array(self.joints),
+            control_points=None if control is None else _frozen_array(control),
+            error=float(self.error),
+            link_error=float(self.link_error),
+            clearance=float(self.clearance),
+            self_clearance=float(self.self_clearance),
+            iterations=int(self.iterations),
+            info=_freeze(self.info),
+        )
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         # The read-only info mapping does not pickle; rebuild from a plain dict (processes).
