@@ -11,8 +11,9 @@ with the floor, the model's joint limits, :func:`~sim.pipeline.plan.end_margin`)
 each scene so both see the same machine. It prints median / p95 / max milliseconds and clearance
 evaluations per plan for the scenes that need a searched path ("planned": the straight ramp is
 not certified) and for the rest (the straight-ramp certificate every trial pays), the ratios old
-/ new, and whether both planners give the same outcome per scene. Times are wall-clock on a
-shared machine: repeat and report ranges.
+/ new, and whether both planners give the same outcome per scene. Times are CPU times of this
+process (the machine is shared: wall-clock times include other programs' turns); repeat and
+report ranges.
 """
 
 from __future__ import annotations
@@ -76,14 +77,14 @@ def cases(seed: int, count: int) -> list[dict[str, object]]:
 
 
 def run(module: object, case: dict[str, object]) -> tuple[float, object]:
-    """Wall seconds of one plan with ``module``'s planner, and its path."""
+    """CPU seconds of one plan with ``module``'s planner, and its path."""
     checker = module.PathChecker(
         case["lengths"], case["base"], case["scene"], case["radius"], limits=case["limits"]
     )
-    tic = time.perf_counter()
+    tic = time.process_time()
     margin = module.end_margin(checker, case["start"], case["goal"], module.PLAN_MARGIN)
     path = module.plan_path(case["start"], case["goal"], checker, margin=margin)
-    return time.perf_counter() - tic, path
+    return time.process_time() - tic, path
 
 
 def outcome(path: object) -> str:
@@ -122,7 +123,7 @@ def main() -> None:
     print(
         f"bench_plan: {args.scenes} scenes (seed {args.seed}), old = {args.old}, best of "
         f"{args.repeats}; Python {platform.python_version()}, {platform.machine()}, "
-        f"{os.cpu_count()} CPUs (shared: wall-clock)"
+        f"{os.cpu_count()} CPUs (shared: CPU time of this process)"
     )
     kinds = {name: [outcome(p) for p in paths[name]] for name in paths}
     for name in ("old", "new"):

@@ -28,8 +28,7 @@ from collections.abc import Sequence
 import numpy as np
 import numpy.typing as npt
 
-from bezier_ik.obstacles import Capsule, Floor, Obstacle, _segment_distance
-from bezier_ik.obstacles import _point_segment as _point_gap
+from bezier_ik.obstacles import Capsule, Floor, Obstacle
 
 __all__ = ["PathChecker"]
 
@@ -37,6 +36,46 @@ _MEMO_SIZE = 100_000
 """Remembered configurations at most (the memo starts over when full)."""
 _SCALAR_BATCH = 16
 """Batches up to this size are evaluated in Python floats, larger ones in numpy."""
+
+
+def _point_to(px: float, py: float, ax: float, ay: float, bx: float, by: float) -> float:
+    """Distance from point p to segment a-b, in Python floats.
+
+    The arithmetic of :func:`bezier_ik.obstacles._point_segment`, bit for bit, with the clamp
+    written as comparisons (the planner's innermost call).
+    """
+    abx, aby = bx - ax, by - ay
+    apx, apy = px - ax, py - ay
+    denom = abx * abx + aby * aby
+    t = 0.0
+    if denom > 0.0:
+        t = (apx * abx + apy * aby) / denom
+        if t > 1.0:
+            t = 1.0
+        elif not t > 0.0:
+            t = 0.0
+    return math.hypot(apx - t * abx, apy - t * aby)
+
+
+def _segments(
+    px: float, py: float, qx: float, qy: float, ax: float, ay: float, bx: float, by: float
+) -> float:
+    """Distance between segments p-q and a-b: :func:`bezier_ik.obstacles._segment_distance`."""
+    ux, uy, vx, vy = qx - px, qy - py, bx - ax, by - ay
+    if (ux * (ay - py) - uy * (ax - px)) * (ux * (by - py) - uy * (bx - px)) < 0.0 and (
+        vx * (py - ay) - vy * (px - ax)
+    ) * (vx * (qy - ay) - vy * (qx - ax)) < 0.0:
+        return 0.0
+    # Comparisons, not min() calls: this is the planner's innermost loop.
+    d = _point_to(px, py, ax, ay, bx, by)
+    e = _point_to(qx, qy, ax, ay, bx, by)
+    if e < d:  # noqa: PLR1730
+        d = e
+    e = _point_to(ax, ay, px, py, qx, qy)
+    if e < d:  # noqa: PLR1730
+        d = e
+    e = _point_to(bx, by, px, py, qx, qy)
+    return e if e < d else d
 
 
 def _point_segment(px, py, ax, ay, dx, dy, dd):  # noqa: ANN001, ANN202 (hot path: arrays)
@@ -147,39 +186,41 @@ class PathChecker:
                     return -math.inf
         x, y = self._base
         heading = math.pi / 2
-        xs, ys = [x], [y]
+        xs, ys, mx, my = [x], [y], [], []
+        cos, sin = math.cos, math.sin
         for angle, length in zip(angles, self._lengths, strict=True):
             heading += angle
-            x += length * math.cos(heading)
-            y += length * math.sin(heading)
+            x0, y0 = x, y
+            x += length * cos(heading)
+            y += length * sin(heading)
             xs.append(x)
             ys.append(y)
+            mx.append(0.5 * (x0 + x))
+            my.append(0.5 * (y0 + y))
         best = math.inf
         if self._floor is not None:
             # The base stands on the floor; every other joint must stay above it.
             best = min(ys[1:]) - self.link_radius - self._floor
-        links = range(len(self._lengths))
-        mx = [0.5 * (xs[k] + xs[k + 1]) for k in links]
-        my = [0.5 * (ys[k] + ys[k + 1]) for k in links]
         hypot, halves = math.hypot, self._halves
+        links = range(len(halves))
         for ax, ay, bx, by, reach, cx, cy, half in self._capsules:
             for k in links:
                 # 1e-12: the bound's own rounding never hides the smallest gap.
                 if hypot(mx[k] - cx, my[k] - cy) - halves[k] - half - reach - 1e-12 >= best:
                     continue
-                px, py, qx, qy = xs[k], ys[k], xs[k + 1], ys[k + 1]
                 if half == 0.0:  # a disc
-                    gap = _point_gap(cx, cy, px, py, qx, qy) - reach
+                    gap = _point_to(cx, cy, xs[k], ys[k], xs[k + 1], ys[k + 1]) - reach
                 else:
-                    gap = _segment_distance(px, py, qx, qy, ax, ay, bx, by) - reach
-                best = min(best, gap)
+                    gap = _segments(xs[k], ys[k], xs[k + 1], ys[k + 1], ax, ay, bx, by) - reach
+                if gap < best:  # noqa: PLR1730 (a comparison, not a min() call: hot path)
+                    best = gap
+        two_radii = 2.0 * self.link_radius
         for i, j, slack in self._self_pairs:
             if hypot(mx[i] - mx[j], my[i] - my[j]) - slack - 1e-12 >= best:
                 continue
-            gap = _segment_distance(
-                xs[i], ys[i], xs[i + 1], ys[i + 1], xs[j], ys[j], xs[j + 1], ys[j + 1]
-            )
-            best = min(best, gap - 2.0 * self.link_radius)
+            gap = _segments(xs[i], ys[i], xs[i + 1], ys[i + 1], xs[j], ys[j], xs[j + 1], ys[j + 1])
+            if gap - two_radii < best:  # noqa: PLR1730
+                best = gap - two_radii
         return best
 
     def positions(self, angles: npt.ArrayLike) -> np.ndarray:

@@ -187,8 +187,7 @@ class _Trees:
         self.grown = 2
         # Each tree's nodes as the columns of one growing array (a row per joint, capacity
         # doubling), removed nodes at infinity: nearest() reads contiguous rows instead of
-        # rebuilding an array per call, and takes the max-norm without a reduction over the
-        # short joint axis (slow in numpy).
+        # rebuilding an array per call.
         self._table = [np.column_stack([start, start]), np.column_stack([goal, goal])]
 
     def __len__(self) -> int:
@@ -212,10 +211,9 @@ class _Trees:
     def nearest(self, k: int, target: np.ndarray) -> int:
         """The live node of tree ``k`` nearest to ``target`` in the max-norm."""
         table = self._table[k][:, : len(self.nodes[k])]
-        distance = np.abs(table[0] - target[0])
-        for row, value in zip(table[1:], target[1:], strict=True):
-            np.maximum(distance, np.abs(row - value), out=distance)
-        return int(np.argmin(distance))
+        # Four numpy calls whatever the number of joints (a row-by-row maximum costs two per
+        # joint): the max over the short first axis runs as row-wise maxima, contiguous.
+        return int(np.abs(table - target[:, None]).max(axis=0).argmin())
 
     def remove(self, k: int, index: int) -> None:
         """Remove a node and every node that hangs from it."""
