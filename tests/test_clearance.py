@@ -181,3 +181,24 @@ def test_certify_evaluates_a_known_end_once_and_decides_the_same():
     fresh = PathChecker(np.ones(3), (0.0, 0.0), [tip_disc(-0.3, 0.1), Floor(-0.1)], RADIUS)
     assert fresh.keeps([a, b], 0.01)
     assert fresh.certify(a, b, 0.01) == first and fresh.checks == spent
+
+
+def test_sampled_path_is_the_smallest_clearance_of_every_sample_while_evaluating_fewer():
+    """The skipping estimate equals evaluating every sample of every segment, with obstacles
+    (where samples are skipped by the Lipschitz bound) and without (one numpy call)."""
+    rng = np.random.default_rng(8)
+    skipped = 0
+    for lengths, base, items, q in cases(9, 60):
+        for scene_items in (items, [o for o in items if isinstance(o, Floor)]):
+            checker = PathChecker(lengths, base, scene_items, RADIUS, resolution=0.05)
+            path = [q[0], q[0] + rng.normal(0.0, 0.8, q.shape[1]), q[1]]
+            every = []
+            for a, b in zip(path, path[1:], strict=False):
+                count = max(2, math.ceil(float(np.abs(b - a).max()) / 0.05) + 1)
+                s = np.linspace(0.0, 1.0, count)
+                every += [checker.clearance(row) for row in a + s[:, None] * (b - a)]
+            before = checker.checks
+            got = checker.sampled_path(path)
+            assert got == pytest.approx(min(every), abs=1e-12)
+            skipped += len(every) - (checker.checks - before)
+    assert skipped > 0  # the bound did skip samples (so the test held the skipping to account)

@@ -340,6 +340,53 @@ class PathChecker:
 
     def sampled(self, a: np.ndarray, b: np.ndarray) -> float:
         """Smallest clearance at samples every :attr:`resolution` along a->b (an estimate)."""
-        count = max(2, math.ceil(float(np.abs(b - a).max()) / self.resolution) + 1)
-        s = np.linspace(0.0, 1.0, count)
-        return float(self.clearances(a + s[:, None] * (b - a)).min())
+        return self.sampled_path([a, b])
+
+    def sampled_path(self, waypoints: Sequence[np.ndarray]) -> float:
+        """Smallest clearance at samples every :attr:`resolution` along each segment (an estimate).
+
+        Each segment a->b is sampled at ``max(2, ceil(max|b - a| / resolution) + 1)`` evenly
+        spaced configurations, ends included; the smallest of their clearances is returned.
+
+        Without obstacles (the floor and the arm's own gaps only) every sample is evaluated,
+        in one numpy call for the whole path. With obstacles, samples are evaluated in Python
+        floats and most are skipped, exactly: the clearance is ``D``-Lipschitz along a segment
+        (module doc), so no sample between two evaluated ones with clearances ``c_i`` and
+        ``c_j``, ``h`` apart, lies below ``(c_i + c_j - D h) / 2``, and a run of samples whose
+        bound is not below the smallest clearance found so far cannot hold a smaller one. Runs
+        are split lowest bound first. (Obstacles make the numpy call dear and the skipping
+        pay: 1.7x on the random scenes' ramps; without them the arm's gaps change slowly
+        against ``D``, almost nothing is skipped, and numpy is 1.4x cheaper.)
+        """
+        segments = [
+            (np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+            for a, b in zip(waypoints, waypoints[1:], strict=False)
+        ]
+        grids = [
+            (a, b, np.linspace(0.0, 1.0, max(2, math.ceil(float(np.abs(b - a).max()) /
+                                                           self.resolution) + 1)))
+            for a, b in segments
+        ]  # fmt: skip
+        if not self._capsules:
+            rows = np.concatenate([a + s[:, None] * (b - a) for a, b, s in grids])
+            return float(self.clearances(rows).min())
+        best = math.inf
+        for a, b, s in grids:
+            rows = (a + s[:, None] * (b - a)).tolist()
+            last = len(rows) - 1
+            step = float(self.reach @ np.abs(b - a)) / last  # D per sample spacing
+            c0, c1 = self._one(rows[0]), self._one(rows[last])
+            self.checks += 2
+            best = min(best, c0, c1)
+            heap = [(0.5 * (c0 + c1 - step * last), 0, last, c0, c1)]
+            while heap and heap[0][0] < best:
+                _, i, j, ci, cj = heapq.heappop(heap)
+                if j - i < 2:
+                    continue
+                k = (i + j) // 2
+                ck = self._one(rows[k])
+                self.checks += 1
+                best = min(best, ck)
+                heapq.heappush(heap, (0.5 * (ci + ck - step * (k - i)), i, k, ci, ck))
+                heapq.heappush(heap, (0.5 * (ck + cj - step * (j - k)), k, j, ck, cj))
+        return best

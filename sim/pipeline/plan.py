@@ -347,7 +347,7 @@ def plan_path(
                 if joined is None:
                     break  # an edge failed and was removed: grow on
                 path = _shortcut(joined, checker, margin, rng, shortcuts, budget)
-                worst = min(checker.sampled(p, q) for p, q in zip(path, path[1:], strict=False))
+                worst = checker.sampled_path(path)
                 certified = _best_floor(checker, path, margin, worst, budget)
                 checks = checker.checks - first
                 return JointPath(np.array(path), worst, True, direct, len(trees), certified, checks)
