@@ -162,13 +162,20 @@ class PathChecker:
         self._lengths = self.lengths.tolist()
         self._halves = (0.5 * self.lengths).tolist()
         self._base = tuple(self.base.tolist())
-        self._capsules = [
-            (*c.a.tolist(), *c.b.tolist(), float(c.radius) + self.link_radius,
-             *(0.5 * (c.a + c.b)).tolist(), 0.5 * float(np.hypot(*(c.b - c.a))))
-            for c in capsules
-        ]  # fmt: skip
+        # Per capsule: its ends, radius plus the link's, centre, half length, and per link the
+        # slack of the midpoint bound (half lengths and radii, plus 1e-12 so that the bound's
+        # own rounding never hides the smallest gap).
+        self._capsules = []
+        for c in capsules:
+            reach = float(c.radius) + self.link_radius
+            half = 0.5 * float(np.hypot(*(c.b - c.a)))
+            slacks = tuple(h + half + reach + 1e-12 for h in self._halves)
+            self._capsules.append(
+                (*c.a.tolist(), *c.b.tolist(), reach, *(0.5 * (c.a + c.b)).tolist(), half, slacks)
+            )
         self._self_pairs = [
-            (i, j, self._halves[i] + self._halves[j] + 2.0 * self.link_radius) for i, j in pairs
+            (i, j, self._halves[i] + self._halves[j] + 2.0 * self.link_radius + 1e-12)
+            for i, j in pairs
         ]
         self._bounds = None if self.limits is None else self.limits.tolist()
 
@@ -201,12 +208,10 @@ class PathChecker:
         if self._floor is not None:
             # The base stands on the floor; every other joint must stay above it.
             best = min(ys[1:]) - self.link_radius - self._floor
-        hypot, halves = math.hypot, self._halves
-        links = range(len(halves))
-        for ax, ay, bx, by, reach, cx, cy, half in self._capsules:
-            for k in links:
-                # 1e-12: the bound's own rounding never hides the smallest gap.
-                if hypot(mx[k] - cx, my[k] - cy) - halves[k] - half - reach - 1e-12 >= best:
+        hypot = math.hypot
+        for ax, ay, bx, by, reach, cx, cy, half, slacks in self._capsules:
+            for k, slack in enumerate(slacks):
+                if hypot(mx[k] - cx, my[k] - cy) - slack >= best:
                     continue
                 if half == 0.0:  # a disc
                     gap = _point_to(cx, cy, xs[k], ys[k], xs[k + 1], ys[k + 1]) - reach
@@ -216,7 +221,7 @@ class PathChecker:
                     best = gap
         two_radii = 2.0 * self.link_radius
         for i, j, slack in self._self_pairs:
-            if hypot(mx[i] - mx[j], my[i] - my[j]) - slack - 1e-12 >= best:
+            if hypot(mx[i] - mx[j], my[i] - my[j]) - slack >= best:
                 continue
             gap = _segments(xs[i], ys[i], xs[i + 1], ys[i + 1], xs[j], ys[j], xs[j + 1], ys[j + 1])
             if gap - two_radii < best:  # noqa: PLR1730
