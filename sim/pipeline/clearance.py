@@ -28,8 +28,7 @@ from collections.abc import Sequence
 import numpy as np
 import numpy.typing as npt
 
-from bezier_ik.obstacles import Capsule, Floor, Obstacle, _segment_distance
-from bezier_ik.obstacles import _point_segment as _point_gap
+from bezier_ik.obstacles import Capsule, Floor, Obstacle
 
 __all__ = ["PathChecker"]
 
@@ -37,6 +36,46 @@ _MEMO_SIZE = 100_000
 """Remembered configurations at most (the memo starts over when full)."""
 _SCALAR_BATCH = 16
 """Batches up to this size are evaluated in Python floats, larger ones in numpy."""
+
+
+def _point_to(px: float, py: float, ax: float, ay: float, bx: float, by: float) -> float:
+    """Distance from point p to segment a-b, in Python floats.
+
+    The arithmetic of :func:`bezier_ik.obstacles._point_segment`, bit for bit, with the clamp
+    written as comparisons (the planner's innermost call).
+    """
+    abx, aby = bx - ax, by - ay
+    apx, apy = px - ax, py - ay
+    denom = abx * abx + aby * aby
+    t = 0.0
+    if denom > 0.0:
+        t = (apx * abx + apy * aby) / denom
+        if t > 1.0:
+            t = 1.0
+        elif not t > 0.0:
+            t = 0.0
+    return math.hypot(apx - t * abx, apy - t * aby)
+
+
+def _segments(
+    px: float, py: float, qx: float, qy: float, ax: float, ay: float, bx: float, by: float
+) -> float:
+    """Distance between segments p-q and a-b: :func:`bezier_ik.obstacles._segment_distance`."""
+    ux, uy, vx, vy = qx - px, qy - py, bx - ax, by - ay
+    if (ux * (ay - py) - uy * (ax - px)) * (ux * (by - py) - uy * (bx - px)) < 0.0 and (
+        vx * (py - ay) - vy * (px - ax)
+    ) * (vx * (qy - ay) - vy * (qx - ax)) < 0.0:
+        return 0.0
+    # Comparisons, not min() calls: this is the planner's innermost loop.
+    d = _point_to(px, py, ax, ay, bx, by)
+    e = _point_to(qx, qy, ax, ay, bx, by)
+    if e < d:  # noqa: PLR1730
+        d = e
+    e = _point_to(ax, ay, px, py, qx, qy)
+    if e < d:  # noqa: PLR1730
+        d = e
+    e = _point_to(bx, by, px, py, qx, qy)
+    return e if e < d else d
 
 
 def _point_segment(px, py, ax, ay, dx, dy, dd):  # noqa: ANN001, ANN202 (hot path: arrays)
@@ -123,13 +162,20 @@ class PathChecker:
         self._lengths = self.lengths.tolist()
         self._halves = (0.5 * self.lengths).tolist()
         self._base = tuple(self.base.tolist())
-        self._capsules = [
-            (*c.a.tolist(), *c.b.tolist(), float(c.radius) + self.link_radius,
-             *(0.5 * (c.a + c.b)).tolist(), 0.5 * float(np.hypot(*(c.b - c.a))))
-            for c in capsules
-        ]  # fmt: skip
+        # Per capsule: its ends, radius plus the link's, centre, half length, and per link the
+        # slack of the midpoint bound (half lengths and radii, plus 1e-12 so that the bound's
+        # own rounding never hides the smallest gap).
+        self._capsules = []
+        for c in capsules:
+            reach = float(c.radius) + self.link_radius
+            half = 0.5 * float(np.hypot(*(c.b - c.a)))
+            slacks = tuple(h + half + reach + 1e-12 for h in self._halves)
+            self._capsules.append(
+                (*c.a.tolist(), *c.b.tolist(), reach, *(0.5 * (c.a + c.b)).tolist(), half, slacks)
+            )
         self._self_pairs = [
-            (i, j, self._halves[i] + self._halves[j] + 2.0 * self.link_radius) for i, j in pairs
+            (i, j, self._halves[i] + self._halves[j] + 2.0 * self.link_radius + 1e-12)
+            for i, j in pairs
         ]
         self._bounds = None if self.limits is None else self.limits.tolist()
 
@@ -147,39 +193,39 @@ class PathChecker:
                     return -math.inf
         x, y = self._base
         heading = math.pi / 2
-        xs, ys = [x], [y]
+        xs, ys, mx, my = [x], [y], [], []
+        cos, sin = math.cos, math.sin
         for angle, length in zip(angles, self._lengths, strict=True):
             heading += angle
-            x += length * math.cos(heading)
-            y += length * math.sin(heading)
+            x0, y0 = x, y
+            x += length * cos(heading)
+            y += length * sin(heading)
             xs.append(x)
             ys.append(y)
+            mx.append(0.5 * (x0 + x))
+            my.append(0.5 * (y0 + y))
         best = math.inf
         if self._floor is not None:
             # The base stands on the floor; every other joint must stay above it.
             best = min(ys[1:]) - self.link_radius - self._floor
-        links = range(len(self._lengths))
-        mx = [0.5 * (xs[k] + xs[k + 1]) for k in links]
-        my = [0.5 * (ys[k] + ys[k + 1]) for k in links]
-        hypot, halves = math.hypot, self._halves
-        for ax, ay, bx, by, reach, cx, cy, half in self._capsules:
-            for k in links:
-                # 1e-12: the bound's own rounding never hides the smallest gap.
-                if hypot(mx[k] - cx, my[k] - cy) - halves[k] - half - reach - 1e-12 >= best:
+        hypot = math.hypot
+        for ax, ay, bx, by, reach, cx, cy, half, slacks in self._capsules:
+            for k, slack in enumerate(slacks):
+                if hypot(mx[k] - cx, my[k] - cy) - slack >= best:
                     continue
-                px, py, qx, qy = xs[k], ys[k], xs[k + 1], ys[k + 1]
                 if half == 0.0:  # a disc
-                    gap = _point_gap(cx, cy, px, py, qx, qy) - reach
+                    gap = _point_to(cx, cy, xs[k], ys[k], xs[k + 1], ys[k + 1]) - reach
                 else:
-                    gap = _segment_distance(px, py, qx, qy, ax, ay, bx, by) - reach
-                best = min(best, gap)
+                    gap = _segments(xs[k], ys[k], xs[k + 1], ys[k + 1], ax, ay, bx, by) - reach
+                if gap < best:  # noqa: PLR1730 (a comparison, not a min() call: hot path)
+                    best = gap
+        two_radii = 2.0 * self.link_radius
         for i, j, slack in self._self_pairs:
-            if hypot(mx[i] - mx[j], my[i] - my[j]) - slack - 1e-12 >= best:
+            if hypot(mx[i] - mx[j], my[i] - my[j]) - slack >= best:
                 continue
-            gap = _segment_distance(
-                xs[i], ys[i], xs[i + 1], ys[i + 1], xs[j], ys[j], xs[j + 1], ys[j + 1]
-            )
-            best = min(best, gap - 2.0 * self.link_radius)
+            gap = _segments(xs[i], ys[i], xs[i + 1], ys[i + 1], xs[j], ys[j], xs[j + 1], ys[j + 1])
+            if gap - two_radii < best:  # noqa: PLR1730
+                best = gap - two_radii
         return best
 
     def positions(self, angles: npt.ArrayLike) -> np.ndarray:
@@ -299,6 +345,53 @@ class PathChecker:
 
     def sampled(self, a: np.ndarray, b: np.ndarray) -> float:
         """Smallest clearance at samples every :attr:`resolution` along a->b (an estimate)."""
-        count = max(2, math.ceil(float(np.abs(b - a).max()) / self.resolution) + 1)
-        s = np.linspace(0.0, 1.0, count)
-        return float(self.clearances(a + s[:, None] * (b - a)).min())
+        return self.sampled_path([a, b])
+
+    def sampled_path(self, waypoints: Sequence[np.ndarray]) -> float:
+        """Smallest clearance at samples every :attr:`resolution` along each segment (an estimate).
+
+        Each segment a->b is sampled at ``max(2, ceil(max|b - a| / resolution) + 1)`` evenly
+        spaced configurations, ends included; the smallest of their clearances is returned.
+
+        Without obstacles (the floor and the arm's own gaps only) every sample is evaluated,
+        in one numpy call for the whole path. With obstacles, samples are evaluated in Python
+        floats and most are skipped, exactly: the clearance is ``D``-Lipschitz along a segment
+        (module doc), so no sample between two evaluated ones with clearances ``c_i`` and
+        ``c_j``, ``h`` apart, lies below ``(c_i + c_j - D h) / 2``, and a run of samples whose
+        bound is not below the smallest clearance found so far cannot hold a smaller one. Runs
+        are split lowest bound first. (Obstacles make the numpy call dear and the skipping
+        pay: 1.7x on the random scenes' ramps; without them the arm's gaps change slowly
+        against ``D``, almost nothing is skipped, and numpy is 1.4x cheaper.)
+        """
+        segments = [
+            (np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+            for a, b in zip(waypoints, waypoints[1:], strict=False)
+        ]
+        grids = [
+            (a, b, np.linspace(0.0, 1.0, max(2, math.ceil(float(np.abs(b - a).max()) /
+                                                           self.resolution) + 1)))
+            for a, b in segments
+        ]  # fmt: skip
+        if not self._capsules:
+            rows = np.concatenate([a + s[:, None] * (b - a) for a, b, s in grids])
+            return float(self.clearances(rows).min())
+        best = math.inf
+        for a, b, s in grids:
+            rows = (a + s[:, None] * (b - a)).tolist()
+            last = len(rows) - 1
+            step = float(self.reach @ np.abs(b - a)) / last  # D per sample spacing
+            c0, c1 = self._one(rows[0]), self._one(rows[last])
+            self.checks += 2
+            best = min(best, c0, c1)
+            heap = [(0.5 * (c0 + c1 - step * last), 0, last, c0, c1)]
+            while heap and heap[0][0] < best:
+                _, i, j, ci, cj = heapq.heappop(heap)
+                if j - i < 2:
+                    continue
+                k = (i + j) // 2
+                ck = self._one(rows[k])
+                self.checks += 1
+                best = min(best, ck)
+                heapq.heappush(heap, (0.5 * (ci + ck - step * (k - i)), i, k, ci, ck))
+                heapq.heappush(heap, (0.5 * (ck + cj - step * (j - k)), k, j, ck, cj))
+        return best
