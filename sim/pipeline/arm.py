@@ -74,6 +74,7 @@ class Arm:
         if np.any(model.jnt_type != mujoco.mjtJoint.mjJNT_HINGE):
             raise ValueError("model: expected hinge joints only")
         self.model = model
+        self._n = int(model.nu)
         self.data = mujoco.MjData(model) if data is None else data
         self.index = SceneIndex(model)
         self.log = ContactLog(model, self.index, near_gap)
@@ -89,7 +90,7 @@ class Arm:
     @property
     def n_joints(self) -> int:
         """Number of actuated hinges (links)."""
-        return int(self.model.nu)
+        return self._n
 
     @property
     def near_gap(self) -> float:
@@ -157,17 +158,20 @@ class Arm:
                 f"angles: expected shape ({self.n_joints},) for {self.n_joints} joints, "
                 f"got {q.shape}"
             )
-        if not np.all(np.isfinite(q)):
+        if not np.isfinite(q).all():
             raise ValueError(f"angles: expected finite values [rad], got {q.tolist()}")
         return q
 
     # --- control -----------------------------------------------------------------------------
     def out_of_range(self, angles: npt.ArrayLike) -> tuple[int, ...]:
         """Indices of setpoints outside their actuator's ``ctrlrange`` (MuJoCo would clamp)."""
-        q = self._angles(angles)
-        low, high = self.ctrl_range.T
-        bad = self._limited & ((q < low) | (q > high))
-        return tuple(int(i) for i in np.flatnonzero(bad))
+        q = self._angles(angles).tolist()  # Python floats: a handful of joints
+        ranges, limited = self.ctrl_range.tolist(), self._limited.tolist()
+        return tuple(
+            i
+            for i, (x, (low, high), clamps) in enumerate(zip(q, ranges, limited, strict=True))
+            if clamps and (x < low or x > high)
+        )
 
     def set_setpoints(self, angles: npt.ArrayLike) -> tuple[int, ...]:
         """Send joint-angle setpoints to the position actuators.
@@ -233,7 +237,7 @@ class Arm:
             raise ValueError(
                 f"setpoints: expected shape (K, {self.n_joints}) with K >= 1, got {q.shape}"
             )
-        if not np.all(np.isfinite(q)):
+        if not np.isfinite(q).all():
             raise ValueError(f"setpoints: expected finite values [rad], got {q.tolist()}")
         self._check_not_cut()
         if self._roller is None:

@@ -89,7 +89,7 @@ class ContactLog:
         self.index = index
         self.near_gap = float(near_gap)
         self._pairs = near_pairs(model, index)
-        self._bounded = model.geom_type[self._pairs[:, 1]] != mujoco.mjtGeom.mjGEOM_PLANE
+        self._pair_list = [tuple(p) for p in self._pairs.tolist()]
         self.clear()
 
     def clear(self) -> None:
@@ -101,24 +101,23 @@ class ContactLog:
     def near(self, data: mujoco.MjData) -> list[tuple[tuple[int, int], float]]:
         """Pairs closer than ``near_gap`` at the current kinematics, with signed distances.
 
+        Every enabled pair is measured: for a scene's few pairs, ``mj_geomDistance`` on each
+        costs less than a numpy bounding-sphere filter before it (a quarter, on the paper's
+        arm).
+
         Returns:
             ``((link geom, other geom), distance [link units])`` per pair, negative if touching.
         """
-        model = self.model
-        if not len(self._pairs):
-            return []
-        g1, g2 = self._pairs[:, 0], self._pairs[:, 1]
-        # Bounding spheres first: most pairs are far apart (planes have no bound).
-        diff = data.geom_xpos[g1] - data.geom_xpos[g2]
-        reach = model.geom_rbound[g1] + model.geom_rbound[g2] + self.near_gap
-        live = ~self._bounded | (np.einsum("ij,ij->i", diff, diff) < reach * reach)
-        ct, ca = model.geom_contype, model.geom_conaffinity  # disabled obstacle slots are 0
-        live &= ((ct[g1] & ca[g2]) | (ct[g2] & ca[g1])) != 0
+        model, gap = self.model, self.near_gap
+        # Python ints: a handful of pairs. Disabled obstacle slots have contype 0.
+        ct, ca = model.geom_contype.tolist(), model.geom_conaffinity.tolist()
         out = []
-        for a, b in self._pairs[live].tolist():
-            dist = mujoco.mj_geomDistance(model, data, a, b, self.near_gap, None)
-            if dist < self.near_gap:
-                out.append(((a, b), float(dist)))
+        for pair in self._pair_list:
+            a, b = pair
+            if ct[a] & ca[b] or ct[b] & ca[a]:
+                dist = mujoco.mj_geomDistance(model, data, a, b, gap, None)
+                if dist < gap:
+                    out.append((pair, float(dist)))
         return out
 
     def _open(self, pair: tuple[int, int], kind: str, time: float, depth: float) -> None:
