@@ -14,8 +14,10 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from bezier_ik import Capsule
 from bezier_ik.scenes import PAPER_JOINTS
 from sim.pipeline import loop
+from sim.pipeline.index import set_obstacles
 from sim.pipeline.motion import RestToRest
 from sim.pipeline.scene import build_scene
 from sim.pipeline.servo import Feedforward
@@ -55,6 +57,22 @@ def test_one_state_feedforward_is_the_batch_of_one():
         ff.setpoint(q, qdot, qddot), _inverse_reference(model, q, qdot, qddot)
     )
     np.testing.assert_array_equal(ff.setpoint(q, np.zeros(5), np.zeros(5)), q)
+
+
+def test_feedforward_at_a_pose_in_contact_is_the_free_space_one():
+    """Contacts at a desired pose add no force: the obstacle-free setpoint, bit for bit."""
+    model = build_scene(PAPER_JOINTS, [Capsule.disc((0.0, 2.5), 0.2)])  # across link 3
+    q, qdot, qddot = np.zeros(5), np.full(5, -1.5), np.full(5, 3.0)  # pushing into the disc
+    data = mujoco.MjData(model)
+    data.qpos[:] = q
+    mujoco.mj_forward(model, data)
+    assert data.ncon > 0  # the pose touches the disc
+    shaped = Feedforward(model).setpoint(q, qdot, qddot)
+    assert model.opt.disableflags == 0  # the shared model is left as it was
+    touching = _inverse_reference(model, q, qdot, qddot)
+    set_obstacles(model, [])  # the same arm, nothing to touch
+    np.testing.assert_array_equal(shaped, _inverse_reference(model, q, qdot, qddot))
+    assert not np.array_equal(shaped, touching)  # MuJoCo's contact forces are left out
 
 
 @given(

@@ -14,6 +14,13 @@ the setpoint sent is ``q + tau / kp``, so that at ``q`` the servo exerts exactly
 rest ``tau`` is zero and the setpoint is the pose itself. With it the executed path stays
 within about 0.002 rad of the commanded one on the same scenes (:mod:`sim.pipeline.trial`
 measures and records it as ``tracking_error``).
+
+The forces are those of the motion in free space: ``mj_inverse`` runs with MuJoCo's contacts
+(and its sensors, which feed nothing back) disabled. A desired pose that touches nothing gets
+the same forces, bit for bit, since MuJoCo's collision only adds contacts, and a pose that
+touches something would otherwise get the contact forces that produce the desired
+acceleration against it: no setpoint should push into an obstacle to follow a path. Collision
+is about a fifth of an ``mj_inverse`` on the paper's arm.
 """
 
 from __future__ import annotations
@@ -22,6 +29,9 @@ import mujoco
 import numpy as np
 
 __all__ = ["Feedforward"]
+
+_FREE_SPACE = int(mujoco.mjtDisableBit.mjDSBL_CONTACT) | int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
+"""MuJoCo stages the feedforward's ``mj_inverse`` skips: the collision and the sensors."""
 
 
 class Feedforward:
@@ -61,9 +71,14 @@ class Feedforward:
         model, data, n = self.model, self._data, self._n
         qpos, qvel, qacc, force = data.qpos, data.qvel, data.qacc, data.qfrc_inverse
         tau = np.empty((len(moving), n))
-        for row, k in enumerate(moving.tolist()):
-            qpos[:n], qvel[:n], qacc[:n] = out[k], qdot[k], qddot[k]
-            mujoco.mj_inverse(model, data)
-            tau[row] = force[:n]
+        flags = model.opt.disableflags
+        model.opt.disableflags = flags | _FREE_SPACE  # the model is the arm's: restored below
+        try:
+            for row, k in enumerate(moving.tolist()):
+                qpos[:n], qvel[:n], qacc[:n] = out[k], qdot[k], qddot[k]
+                mujoco.mj_inverse(model, data)
+                tau[row] = force[:n]
+        finally:
+            model.opt.disableflags = flags
         out[moving] += tau / self._kp
         return out
