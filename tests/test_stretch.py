@@ -258,6 +258,19 @@ def test_the_planar_bound_never_exceeds_mujocos_distance():
     assert worst > -math.inf and BOUND_SLACK < 1e-6
 
 
+def test_a_floor_that_is_not_level_has_no_bound_its_pairs_are_always_measured():
+    model = build_scene(CHAIN, extend=add_trial_sensors)
+    floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+    model.geom_quat[floor] = [np.cos(0.05), np.sin(0.05), 0.0, 0.0]  # tilted a little
+    roller = Roller(model, Arm(model).index)
+    arm = Arm(model)
+    chains = np.array([arm.joint_positions()] * 3)
+    candidates = roller._bounds.candidates(chains, 0.01)
+    on_floor = roller._pairs[:, 1] == floor
+    assert on_floor.any() and candidates[:, on_floor].all()
+    assert not candidates[:, ~on_floor].any()  # the straight arm is far from itself
+
+
 def test_rest_to_rest_at_many_is_at_for_every_time_bit_for_bit():
     schedule = RestToRest.along([[0, 0, 0], [1.0, -0.5, 0.2], [0.3, 0.3, 2.0]], 4.0, min_time=0.2)
     times = np.concatenate([np.linspace(-0.1, schedule.duration + 0.1, 397), schedule.starts])

@@ -213,6 +213,9 @@ class _PlanarBounds:
 
     Each link and obstacle is bounded by a circle in the arm's plane (its projection's centre,
     half length plus radius); the floor by the height of a link's lower end above its top.
+    What the bounds read of a pose is linear in its joint positions (the offset between two
+    circles' centres, the heights of a link's ends): one matrix product gives it for every
+    pose and pair, and the obstacles' centres, which move between trials, are subtracted after.
     """
 
     def __init__(
@@ -227,25 +230,47 @@ class _PlanarBounds:
         self._check_links()
         self.g1, self.g2 = pairs[:, 0].copy(), pairs[:, 1].copy()
         role = index.role[self.g2]
-        self.link = index.link_of[self.g1]
-        self.other_link = index.link_of[self.g2]  # -1 unless a self pair
+        link = index.link_of[self.g1]
+        other = index.link_of[self.g2]  # -1 unless a self pair
         size = model.geom_size
         # A link capsule spans its joints (checked): a circle about its middle.
-        self.link_reach = size[self.g1, 1] + size[self.g1, 0]
-        self.other_reach = size[self.g2, 1] + size[self.g2, 0]  # of the second link of a pair
-        self.is_self = role == LINK
-        self.is_obstacle = role == OBSTACLE
-        self.is_floor = role == FLOOR
-        self.floor_top = np.array([self._floor_top(int(g)) for g in self.g2])
-        # Links and the floor stay where the model put them (checked above): their pairs'
-        # indices and offsets are made once; obstacles move, and are read at every call.
-        self.floor = np.flatnonzero(self.is_floor)
-        self.floor_link = self.link[self.floor]
-        self.floor_offset = size[self.g1[self.floor], 0] + self.floor_top[self.floor]
-        self.self_ = np.flatnonzero(self.is_self)
-        self.self_links = (self.link[self.self_], self.other_link[self.self_])
-        self.self_reach = self.link_reach[self.self_] + self.other_reach[self.self_]
-        self.obstacle = np.flatnonzero(self.is_obstacle)
+        link_reach = size[self.g1, 1] + size[self.g1, 0]
+        other_reach = size[self.g2, 1] + size[self.g2, 0]  # of the second link of a pair
+        floor_top = np.array([self._floor_top(int(g)) for g in self.g2])
+        # Links and the floor stay where the model put them (checked above): the bounds'
+        # coefficients and offsets are made once; obstacles move, and are read at every call.
+        self.floor = np.flatnonzero(role == FLOOR)
+        # A floor that is not level has no bound: its pairs are candidates everywhere.
+        top = np.where(np.isfinite(floor_top), floor_top, np.inf)[self.floor]
+        self.floor_offset = size[self.g1[self.floor], 0] + top
+        self_ = np.flatnonzero(role == LINK)
+        self.obstacle = np.flatnonzero(role == OBSTACLE)
+        self.circle = np.concatenate([self_, self.obstacle])
+        self.circle_reach = np.concatenate(
+            [link_reach[self_] + other_reach[self_], link_reach[self.obstacle]]
+        )
+        self.obstacle_columns = np.arange(len(self_), len(self.circle))
+        self.coefficients = self._coefficients(link, other, role)
+
+    def _coefficients(self, link: np.ndarray, other: np.ndarray, role: np.ndarray) -> np.ndarray:
+        """Coefficients (2 (n+1), 2 C + 2 F) of what the bounds read of a pose.
+
+        A pose's joint positions, flattened (x, y per joint), times this matrix give the x,
+        then the y offsets between the centres of each of the C circle pairs (an obstacle's
+        own centre subtracted later), then the heights of each of the F floor pairs' link at
+        its first, then at its second joint.
+        """
+        c, f = len(self.circle), len(self.floor)
+        out = np.zeros((self.index.n_links + 1, 2, 2 * c + 2 * f))
+        for column, pair in enumerate(self.circle.tolist()):
+            for axis in (0, 1):
+                out[[link[pair], link[pair] + 1], axis, axis * c + column] += 0.5
+                if role[pair] == LINK:
+                    out[[other[pair], other[pair] + 1], axis, axis * c + column] -= 0.5
+        for column, k in enumerate(link[self.floor].tolist()):
+            out[k, 1, 2 * c + column] = 1.0
+            out[k + 1, 1, 2 * c + f + column] = 1.0
+        return out.reshape(-1, 2 * c + 2 * f)
 
     def _check_links(self) -> None:
         model, data, index = self.model, self.scratch, self.index
@@ -304,20 +329,24 @@ class _PlanarBounds:
         if not enabled.any():
             return out
         limit = gap + BOUND_SLACK
-        heights = chains[:, :, 1]
-        k = self.floor
-        if len(k):
-            low = np.minimum(heights[:, :-1], heights[:, 1:])[:, self.floor_link]
-            out[:, k] = low - self.floor_offset < limit
-        middle = 0.5 * (chains[:, :-1] + chains[:, 1:])  # (K, n, 2)
-        k = self.self_
-        if len(k):
-            d = middle[:, self.self_links[0]] - middle[:, self.self_links[1]]
-            out[:, k] = np.hypot(d[..., 0], d[..., 1]) - self.self_reach < limit
-        k = self.obstacle[enabled[self.obstacle]]
-        if len(k):
-            centre, reach = self._obstacle_circles(k)
-            d = middle[:, self.link[k]] - centre
-            out[:, k] = np.hypot(d[..., 0], d[..., 1]) - self.link_reach[k] - reach < limit
-        out &= enabled
+        # A pair is a candidate where its bound is under the limit; a disabled one nowhere.
+        beyond = np.where(enabled, limit, -np.inf)
+        c = len(self.circle)
+        linear = chains.reshape(len(chains), -1) @ self.coefficients
+        reach = self.circle_reach
+        live = self.obstacle[enabled[self.obstacle]]
+        if len(live):  # offsets from the enabled obstacles' centres; their reaches
+            centre, extra = self._obstacle_circles(live)
+            columns = self.obstacle_columns[enabled[self.obstacle]]
+            linear[:, columns] -= centre[:, 0]
+            linear[:, c + columns] -= centre[:, 1]
+            reach = reach.copy()
+            reach[columns] += extra
+        if c:
+            distance = np.hypot(linear[:, :c], linear[:, c : 2 * c])
+            out[:, self.circle] = distance < reach + beyond[self.circle]
+        if len(self.floor):
+            f = len(self.floor)
+            low = np.minimum(linear[:, 2 * c : 2 * c + f], linear[:, 2 * c + f :])
+            out[:, self.floor] = low < self.floor_offset + beyond[self.floor]
         return out
