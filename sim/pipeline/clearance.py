@@ -301,13 +301,13 @@ class PathChecker:
         if c1 < floor:
             return False
 
-        def piece(lo: float, hi: float, c_lo: float, c_hi: float) -> tuple[float, ...]:
-            # (the sub-interval's lower bound on the clearance, the sub-interval)
-            return (0.5 * (c_lo + c_hi - lipschitz * (hi - lo)), lo, hi, c_lo, c_hi)
-
-        heap = [piece(0.0, 1.0, c0, c1)]
-        while heap[0][0] < floor:
-            _, lo, hi, c_lo, c_hi = heapq.heappop(heap)
+        # Open sub-intervals only, as (lower bound on the clearance, lo, hi, c_lo, c_hi): one
+        # whose bound keeps the floor is never halved, so it is not kept.
+        bound = 0.5 * (c0 + c1 - lipschitz)
+        heap = [(bound, 0.0, 1.0, c0, c1)] if bound < floor else []
+        push, pop = heapq.heappush, heapq.heappop
+        while heap:
+            _, lo, hi, c_lo, c_hi = pop(heap)
             if hi - lo < 1e-9 or self.checks + 1 > limit:
                 return False
             mid = 0.5 * (lo + hi)
@@ -315,8 +315,12 @@ class PathChecker:
             c_mid = self._one([x + mid * d for x, d in zip(start, step, strict=True)])
             if c_mid < floor:
                 return False
-            heapq.heappush(heap, piece(lo, mid, c_lo, c_mid))
-            heapq.heappush(heap, piece(mid, hi, c_mid, c_hi))
+            bound = 0.5 * (c_lo + c_mid - lipschitz * (mid - lo))
+            if bound < floor:
+                push(heap, (bound, lo, mid, c_lo, c_mid))
+            bound = 0.5 * (c_mid + c_hi - lipschitz * (hi - mid))
+            if bound < floor:
+                push(heap, (bound, mid, hi, c_mid, c_hi))
         return True
 
     def _remembered(self, angles: list[float], limit: float) -> float:
