@@ -371,3 +371,13 @@ def test_the_start_angles_and_arm_kept_from_the_last_trial_are_those_of_this_cha
     assert slotted is not thin  # more obstacle slots: another scene
     arms._ARMS.clear()  # an arm evicted from the cache is not handed out again
     assert arm_for(straight, 0.05, 3) is not slotted
+
+
+def test_a_trial_records_its_cpu_time_apart_from_its_wall_time(monkeypatch):
+    """The CPU time is the trial process's, over the trial: a clock that other programs'
+    turns do not advance (here a process clock that runs 1 s per call, against the wall)."""
+    ticks = iter(range(1000))
+    monkeypatch.setattr("sim.pipeline.trial.time.process_time", lambda: float(next(ticks)))
+    result = run_trial(PAPER_TARGETS[0])
+    assert result.cpu_time == 1.0  # read once at the start and once at the end
+    assert 0.0 < result.wall_time < 1.0

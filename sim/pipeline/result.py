@@ -66,6 +66,9 @@ class TrialResult:
             for ``track``, of any setpoint sent during the motion.
         sim_time: Simulated time [s].
         wall_time: Wall-clock time of the whole trial [s].
+        cpu_time: CPU time of the trial's process over the same span [s]
+            (``time.process_time``): on a shared machine the wall time also counts other
+            programs' turns, the CPU time only what the trial cost.
         ik_time: Wall-clock time spent in the solver (all solves) [s].
         ik_solves: Number of solver calls.
         times: Times of the recorded frames (T,) [s].
@@ -122,6 +125,7 @@ class TrialResult:
     plan_time: float = 0.0
     plan_reason: str = ""
     tracking_error: float = float("nan")
+    cpu_time: float = float("nan")
 
     def __post_init__(self) -> None:
         for name in ("target", "start", "setpoints", "times", "qpos", "path"):

@@ -298,7 +298,7 @@ def run_trial(
             start pose outside the limits given to the solver.
         RuntimeError: MuJoCo raised a warning (the simulation went unstable).
     """
-    wall0 = time.perf_counter()
+    wall0, cpu0 = time.perf_counter(), time.process_time()
     goal_point = as_point(target)
     chain = as_joints(PAPER_JOINTS if joints is None else joints)
     items = as_capsules(obstacles)
@@ -362,4 +362,5 @@ def run_trial(
         plan_time=plan_time,
         plan_reason=reason,
         tracking_error=moving.tracking_error if isinstance(moving, _Interpolate) else math.nan,
+        cpu_time=time.process_time() - cpu0,
     )

@@ -137,7 +137,7 @@ class _Summary:
             ):
                 if value is not None:
                     self.numbers[key].append(float(value))
-            times = self.times.setdefault(str(row.get("set")), {"wall_time": [], "plan_time": []})
+            times = self.times.setdefault(str(row.get("set")), {k: [] for k in _TIMES})
             for key, values in times.items():
                 if row.get(key) is not None:
                     values.append(float(row[key]))
@@ -214,17 +214,25 @@ def _factor_figure(factor: str, groups: Mapping[Any, Mapping[str, Any]], out: Pa
     return name
 
 
+_TIMES = ("wall_time", "cpu_time", "plan_time")
+"""The times of the tail table, in its order."""
+
+
 def _time_lines(s: _Summary) -> list[str]:
-    """A table of wall and plan time per set and over all trials: median, p95, max, p95/median."""
+    """A table of wall, CPU and plan time per set and over all trials.
+
+    Median, p95, max and p95/median of each (CPU: ``-`` for streams written before trials
+    recorded it).
+    """
     groups = dict(sorted(s.times.items()))
     if len(groups) > 1:
         groups["all trials"] = {
-            key: [v for g in s.times.values() for v in g[key]] for key in ("wall_time", "plan_time")
+            key: [v for g in s.times.values() for v in g[key]] for key in _TIMES
         }
     rows = []
     for name, times in groups.items():
         cells: list[Any] = [name, len(times["wall_time"])]
-        for key in ("wall_time", "plan_time"):
+        for key in _TIMES:
             median, p95, top = _percentiles(times[key], (50, 95, 100))
             ratio = None if median is None or median <= 0 else p95 / median
             cells += [*(fmt(None if v is None else 1e3 * v, ".3g") for v in (median, p95, top)),
@@ -232,11 +240,14 @@ def _time_lines(s: _Summary) -> list[str]:
         rows.append(cells)
     header = (
         "set", "trials", "wall time median [ms]", "p95", "max", "p95/median",
+        "CPU time median [ms]", "p95", "max", "p95/median",
         "plan time median [ms]", "p95", "max", "p95/median",
     )  # fmt: skip
     intro = (
-        "Trial wall time (solve, plan, simulate, record) and plan time (the straight ramp's "
-        "certificate, or the search) per set, and the tail as p95/median:"
+        "Trial wall time (solve, plan, simulate, record), the trial process's CPU time over the "
+        "same span (what the trial cost: on a shared machine wall time also counts other "
+        "programs' turns) and plan time (the straight ramp's certificate, or the search) per "
+        "set, and the tail as p95/median:"
     )
     return ["", intro, "", *markdown_table(header, rows)]
 

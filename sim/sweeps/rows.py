@@ -38,12 +38,12 @@ COLUMNS = (
     "status", "ik_reason", "error", "reach_error", "ik_error", "settled", "settle_time",
     "motion_time", "collided", "contacts", "near_misses", "out_of_range", "path", "path_clearance",
     "path_certified", "tracking_error", "plan_checks", "plan_time", "plan_reason",
-    "clearance", "ik_time", "ik_solves", "sim_time", "wall_time", "setpoints",
+    "clearance", "ik_time", "ik_solves", "sim_time", "wall_time", "cpu_time", "setpoints",
 )  # fmt: skip
 """Every key of a row, in order."""
 
-TIMINGS = ("wall_time", "ik_time", "plan_time")
-"""The row keys that are wall-clock times: the only ones that differ between two runs of the
+TIMINGS = ("wall_time", "cpu_time", "ik_time", "plan_time")
+"""The row keys that are measured times: the only ones that differ between two runs of the
 same trial (physics and plans are deterministic)."""
 
 UNITS = {
@@ -62,6 +62,7 @@ UNITS = {
     "ik_time": "s",
     "sim_time": "s",
     "wall_time": "s",
+    "cpu_time": "s",
     "setpoints": "rad",
 }
 """The unit of every row key that has one (contacts: time [s], depth [link units])."""
@@ -137,6 +138,7 @@ def trial_row(result: TrialResult, trial: Trial | None = None) -> dict[str, Any]
         "ik_solves": result.ik_solves,
         "sim_time": result.sim_time,
         "wall_time": result.wall_time,
+        "cpu_time": result.cpu_time,
         "setpoints": result.setpoints.tolist(),
     }
     return jsonable(row)
