@@ -306,8 +306,15 @@ def parabola_length(px: np.ndarray, py: np.ndarray, tx: np.ndarray) -> np.ndarra
     return np.where(flat, 2.0 * np.sqrt(a2), length)
 
 
-def height_for_length(px: np.ndarray, tx: np.ndarray, length: Any, cap: np.ndarray) -> np.ndarray:
-    """:func:`bezier_ik.parabola.height_for_length` over rows: Newton's first P1 height."""
+def height_for_length(
+    px: np.ndarray, tx: np.ndarray, length: Any, cap: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`bezier_ik.parabola.height_for_length` over rows: Newton's first P1 height.
+
+    Returns:
+        ``(h, short)`` per row: the height, and whether it is ``cap`` because even there the
+        arc is no longer than ``length``.
+    """
     k = len(px)
     cx = 0.5 * px + 0.25 * tx
     half_minor = np.sqrt(py_max(0.0, 0.25 * (length * length - tx * tx)))
@@ -315,10 +322,11 @@ def height_for_length(px: np.ndarray, tx: np.ndarray, length: Any, cap: np.ndarr
     hi = py_min(cap, 2.0 * half_minor * np.sqrt(py_max(0.0, 1.0 - r * r)))
     f_hi = parabola_length(px, hi, tx) - length
     out = hi.copy()
-    short = ~(f_hi <= 0.0)
+    at_hi = f_hi <= 0.0
+    capped = at_hi & (hi == cap)
     f_lo = parabola_length(px, np.zeros(k), tx) - length
-    out[short & (f_lo >= 0.0)] = 0.0
-    todo = np.flatnonzero(short & ~(f_lo >= 0.0))
+    out[~at_hi & (f_lo >= 0.0)] = 0.0
+    todo = np.flatnonzero(~at_hi & ~(f_lo >= 0.0))
     length = np.broadcast_to(length, (k,))
     w = Working(
         todo,
@@ -349,7 +357,7 @@ def height_for_length(px: np.ndarray, tx: np.ndarray, length: Any, cap: np.ndarr
             side=np.where(long, 1, -1).astype(np.int8),
         )
         w.keep(~done)
-    return out
+    return out, capped
 
 
 def parabola_margin(

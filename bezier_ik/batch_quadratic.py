@@ -5,7 +5,8 @@ default pose (P1 centred, heights up to ``3 D``, stepping over up to four invali
 by row in numpy: the start height, every Newton or bisection step, every walk (valid or not,
 then the first-crossing walk that tells the side of the root) and every stopping rule are the
 scalar function's, so each row ends at the same height after the same residual evaluations.
-Rows leave the working set as they stop.
+Rows leave the working set as they stop; a row whose chain is at least as long as the
+parabola at the cap is refused before any walk, as there.
 """
 
 from __future__ import annotations
@@ -148,10 +149,12 @@ def quadratic_rows(rows: Rows, max_iter: int) -> Quadratic:
     pick = np.flatnonzero(usable)
     if pick.size:
         sub = rows.take(pick)
-        px = 0.5 * sub.dist
-        h = py_min(
-            py_max(height_for_length(px, sub.dist, sub.total, cap[pick]), lo[pick]), cap[pick]
-        )
+        guess, short = height_for_length(0.5 * sub.dist, sub.dist, sub.total, cap[pick])
+        if short.any():  # longer than every parabola searched: refused before any walk
+            keep = np.flatnonzero(~short)
+            pick, sub, guess = pick[keep], sub.take(keep), guess[keep]
+    if pick.size:
+        h = py_min(py_max(guess, lo[pick]), cap[pick])
         h = np.where(h <= lo[pick], lo[pick] + 0.5 * (cap[pick] - lo[pick]), h)
         search = _Search(sub, lo[pick], cap[pick], h)
         search.run(max_iter)

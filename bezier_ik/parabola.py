@@ -184,12 +184,17 @@ def parabola_length(px: float, py: float, tx: float) -> float:
     return math.sqrt(b2) * (primitive(1.0 + u0) - primitive(u0))
 
 
-def height_for_length(px: float, tx: float, length: float, cap: float) -> float:
+def height_for_length(px: float, tx: float, length: float, cap: float) -> tuple[float, bool]:
     """P1 height at which the parabola's arc length is about ``length`` (a starting guess).
 
     The two-chord polyline P0 -> C(1/2) -> P2 is shorter than the arc, so the height at which
     it has the wanted length (a point on an ellipse with foci P0 and P2, in closed form) is an
     upper bound; a few regula falsi steps on the closed-form arc length refine it to 1e-3.
+
+    Returns:
+        ``(h, short)``: the height, and whether it is ``cap`` because even there the arc is no
+        longer than ``length`` (the arc length grows with the height, ``|C'(t)|`` does with
+        ``|py|``: then it is no longer at any height from 0 to ``cap``).
     """
     cx = 0.5 * px + 0.25 * tx  # C(1/2) = P1 / 2 + P2 / 4 along the line
     half_minor = math.sqrt(max(0.0, 0.25 * (length * length - tx * tx)))
@@ -197,10 +202,10 @@ def height_for_length(px: float, tx: float, length: float, cap: float) -> float:
     hi = min(cap, 2.0 * half_minor * math.sqrt(max(0.0, 1.0 - r * r)))
     f_hi = parabola_length(px, hi, tx) - length
     if f_hi <= 0.0:
-        return hi
+        return hi, hi == cap
     lo, f_lo = 0.0, parabola_length(px, 0.0, tx) - length
     if f_lo >= 0.0:
-        return 0.0
+        return 0.0, False
     side = 0
     h = hi
     for _ in range(40):
@@ -218,7 +223,7 @@ def height_for_length(px: float, tx: float, length: float, cap: float) -> float:
             if side == -1:
                 f_hi *= 0.5
             side = -1
-    return h
+    return h, False
 
 
 def parabola_margin(px: float, py: float, tx: float, ts: Sequence[float]) -> float:

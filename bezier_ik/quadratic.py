@@ -102,14 +102,12 @@ def _search_bounds(
     return lo, cap
 
 
-def _start_height(
-    problem: Problem, px: float, dist: float, lo: float, cap: float, warm: dict[str, Any] | None
-) -> float:
-    """Newton's first height: the warm prediction, else where the arc length is the chain's."""
-    if warm:
-        h = min(max(warm["next"], lo), cap)
-    else:
-        h = min(max(height_for_length(px, dist, problem.total, cap), lo), cap)
+def _start_height(lo: float, cap: float, guess: float) -> float:
+    """Newton's first height: ``guess`` clamped into ``[lo, cap]``, the middle if at ``lo``.
+
+    ``guess`` is the warm prediction, else where the parabola's arc length is the chain's.
+    """
+    h = min(max(guess, lo), cap)
     return lo + 0.5 * (cap - lo) if h <= lo else h
 
 
@@ -171,6 +169,12 @@ def quadratic_candidate(
     strictly increasing stretch of distance (see module doc); an invalid walk ends the search
     in this family, so that the residual is continuous wherever the search has been.
 
+    Without a warm start, a chain at least as long as the parabola at the cap is refused
+    before any walk (no evaluation spent): the arc length grows with the height, so no
+    parabola searched is longer than the chain, and a walk's chords, each shorter than its
+    arc, end past ``t = 1`` at every height. The residual is positive everywhere, so the search
+    would end at the cap, the curve still too short, after one walk (two if it is invalid).
+
     Args:
         problem: The problem.
         side: +1 to bend left of base->target, -1 right.
@@ -194,6 +198,12 @@ def quadratic_candidate(
         return Candidate(None, "quadratic")
     lo, cap = bounds
     px = along * dist
+    if warm:
+        guess = warm["next"]
+    else:
+        guess, short = height_for_length(px, dist, problem.total, cap)
+        if short:
+            return Candidate(None, "quadratic")  # longer than every parabola searched
     walks = _Walks(px, dist, problem.lengths_list, list(warm["steps"]) if warm else [])
     if not walks.guesses:
         walks.guesses = [0.0] * problem.n_links
@@ -203,7 +213,7 @@ def quadratic_candidate(
             return Candidate(None, "quadratic", evaluations=walks.count)
     # else: at h = 0 the curve is the segment itself, traversed forward: the chain, longer
     # than D, walks past the target, so t_tip - 1 > 0 there.
-    h = _start_height(problem, px, dist, lo, cap, warm)
+    h = _start_height(lo, cap, guess)
     h, converged = _solve_height(walks, lo, cap, h, max_iter, robust)
     if not converged:
         return Candidate(None, "quadratic", evaluations=walks.count, converged=False)

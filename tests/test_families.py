@@ -43,7 +43,9 @@ from bezier_ik.families import (
     straight_candidate,
 )
 from bezier_ik.parabola import chord_walk as _chord_walk
+from bezier_ik.parabola import height_for_length
 from bezier_ik.problem import make_problem
+from bezier_ik.quadratic import _solve_height, _Walks
 from bezier_ik.scenes import PAPER_JOINTS
 from bezier_ik.self_collision import self_clearance
 
@@ -148,6 +150,24 @@ def test_quadratic_control_point_sits_at_p1_along_on_the_bending_side():
 def test_quadratic_cannot_hold_the_chain_near_the_base():
     problem = make_problem(PAPER_JOINTS, (0.1, 0.0))
     assert quadratic_candidate(problem, 1, 0.5, 100).joints is None
+
+
+@given(reachable())
+def test_a_chain_longer_than_the_parabola_at_the_cap_is_refused_without_a_walk(case):
+    _, _, problem = case
+    dist, total = problem.distance, problem.total
+    assume(dist > 1e-9 * total)
+    cap = min(2.0 * total, 2.0 * TALL_FULL * dist)  # the continuous default's search
+    _, short = height_for_length(0.5 * dist, dist, total, cap)
+    assume(short)
+    cand = quadratic_candidate(problem, 1, 0.5, 100, (0.0, 2.0 * TALL_FULL), robust=True)
+    assert cand.joints is None and cand.evaluations == 0
+    # What the refusal skips: every walk ends past the target, so the search finds no root.
+    lengths, px = problem.lengths_list, 0.5 * dist
+    for h in np.linspace(0.0, cap, 6)[1:]:
+        assert _chord_walk(px, h, dist, lengths, [0.0] * len(lengths))[0] > 1.0
+    walks = _Walks(px, dist, lengths, [0.0] * len(lengths))
+    assert not _solve_height(walks, 0.0, cap, cap, 100, robust=True)[1]
 
 
 def test_quadratic_respects_its_evaluation_budget():
