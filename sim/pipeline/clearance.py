@@ -276,7 +276,7 @@ class PathChecker:
         return self._remembered(np.asarray(angles, dtype=float).tolist(), math.inf)
 
     def certify(
-        self, a: np.ndarray, b: np.ndarray, floor: float, budget: int | None = None
+        self, a: npt.ArrayLike, b: npt.ArrayLike, floor: float, budget: int | None = None
     ) -> bool:
         """Whether every configuration on the straight segment a->b keeps ``floor`` [link units].
 
@@ -291,13 +291,14 @@ class PathChecker:
         halving them all level by level costs; one that does not is refuted sooner, at its
         weakest place.
         """
-        start, step = np.asarray(a, dtype=float).tolist(), (b - a).tolist()
+        a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        start, step = a.tolist(), (b - a).tolist()
         lipschitz = float(self.reach @ np.abs(b - a))  # D of the module doc
         limit = math.inf if budget is None else budget
         c0 = self._remembered(start, limit)
         if c0 < floor:
             return False
-        c1 = self._remembered(np.asarray(b, dtype=float).tolist(), limit)
+        c1 = self._remembered(b.tolist(), limit)
         if c1 < floor:
             return False
 
@@ -343,7 +344,8 @@ class PathChecker:
         as a possible end of a segment to :meth:`certify` later.
         """
         for q in angles:
-            if self._remembered(np.asarray(q, dtype=float).tolist(), math.inf) < floor:
+            row = q if isinstance(q, list) else np.asarray(q, dtype=float).tolist()
+            if self._remembered(row, math.inf) < floor:
                 return False
         return True
 

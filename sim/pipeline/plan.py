@@ -152,13 +152,13 @@ def _best_floor(
 
 
 def _shortcut(
-    path: list[np.ndarray],
+    path: list[list[float]],
     checker: PathChecker,
     margin: float,
     rng: np.random.Generator,
     tries: int,
     budget: int,
-) -> list[np.ndarray]:
+) -> list[list[float]]:
     for _ in range(tries):
         if len(path) <= 2:
             break
@@ -178,8 +178,8 @@ class _Trees:
     of clearance evaluations).
     """
 
-    def __init__(self, start: np.ndarray, goal: np.ndarray) -> None:
-        self.nodes: tuple[list[np.ndarray], list[np.ndarray]] = ([start], [goal])
+    def __init__(self, start: list[float], goal: list[float]) -> None:
+        self.nodes: tuple[list[list[float]], list[list[float]]] = ([start], [goal])
         self.parents: tuple[list[int], list[int]] = ([-1], [-1])
         self.children: tuple[list[list[int]], list[list[int]]] = ([[]], [[]])
         self.alive: tuple[list[bool], list[bool]] = ([True], [True])
@@ -193,7 +193,7 @@ class _Trees:
     def __len__(self) -> int:
         return self.grown
 
-    def add(self, k: int, node: np.ndarray, parent: int) -> int:
+    def add(self, k: int, node: list[float], parent: int) -> int:
         self.nodes[k].append(node)
         count = len(self.nodes[k])
         if count > self._table[k].shape[1]:
@@ -208,12 +208,13 @@ class _Trees:
         self.grown += 1
         return len(self.nodes[k]) - 1
 
-    def nearest(self, k: int, target: np.ndarray) -> int:
+    def nearest(self, k: int, target: list[float]) -> int:
         """The live node of tree ``k`` nearest to ``target`` in the max-norm."""
         table = self._table[k][:, : len(self.nodes[k])]
+        column = np.array(target)
         # Four numpy calls whatever the number of joints (a row-by-row maximum costs two per
         # joint): the max over the short first axis runs as row-wise maxima, contiguous.
-        return int(np.abs(table - target[:, None]).max(axis=0).argmin())
+        return int(np.abs(table - column[:, None]).max(axis=0).argmin())
 
     def remove(self, k: int, index: int) -> None:
         """Remove a node and every node that hangs from it."""
@@ -234,7 +235,7 @@ class _Trees:
 
     def certify_path(
         self, k: int, new: int, other: int, checker: PathChecker, margin: float, budget: int
-    ) -> list[np.ndarray] | None:
+    ) -> list[list[float]] | None:
         """Certify the edges of the path through ``new`` (tree ``k``) = ``other`` (tree 1-k).
 
         Returns:
@@ -315,23 +316,33 @@ def plan_path(
         low, high = checker.limits.T
     else:
         low, high = np.full_like(a, -math.pi), np.full_like(a, math.pi)
-    trees = _Trees(a, b)
+    # The search steps in lists of Python floats (the same IEEE arithmetic as numpy's, without
+    # a numpy call per step); the trees' tables stay numpy for nearest().
+    trees = _Trees(a.tolist(), b.tolist())
 
-    def extend(k: int, target: np.ndarray, near: int | None = None) -> int | None:
+    def extend(k: int, target: list[float], near: int | None = None) -> int | None:
         near = trees.nearest(k, target) if near is None else near
         base = trees.nodes[k][near]
-        delta = target - base
-        dist = float(np.abs(delta).max())
-        new = target if dist <= step else base + delta * (step / dist)
+        delta = [t - q for t, q in zip(target, base, strict=True)]
+        dist = max(map(abs, delta))
+        if dist <= step:
+            new = target
+        else:
+            scale = step / dist
+            new = [q + d * scale for q, d in zip(base, delta, strict=True)]
         # Lazy: the new configuration and the edge's midpoint now, the whole edge only when a
         # path runs through it.
-        if not checker.keeps((new, 0.5 * (base + new)), margin):
+        middle = [0.5 * (q + n) for q, n in zip(base, new, strict=True)]
+        if not checker.keeps((new, middle), margin):
             return None
         return trees.add(k, new, near)
 
     grow = 0
     while len(trees) < max_nodes and checker.checks < budget:
-        sample = rng.uniform(low, high) if rng.random() > 0.1 else trees.nodes[1 - grow][0]
+        if rng.random() > 0.1:
+            sample = rng.uniform(low, high).tolist()
+        else:
+            sample = trees.nodes[1 - grow][0]
         new = extend(grow, sample)
         other = 1 - grow
         # Connect: pull the other tree toward the new node until blocked or joined. After the
@@ -342,7 +353,8 @@ def plan_path(
             reached = extend(other, target, reached)
             if reached is None:
                 break
-            if float(np.abs(trees.nodes[other][reached] - target).max()) < 1e-12:
+            node = trees.nodes[other][reached]
+            if max(abs(x - y) for x, y in zip(node, target, strict=True)) < 1e-12:
                 joined = trees.certify_path(grow, new, reached, checker, margin, budget)
                 if joined is None:
                     break  # an edge failed and was removed: grow on
