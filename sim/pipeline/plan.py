@@ -22,6 +22,7 @@ Numpy only.
 from __future__ import annotations
 
 import math
+import random
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -159,10 +160,13 @@ def _shortcut(
     tries: int,
     budget: int,
 ) -> list[list[float]]:
+    # Pairs of waypoints from Python's generator, seeded from the search's: two distinct
+    # indices cost it 2 us where numpy's choice() costs 12.
+    pick = random.Random(int(rng.integers(2**63))).sample
     for _ in range(tries):
         if len(path) <= 2:
             break
-        i, j = sorted(rng.choice(len(path), 2, replace=False))
+        i, j = sorted(pick(range(len(path)), 2))
         if j - i >= 2 and checker.certify(path[i], path[j], margin, budget):
             path = path[: i + 1] + path[j:]
     return path
