@@ -361,13 +361,13 @@ class PathChecker:
 
         Without obstacles (the floor and the arm's own gaps only) every sample is evaluated,
         in one numpy call for the whole path. With obstacles, samples are evaluated in Python
-        floats and most are skipped, exactly: the clearance is ``D``-Lipschitz along a segment
-        (module doc), so no sample between two evaluated ones with clearances ``c_i`` and
-        ``c_j``, ``h`` apart, lies below ``(c_i + c_j - D h) / 2``, and a run of samples whose
-        bound is not below the smallest clearance found so far cannot hold a smaller one. Runs
-        are split lowest bound first. (Obstacles make the numpy call dear and the skipping
-        pay: 1.7x on the random scenes' ramps; without them the arm's gaps change slowly
-        against ``D``, almost nothing is skipped, and numpy is 1.4x cheaper.)
+        floats and most are skipped, exactly (to rounding): the clearance is ``D``-Lipschitz
+        along a segment (module doc), so no sample between two evaluated ones with clearances
+        ``c_i`` and ``c_j``, ``h`` apart, lies below ``(c_i + c_j - D h) / 2``, and a run of
+        samples whose bound is not below the smallest clearance found so far cannot hold a
+        smaller one. Runs are split lowest bound first. (Obstacles make the numpy call dear
+        and the skipping pay: 1.7x on the random scenes' ramps; without them the arm's gaps
+        change slowly against ``D``, almost nothing is skipped, and numpy is 1.4x cheaper.)
         """
         segments = [
             (np.asarray(a, dtype=float), np.asarray(b, dtype=float))
