@@ -216,7 +216,7 @@ class _Trees:
         """The live node of tree ``k`` nearest to ``target`` in the max-norm."""
         table = self._table[k][:, : len(self.nodes[k])]
         column = np.array(target)
-        # Four numpy calls whatever the number of joints (a row-by-row maximum costs two per
+        # Five numpy calls whatever the number of joints (a row-by-row maximum costs two per
         # joint): the max over the short first axis runs as row-wise maxima, contiguous.
         return int(np.abs(table - column[:, None]).max(axis=0).argmin())
 
