@@ -30,84 +30,14 @@ import numpy.typing as npt
 
 from bezier_ik.obstacles import Capsule, Floor, Obstacle
 
+from .gaps import point_to_segment, segment_distances, segment_to_segment
+
 __all__ = ["PathChecker"]
 
 _MEMO_SIZE = 100_000
 """Remembered configurations at most (the memo starts over when full)."""
 _SCALAR_BATCH = 16
 """Batches up to this size are evaluated in Python floats, larger ones in numpy."""
-
-
-def _point_to(px: float, py: float, ax: float, ay: float, bx: float, by: float) -> float:
-    """Distance from point p to segment a-b, in Python floats.
-
-    The arithmetic of :func:`bezier_ik.obstacles._point_segment`, bit for bit, with the clamp
-    written as comparisons (the planner's innermost call).
-    """
-    abx, aby = bx - ax, by - ay
-    apx, apy = px - ax, py - ay
-    denom = abx * abx + aby * aby
-    t = 0.0
-    if denom > 0.0:
-        t = (apx * abx + apy * aby) / denom
-        if t > 1.0:
-            t = 1.0
-        elif not t > 0.0:
-            t = 0.0
-    return math.hypot(apx - t * abx, apy - t * aby)
-
-
-def _segments(
-    px: float, py: float, qx: float, qy: float, ax: float, ay: float, bx: float, by: float
-) -> float:
-    """Distance between segments p-q and a-b: :func:`bezier_ik.obstacles._segment_distance`."""
-    ux, uy, vx, vy = qx - px, qy - py, bx - ax, by - ay
-    if (ux * (ay - py) - uy * (ax - px)) * (ux * (by - py) - uy * (bx - px)) < 0.0 and (
-        vx * (py - ay) - vy * (px - ax)
-    ) * (vx * (qy - ay) - vy * (qx - ax)) < 0.0:
-        return 0.0
-    # Comparisons, not min() calls: this is the planner's innermost loop.
-    d = _point_to(px, py, ax, ay, bx, by)
-    e = _point_to(qx, qy, ax, ay, bx, by)
-    if e < d:  # noqa: PLR1730
-        d = e
-    e = _point_to(ax, ay, px, py, qx, qy)
-    if e < d:  # noqa: PLR1730
-        d = e
-    e = _point_to(bx, by, px, py, qx, qy)
-    return e if e < d else d
-
-
-def _point_segment(px, py, ax, ay, dx, dy, dd):  # noqa: ANN001, ANN202 (hot path: arrays)
-    """Distances from points p to segments a + t d (|d|^2 = dd), all arrays broadcast."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.clip(np.where(dd > 0.0, ((px - ax) * dx + (py - ay) * dy) / dd, 0.0), 0.0, 1.0)
-    return np.hypot(px - ax - t * dx, py - ay - t * dy)
-
-
-def _segment_gaps(p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distances between segments p-q and a-b (arrays of points, last axis x-y, broadcast).
-
-    The same rule as :func:`bezier_ik.obstacles.segment_distances` (crossing segments are 0
-    apart, else the distance is attained at an endpoint), without its stacking: this runs in
-    the planner's innermost loop.
-    """
-    px, py, qx, qy = p[..., 0], p[..., 1], q[..., 0], q[..., 1]
-    ax, ay, bx, by = a[..., 0], a[..., 1], b[..., 0], b[..., 1]
-    ux, uy, vx, vy = qx - px, qy - py, bx - ax, by - ay
-    uu, vv = ux * ux + uy * uy, vx * vx + vy * vy
-    on_ab = np.minimum(
-        _point_segment(px, py, ax, ay, vx, vy, vv), _point_segment(qx, qy, ax, ay, vx, vy, vv)
-    )
-    on_pq = np.minimum(
-        _point_segment(ax, ay, px, py, ux, uy, uu), _point_segment(bx, by, px, py, ux, uy, uu)
-    )
-    d = np.minimum(on_ab, on_pq)
-    d1 = ux * (ay - py) - uy * (ax - px)
-    d2 = ux * (by - py) - uy * (bx - px)
-    d3 = vx * (py - ay) - vy * (px - ax)
-    d4 = vx * (qy - ay) - vy * (qx - ax)
-    return np.where((d1 * d2 < 0.0) & (d3 * d4 < 0.0), 0.0, d)
 
 
 class PathChecker:
@@ -214,16 +144,20 @@ class PathChecker:
                 if hypot(mx[k] - cx, my[k] - cy) - slack >= best:
                     continue
                 if half == 0.0:  # a disc
-                    gap = _point_to(cx, cy, xs[k], ys[k], xs[k + 1], ys[k + 1]) - reach
+                    gap = point_to_segment(cx, cy, xs[k], ys[k], xs[k + 1], ys[k + 1]) - reach
                 else:
-                    gap = _segments(xs[k], ys[k], xs[k + 1], ys[k + 1], ax, ay, bx, by) - reach
+                    gap = segment_to_segment(
+                        xs[k], ys[k], xs[k + 1], ys[k + 1], ax, ay, bx, by
+                    ) - reach
                 if gap < best:  # noqa: PLR1730 (a comparison, not a min() call: hot path)
                     best = gap
         two_radii = 2.0 * self.link_radius
         for i, j, slack in self._self_pairs:
             if hypot(mx[i] - mx[j], my[i] - my[j]) - slack >= best:
                 continue
-            gap = _segments(xs[i], ys[i], xs[i + 1], ys[i + 1], xs[j], ys[j], xs[j + 1], ys[j + 1])
+            gap = segment_to_segment(
+                xs[i], ys[i], xs[i + 1], ys[i + 1], xs[j], ys[j], xs[j + 1], ys[j + 1]
+            )
             if gap - two_radii < best:  # noqa: PLR1730
                 best = gap - two_radii
         return best
@@ -257,11 +191,11 @@ class PathChecker:
             # The base stands on the floor; every other joint must stay above it.
             gap = joints[:, 1:, 1].min(axis=1) - self.link_radius - self._floor
         if len(self._a):
-            d = _segment_gaps(p[:, :, None], r[:, :, None], self._a, self._b)
+            d = segment_distances(p[:, :, None], r[:, :, None], self._a, self._b)
             gap = np.minimum(gap, (d - self._reach_obstacle).min(axis=(1, 2)))
         if len(self._first):
             i, j = self._first, self._second
-            d = _segment_gaps(p[:, i], r[:, i], p[:, j], r[:, j])
+            d = segment_distances(p[:, i], r[:, i], p[:, j], r[:, j])
             gap = np.minimum(gap, d.min(axis=1) - 2.0 * self.link_radius)
         return self._limit(q, gap)
 
@@ -369,14 +303,14 @@ class PathChecker:
         and the skipping pay: 1.7x on the random scenes' ramps; without them the arm's gaps
         change slowly against ``D``, almost nothing is skipped, and numpy is 1.4x cheaper.)
         """
-        segments = [
+        ends = [
             (np.asarray(a, dtype=float), np.asarray(b, dtype=float))
             for a, b in zip(waypoints, waypoints[1:], strict=False)
         ]
         grids = [
             (a, b, np.linspace(0.0, 1.0, max(2, math.ceil(float(np.abs(b - a).max()) /
                                                            self.resolution) + 1)))
-            for a, b in segments
+            for a, b in ends
         ]  # fmt: skip
         if not self._capsules:
             rows = np.concatenate([a + s[:, None] * (b - a) for a, b, s in grids])
