@@ -9,13 +9,14 @@ each row where the scalar loop does and drop it from the working set (:mod:`bezi
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
 from .batch_libm import exact
-from .batch_rows import Working, choose, lanes, py_max, py_min
+from .batch_rows import Working, choose, py_max, py_min
 from .frame import EPS
 from .parabola import FIRST_CROSSING_STEPS, first_crossing_newton
 from .parabola import chord_walk as scalar_chord_walk
@@ -47,72 +48,125 @@ def _chord_newton(s: np.ndarray, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray,
 
     Rows that stop keep their step (frozen) and ride along until fewer than half the working
     set is live, then the set is compacted and the stopped rows' steps written out; the
-    arithmetic is in place, in the scalar order. The bracket and the step are updated by
-    bitwise selects (:func:`~bezier_ik.batch_rows.choose`): a row's bracket is read only while
-    it is live, so the residual's sign bit is the mask (a zero or NaN residual stops the row).
+    arithmetic is in place, in the scalar order, into buffers made once (views of their first
+    rows after a compaction). The bracket and the step are updated by bitwise selects
+    (:func:`~bezier_ik.batch_rows.choose`): a row's bracket is read only while it is live, so
+    the residual's sign bit is the mask (a zero or NaN residual stops the row). The rare cases
+    (a zero distance, a slope that is not positive, a zero or NaN residual, a step outside the
+    bracket) are found by one reduction each and handled only where they occur.
     """
     out = np.empty(len(s))
     k = len(s)
     w = Working(np.arange(k), s=s.copy(), vv=vv, vb=vb, bb=bb, d=d, lo=np.zeros(k),
                 hi=np.full(k, np.inf), going=np.ones(k, dtype=bool))  # fmt: skip
+    floats = np.empty((6, k))
+    lane = np.empty(k, dtype=np.int64)
+    flags = np.empty((3, k), dtype=bool)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        for _ in range(60):
+        for it in range(60):
             v = w.values
             s, vv, vb, bb, d, lo, hi, going = (v[n] for n in _NEWTON)
-            s2 = s * s
-            q = 2.0 * s  # vv + 2 s vb + s2 bb, as the scalar loop groups it
+            n = len(s)
+            s2, q, b, g, slope, new = (row[:n] for row in floats)
+            sign, stop, inside, below = lane[:n], flags[0, :n], flags[1, :n], flags[2, :n]
+            np.multiply(s, s, out=s2)
+            np.multiply(2.0, s, out=q)  # vv + 2 s vb + s2 bb, as the scalar loop groups it
             q *= vb
-            np.add(vv, q, out=q)
-            b = s2 * bb
+            q += vv
+            np.multiply(s2, bb, out=b)
             q += b
             q *= s2
             dist = np.sqrt(q, out=q)
-            g = dist - d
-            sign = g.view(np.int64) >> 63  # -1 where g < 0: lo = s there
+            np.subtract(dist, d, out=g)
+            np.right_shift(g.view(np.int64), 63, out=sign)  # -1 where g < 0: lo = s there
             choose(sign, s, lo)
             np.negative(g, out=b)
             np.right_shift(b.view(np.int64), 63, out=sign)  # -1 where g > 0: hi = s there
             choose(sign, s, hi)
-            slope = 3.0 * s  # s (vv + 3 s vb + 2 s2 bb) / dist
+            np.multiply(3.0, s, out=slope)  # s (vv + 3 s vb + 2 s2 bb) / dist
             slope *= vb
-            np.add(vv, slope, out=slope)
+            slope += vv
             np.multiply(2.0, s2, out=b)
             b *= bb
             slope += b
             slope *= s
             slope /= dist
-            flat = ~(dist > 0.0)
-            if flat.any():
-                slope[flat] = 0.0
+            if not dist.min() > 0.0:  # a zero distance (or NaN): no slope there
+                slope[~(dist > 0.0)] = 0.0
             step = np.divide(g, slope, out=s2)
-            new = s - step
-            rising = slope > 0.0
+            np.subtract(s, step, out=new)
             np.abs(step, out=step)
-            stop = step <= _TOL * s
-            if not rising.all():
-                stop &= rising
-                new[~rising] = -1.0
-            stop |= ~(np.abs(g, out=g) > 0.0)  # a zero (or NaN) residual
-            outside = np.flatnonzero(~((lo < new) & (new < hi)))
-            if outside.size:
+            np.multiply(_TOL, s, out=b)
+            np.less_equal(step, b, out=stop)
+            if not slope.min() > 0.0:  # a slope that is not positive (or NaN): no step
+                falling = ~(slope > 0.0)
+                stop &= ~falling
+                new[falling] = -1.0
+            if not np.abs(g, out=g).min() > 0.0:
+                stop |= ~(g > 0.0)  # a zero (or NaN) residual
+            np.less(lo, new, out=inside)
+            inside &= np.less(new, hi, out=below)
+            if not inside.all():
+                outside = np.flatnonzero(~inside)
                 lo_o, hi_o = lo[outside], hi[outside]
                 new[outside] = np.where(
                     hi_o < np.inf, 0.5 * (lo_o + hi_o), 2.0 * py_max(s[outside], lo_o)
                 )
-            going &= ~stop
+            np.greater(going, stop, out=going)  # going and not stop
             live = np.count_nonzero(going)
-            if live == len(going):
+            if live == n:
                 np.copyto(s, new)  # nothing has stopped since the last compaction
             else:
-                choose(lanes(going), new, s)
+                np.negative(going, dtype=np.int64, out=sign)
+                choose(sign, new, s)
             if not live:
                 break
-            if 2 * live < len(going):
+            if 2 * live < n or live <= _TAIL:
                 done = np.flatnonzero(~going)
                 out[w.index[done]] = s[done]
                 w.keep(going)
+            if live <= _TAIL:  # a few rows left: their remaining steps in Python floats
+                v = w.values
+                per_row = [np.broadcast_to(v[name], (live,)).tolist() for name in _NEWTON[:-1]]
+                rows = zip(*per_row, strict=True)
+                out[w.index] = [_chord_newton_row(*row, 59 - it) for row in rows]
+                return out
     out[w.index] = w.values["s"]  # stopped rows' frozen steps; where the budget is spent, the last
     return out
+
+
+def _chord_newton_row(
+    s: float, vv: float, vb: float, bb: float, d: float, lo: float, hi: float, steps: int
+) -> float:
+    """:func:`_chord_newton` for one row from ``s`` in ``(lo, hi)``, at most ``steps`` steps.
+
+    The loop of :func:`bezier_ik.parabola.chord_walk` (the same operations: the same bits);
+    a negative squared distance gives NaN, as numpy's square root does.
+    """
+    sqrt, inf = math.sqrt, math.inf
+    for _ in range(steps):
+        s2 = s * s
+        q = s2 * (vv + 2.0 * s * vb + s2 * bb)
+        dist = sqrt(q) if q >= 0.0 else math.nan
+        g = dist - d
+        if g < 0.0:
+            lo = s
+        elif g > 0.0:
+            hi = s
+        else:
+            break
+        slope = s * (vv + 3.0 * s * vb + 2.0 * s2 * bb) / dist if dist > 0.0 else 0.0
+        if slope > 0.0:
+            step = g / slope
+            if abs(step) <= _TOL * s:
+                break
+            new = s - step
+        else:
+            new = -1.0
+        if not (lo < new < hi):
+            new = 0.5 * (lo + hi) if hi < inf else 2.0 * max(s, lo)
+        s = new
+    return s
 
 
 def chord_walk(
@@ -129,12 +183,14 @@ def chord_walk(
         return _chord_walk_rows(px, py, tx, lengths, guesses)
     bx, by = tx - 2.0 * px, -2.0 * py
     bb = bx * bx + by * by
-    bb4 = 4.0 * bb
+    bb4, bb8, bends = 4.0 * bb, 8.0 * bb, bb > 0.0
     k = len(px)
     t = np.zeros(k)
     tau = np.zeros(k)
     valid = np.ones(k, dtype=bool)
     ts = [t]
+    tmp = np.empty(k)
+    before = 2.0 * t * (1.0 - t)  # 2 t (1 - t) at the joint, carried from the link before
     with np.errstate(divide="ignore", invalid="ignore"):
         for i, d in enumerate(lengths):
             vx = t * bx  # vx, vy = 2 (px + t bx), 2 (py + t by)
@@ -144,31 +200,57 @@ def chord_walk(
             vy += py
             vy *= 2.0
             vv = vx * vx
-            vv += vy * vy
+            vv += np.multiply(vy, vy, out=tmp)
             vb = vx * bx
-            vb += vy * by
+            vb += np.multiply(vy, by, out=tmp)
             s = np.broadcast_to(guesses[i], (k,))
             cold = s <= 0.0
             if cold.any():
                 s = np.where(cold, _cold_start(d, vv, vb, bb), s)
             s = _chord_newton(s, vv, vb, bb, d)
             guesses[i] = s
-            # The same operations as the scalar walk in its order; shared products once.
-            disc = 9.0 * vb * vb - 8.0 * bb * vv
-            turned = (vb < 0.0) & (bb > 0.0) & (disc >= 0.0)
-            turned &= s >= (-3.0 * vb - np.sqrt(disc)) / bb4
+            # The same operations as the scalar walk in its order (in place where they can
+            # be; a sum or product with its operands swapped is the same float).
+            disc = 9.0 * vb  # 9 vb vb - 8 bb vv
+            disc *= vb
+            disc -= np.multiply(bb8, vv, out=tmp)
+            turned = vb < 0.0
+            turned &= bends
+            turned &= disc >= 0.0
+            if turned.any():  # s >= (-3 vb - sqrt(disc)) / (4 bb) where the distance turns
+                root = -3.0 * vb
+                root -= np.sqrt(disc, out=disc)
+                root /= bb4
+                turned &= s >= root
+            np.greater(valid, turned, out=valid)  # valid and not turned
             t2 = t + s
-            s2, s_twice = s * s, 2.0 * s
-            wx, wy = s * vx + s2 * bx, s * vy + s2 * by
-            v2x, v2y = vx + s_twice * bx, vy + s_twice * by
-            f_s = wx * v2x + wy * v2y
-            f_t = wx * (v2x - vx) + wy * (v2y - vy)
-            f_h = wy * (2.0 * t2 * (1.0 - t2) - 2.0 * t * (1.0 - t))
+            s_twice = 2.0 * s
+            s2 = s * s
+            wx = s * vx  # s v + s^2 B
+            wx += np.multiply(s2, bx, out=tmp)
+            wy = s * vy
+            wy += np.multiply(s2, by, out=tmp)
+            v2x = s_twice * bx  # v + 2 s B, the tangent at t + s
+            v2x += vx
+            v2y = np.multiply(s_twice, by, out=s_twice)
+            v2y += vy
+            f_s = wx * v2x
+            f_s += np.multiply(wy, v2y, out=tmp)
+            v2x -= vx  # f_t = wx (v2x - vx) + wy (v2y - vy)
+            v2x *= wx
+            v2y -= vy
+            v2y *= wy
+            f_t = v2x
+            f_t += v2y
+            after = 2.0 * t2  # f_h = wy (2 t2 (1 - t2) - 2 t (1 - t))
+            after *= np.subtract(1.0, t2, out=tmp)
+            f_h = np.subtract(after, before, out=tmp)
+            f_h *= wy
+            before = after
             back = f_s <= 0.0
             if back.any():
                 valid &= ~back
                 f_s = np.where(back, py_max(f_s, 1e-300), f_s)
-            valid &= ~turned
             f_t *= tau
             f_t += f_h
             np.negative(f_t, out=f_t)
@@ -281,7 +363,11 @@ def first_crossing_walk(
 
 
 def parabola_length(px: np.ndarray, py: np.ndarray, tx: np.ndarray) -> np.ndarray:
-    """:func:`bezier_ik.parabola.parabola_length` over rows (closed form)."""
+    """:func:`bezier_ik.parabola.parabola_length` over rows (closed form).
+
+    Where every row is bent (the usual case) the primitive is computed on the whole arrays,
+    with no masked copies; the values are the same either way.
+    """
     libm = exact()
     ax, ay = px, py
     bx, by = tx - 2.0 * px, -2.0 * py
@@ -290,12 +376,15 @@ def parabola_length(px: np.ndarray, py: np.ndarray, tx: np.ndarray) -> np.ndarra
     flat = b2 <= 1e-300
     with np.errstate(divide="ignore", invalid="ignore"):
         ab = ax * bx + ay * by
-        m = py_max(0.0, a2 / b2 - libm.pow(ab / b2, 2.0))
         u0 = ab / b2
+        m = py_max(0.0, a2 / b2 - libm.pow(u0, 2.0))
         bent = ~flat & (m > 0.0)
+        every = bool(bent.all())
         root = np.sqrt(m)
 
         def primitive(w: np.ndarray) -> np.ndarray:
+            if every:
+                return w * np.sqrt(w * w + m) + m * libm.asinh(w / root)
             out = w * np.abs(w)
             if bent.any():
                 wb, mb, rb = w[bent], m[bent], root[bent]
@@ -303,7 +392,7 @@ def parabola_length(px: np.ndarray, py: np.ndarray, tx: np.ndarray) -> np.ndarra
             return out
 
         length = np.sqrt(b2) * (primitive(1.0 + u0) - primitive(u0))
-    return np.where(flat, 2.0 * np.sqrt(a2), length)
+    return length if every else np.where(flat, 2.0 * np.sqrt(a2), length)
 
 
 def height_for_length(

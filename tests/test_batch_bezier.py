@@ -16,6 +16,7 @@ from bezier_ik.batch_bezier import TALLY, bezier_backend
 from bezier_ik.batch_input import validate_batch
 from bezier_ik.batch_result import BatchArrays
 from bezier_ik.chain import forward_kinematics
+from bezier_ik.parabola import chord_walk as scalar_chord_walk
 from bezier_ik.scenes import PAPER_JOINTS, PAPER_OBSTACLE_SCENES
 
 TOTAL = 5.0
@@ -101,6 +102,45 @@ def _no_tails(patch: pytest.MonkeyPatch) -> None:
     patch.setattr(batch_parabola, "_WALK_TAIL", 0)
     patch.setattr(batch_parabola, "_TAIL", 0)
     patch.setattr(batch_conic, "WALK_TAIL", 0)
+
+
+def _walk_both_ways(px, py, tx, lengths, guesses):
+    """The vectorised chord walk and the scalar one row by row: (batch, scalar) results."""
+    k = len(px)
+    batch_guesses = list(guesses)
+    batch = batch_parabola.chord_walk(px, py, tx, lengths, batch_guesses)
+    rows = []
+    for r in range(k):
+        row_guesses = [g if np.ndim(g) == 0 else float(g[r]) for g in guesses]
+        per_link = [d if np.ndim(d) == 0 else float(d[r]) for d in lengths]
+        t_tip, tau, valid, ts = scalar_chord_walk(px[r], py[r], tx[r], per_link, row_guesses)
+        rows.append((t_tip, tau, valid, ts, row_guesses))
+    return (batch, batch_guesses), rows
+
+
+@pytest.mark.parametrize("tail", [True, False])
+def test_vectorised_chord_walks_are_the_scalar_walks_bit_for_bit(tail, monkeypatch):
+    # Cold and warm walks over many rows (past the scalar walk's size), heights from flat to
+    # tall, per-row and shared link lengths; with and without the Newton loop's scalar tail.
+    if not tail:
+        monkeypatch.setattr(batch_parabola, "_TAIL", 0)
+    rng = np.random.default_rng(11)
+    k = 400
+    tx = rng.uniform(0.2, 6.0, k)
+    px, py = 0.5 * tx, tx * rng.choice([1e-9, 0.05, 0.4, 1.0, 3.0], k) * rng.uniform(0.5, 1.5, k)
+    lengths = [rng.uniform(0.05, 1.5, k), 0.7, rng.uniform(0.05, 1.5, k), 1.0]
+    guesses = [0.0] * len(lengths)
+    for walk in range(3):
+        (batch, guesses_out), rows = _walk_both_ways(px, py, tx, lengths, guesses)
+        t_tip, tau, valid, ts = batch
+        for r, (r_tip, r_tau, r_valid, r_ts, r_guesses) in enumerate(rows):
+            assert (t_tip[r], tau[r], valid[r]) == (r_tip, r_tau, r_valid) or (
+                np.isnan(tau[r]) and math.isnan(r_tau) and t_tip[r] == r_tip
+            )
+            assert [t[r] for t in ts] == r_ts
+            assert [g[r] for g in guesses_out] == r_guesses
+        guesses = guesses_out
+        py = py * (1.0 + rng.uniform(-1e-3, 1e-3, k) / (walk + 1))  # the next, warm walk
 
 
 @st.composite
