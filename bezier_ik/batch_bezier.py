@@ -218,6 +218,15 @@ def _boundaries(
     return straight | folded, unreachable & (straight | folded)
 
 
+def _start_poses(chunk: Chunk, rows: np.ndarray) -> np.ndarray:
+    """The start poses of ``rows`` (k, m, 2): a read-only view of the one pose when it is shared."""
+    if chunk.shared:
+        return np.broadcast_to(
+            np.asarray(chunk.joints[0], dtype=float), (len(rows), *chunk.joints.shape[1:])
+        )
+    return np.asarray(chunk.joints[rows], dtype=float)
+
+
 def bezier_backend(
     chunk: Chunk, rows: np.ndarray, out: BatchArrays, options: Mapping[str, Any]
 ) -> np.ndarray:
@@ -230,8 +239,8 @@ def bezier_backend(
     if settings is None or not len(rows):
         return np.empty(0, dtype=np.int64)
     began = time.perf_counter()
-    picked = Rows.build(np.asarray(chunk.joints[rows], dtype=float), chunk.targets[rows],
-                        np.asarray(chunk.lengths), chunk.shared)  # fmt: skip
+    picked = Rows.build(_start_poses(chunk, rows), chunk.targets[rows], np.asarray(chunk.lengths),
+                        chunk.shared)  # fmt: skip
     total = picked.per_row(picked.total)
     tol = 1e-12 * total if settings["tol"] is None else np.full(len(picked), settings["tol"])
     side = bend_side(picked) if settings["side"] is None else np.full(len(picked), settings["side"])
