@@ -44,16 +44,19 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def old_planner(ref: str, folder: Path) -> object:
-    """``REF``'s ``sim/pipeline/plan.py`` (with its ``clearance.py``) as a module."""
+    """``REF``'s ``sim/pipeline/plan.py`` (with its ``clearance.py``, ``gaps.py``) as a module."""
     package = folder / "bench_plan_old"
     package.mkdir()
     (package / "__init__.py").write_text("")
-    for name in ("clearance.py", "plan.py"):
-        text = subprocess.run(
+    for name in ("gaps.py", "clearance.py", "plan.py"):
+        shown = subprocess.run(
             ["git", "-C", str(ROOT), "show", f"{ref}:sim/pipeline/{name}"],
-            check=True, capture_output=True, text=True,
-        ).stdout  # fmt: skip
-        (package / name).write_text(text)
+            capture_output=True, text=True, check=False,
+        )  # fmt: skip
+        if shown.returncode and name == "gaps.py":
+            continue  # before the segment distances had their own module
+        shown.check_returncode()
+        (package / name).write_text(shown.stdout)
     sys.path.insert(0, str(folder))
     return importlib.import_module("bench_plan_old.plan")
 

@@ -323,9 +323,9 @@ def test_a_plan_policy_given_its_env_follows_the_path_where_plain_setpoints_coll
 
     env = gymnasium.make(ENV_ID)
     try:
-        # Seed 32: the planned path clears a disc, but setpoints stepped at 4 rad/s without the
-        # motion's dynamics let the distal links swing into it.
-        assert _episode(env, SolverPolicy("bezier", "plan"), 32) == (True, False)
-        assert _episode(env, SolverPolicy("bezier", "plan", env=env), 32) == (False, True)
+        # Seed 376: the planned path clears an obstacle by its margin, but setpoints stepped at
+        # 4 rad/s without the motion's dynamics let the distal links swing into it.
+        assert _episode(env, SolverPolicy("bezier", "plan"), 376) == (True, False)
+        assert _episode(env, SolverPolicy("bezier", "plan", env=env), 376) == (False, True)
     finally:
         env.close()

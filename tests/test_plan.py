@@ -244,3 +244,34 @@ def test_tree_nearest_is_the_live_node_nearest_in_the_max_norm_as_the_tree_grows
             want = alive[int(np.argmin(np.abs(nodes - target).max(axis=1)))]
             assert trees.nearest(tree, target) == want
     assert not all(trees.alive[0]) and not all(trees.alive[1])
+
+
+def test_a_tree_edge_the_probe_proves_keeps_the_margin_and_one_it_refuses_cannot_be_certified():
+    """The search's check of a new edge: a proof is sound under dense sampling and is certify's
+    own proof; a refusal is a sample below the margin, so certify refuses the edge too."""
+    from sim.pipeline.plan import _probe  # the search's own edge check
+
+    obstacles = [Capsule.disc((1.0, 2.5), 0.25), Capsule((-2.0, 1.0), (-1.0, 2.0), 0.15), FLOOR]
+    checker = PathChecker(np.ones(5), (0.0, 0.0), obstacles, RADIUS, limits=joint_ranges(5))
+    rng = np.random.default_rng(3)
+    seen = {True: 0, False: 0, None: 0}
+    for _ in range(400):
+        base = rng.uniform(-1.2, 1.2, 5)
+        if checker.clearance(base) < PLAN_MARGIN:
+            continue
+        new = base + rng.uniform(-0.5, 0.5, 5)
+        before = checker.checks
+        verdict = _probe(checker, base.tolist(), new.tolist(), PLAN_MARGIN)
+        sampled = checker.checks - before  # the new end, the midpoint, maybe the quarters
+        seen[verdict] += 1
+        if verdict is True:
+            assert dense_min(checker, base, new, 801) >= PLAN_MARGIN
+            # certify's own proof, at most as deep as the probe sampled: no more evaluations
+            # than the probe's and the base's.
+            fresh = PathChecker(np.ones(5), (0.0, 0.0), obstacles, RADIUS, joint_ranges(5))
+            assert fresh.certify(base, new, PLAN_MARGIN)
+            assert fresh.checks <= 1 + sampled
+        elif verdict is None:
+            assert not checker.certify(base, new, PLAN_MARGIN)
+    # Every answer was given often: proofs, refusals and edges left to certify later.
+    assert min(seen.values()) >= 20, seen

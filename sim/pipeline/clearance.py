@@ -54,6 +54,9 @@ class PathChecker:
 
     Attributes:
         checks: Clearance evaluations so far (one per configuration).
+        reach: The chain's length beyond each joint (n,) [link units], ``R_i`` of the module
+            doc: no point of the arm moves farther than it per radian of that joint.
+        reach_list: :attr:`reach` as Python floats.
     """
 
     def __init__(
@@ -83,6 +86,7 @@ class PathChecker:
         self._second = np.array([j for _, j in pairs], dtype=int)
         # R_i: the chain's length beyond joint i bounds how far joint i moves any point.
         self.reach = np.cumsum(self.lengths[::-1])[::-1].copy()
+        self.reach_list = self.reach.tolist()
         self.checks = 0
         # Clearances of configurations certify met as a segment's end, or keeps() evaluated:
         # a search certifies many edges between the same few nodes.
@@ -207,7 +211,8 @@ class PathChecker:
 
     def clearance(self, angles: npt.ArrayLike) -> float:
         """Smallest gap of one configuration (n,) [link units]; ``-inf`` outside the limits."""
-        return self._remembered(np.asarray(angles, dtype=float).tolist(), math.inf)
+        row = angles if isinstance(angles, list) else np.asarray(angles, dtype=float).tolist()
+        return self._remembered(row, math.inf)
 
     def certify(
         self, a: npt.ArrayLike, b: npt.ArrayLike, floor: float, budget: int | None = None

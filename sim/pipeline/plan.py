@@ -172,6 +172,45 @@ def _shortcut(
     return path
 
 
+def _probe(
+    checker: PathChecker, base: list[float], new: list[float], margin: float
+) -> bool | None:
+    """Check a new tree edge base->new a little: ``None`` to refuse it, else whether it is proven.
+
+    The new configuration and the edge's midpoint must keep ``margin``. Where those samples
+    and ``base`` do not already prove the edge (the certificate of
+    :meth:`PathChecker.certify` after one halving: every half's bound keeps ``margin``), its
+    quarter points must keep it too, and the five samples may prove it. Most edges through an
+    obstacle are refused here, before a path through them is found and fails its certificate
+    (which then costs tens of evaluations and the subtree hanging from the edge); an edge
+    that is proven needs no certificate later. Samples lie where ``certify`` puts them
+    (``base + s (new - base)``), so a proof here is its proof.
+    """
+    step = [n - q for q, n in zip(base, new, strict=True)]
+    lipschitz = sum(r * abs(d) for r, d in zip(checker.reach_list, step, strict=True))  # D
+    floor = 2.0 * margin  # certify's bound, (c + c' - D h) / 2 >= margin, times two
+
+    def at(s: float) -> float:
+        return checker.clearance([q + s * d for q, d in zip(base, step, strict=True)])
+
+    c_base, c_new = checker.clearance(base), checker.clearance(new)
+    if c_new < margin:
+        return None
+    c_mid = at(0.5)
+    if c_mid < margin:
+        return None
+    if min(c_base + c_mid, c_mid + c_new) - lipschitz * 0.5 >= floor:
+        return True
+    c_first = at(0.25)
+    if c_first < margin:
+        return None
+    c_third = at(0.75)
+    if c_third < margin:
+        return None
+    sums = (c_base + c_first, c_first + c_mid, c_mid + c_third, c_third + c_new)
+    return min(sums) - lipschitz * 0.25 >= floor
+
+
 class _Trees:
     """The two RRT-Connect trees, rooted at the start (0) and the goal (1), with lazy edges.
 
@@ -197,7 +236,7 @@ class _Trees:
     def __len__(self) -> int:
         return self.grown
 
-    def add(self, k: int, node: list[float], parent: int) -> int:
+    def add(self, k: int, node: list[float], parent: int, certified: bool = False) -> int:
         self.nodes[k].append(node)
         count = len(self.nodes[k])
         if count > self._table[k].shape[1]:
@@ -207,7 +246,7 @@ class _Trees:
         self.parents[k].append(parent)
         self.children[k].append([])
         self.alive[k].append(True)
-        self.certified[k].append(False)
+        self.certified[k].append(certified)
         self.children[k][parent].append(len(self.nodes[k]) - 1)
         self.grown += 1
         return len(self.nodes[k]) - 1
@@ -334,12 +373,8 @@ def plan_path(
         else:
             scale = step / dist
             new = [q + d * scale for q, d in zip(base, delta, strict=True)]
-        # Lazy: the new configuration and the edge's midpoint now, the whole edge only when a
-        # path runs through it.
-        middle = [0.5 * (q + n) for q, n in zip(base, new, strict=True)]
-        if not checker.keeps((new, middle), margin):
-            return None
-        return trees.add(k, new, near)
+        proven = _probe(checker, base, new, margin)
+        return None if proven is None else trees.add(k, new, near, proven)
 
     grow = 0
     while len(trees) < max_nodes and checker.checks < budget:
