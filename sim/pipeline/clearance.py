@@ -245,14 +245,17 @@ class PathChecker:
         # whose bound keeps the floor is never halved, so it is not kept.
         bound = 0.5 * (c0 + c1 - lipschitz)
         heap = [(bound, 0.0, 1.0, c0, c1)] if bound < floor else []
-        push, pop = heapq.heappush, heapq.heappop
+        push, pop, memo = heapq.heappush, heapq.heappop, self._memo
         while heap:
             _, lo, hi, c_lo, c_hi = pop(heap)
             if hi - lo < 1e-9 or self.checks + 1 > limit:
                 return False
             mid = 0.5 * (lo + hi)
-            self.checks += 1
-            c_mid = self._one([x + mid * d for x, d in zip(start, step, strict=True)])
+            row = [x + mid * d for x, d in zip(start, step, strict=True)]
+            c_mid = memo.get(tuple(row))  # a sample the search's probe of the edge took
+            if c_mid is None:
+                self.checks += 1
+                c_mid = self._one(row)
             if c_mid < floor:
                 return False
             bound = 0.5 * (c_lo + c_mid - lipschitz * (mid - lo))
