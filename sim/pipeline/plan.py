@@ -361,6 +361,7 @@ def plan_path(
         low, high = np.full_like(a, -math.pi), np.full_like(a, math.pi)
     # The search steps in lists of Python floats (the same IEEE arithmetic as numpy's, without
     # a numpy call per step); the trees' tables stay numpy for nearest().
+    lows, spans, n = low.tolist(), (high - low).tolist(), len(a)
     trees = _Trees(a.tolist(), b.tolist())
 
     def extend(k: int, target: list[float], near: int | None = None) -> int | None:
@@ -379,7 +380,10 @@ def plan_path(
     grow = 0
     while len(trees) < max_nodes and checker.checks < budget:
         if rng.random() > 0.1:
-            sample = rng.uniform(low, high).tolist()
+            # rng.uniform(low, high), the same draws and arithmetic without its per-call
+            # checks of the bounds (about half its cost).
+            draws = rng.random(n).tolist()
+            sample = [lo + span * r for lo, span, r in zip(lows, spans, draws, strict=True)]
         else:
             sample = trees.nodes[1 - grow][0]
         new = extend(grow, sample)
