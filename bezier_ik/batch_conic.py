@@ -21,7 +21,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from .batch_libm import hypot
-from .batch_rows import Working, choose, lanes, py_max, py_min
+from .batch_rows import Working, choose, py_max, py_min
 from .conic import conic_walk as scalar_conic_walk
 from .frame import EPS
 
@@ -90,36 +90,90 @@ def _newton(s, t, wt, fx0, fy0, ex, ey, hx, hy, w2, g2x, g2y, d) -> np.ndarray:
     Rows that stop keep their step (frozen) and ride along until fewer than half the working
     set is live, then the set is compacted; the bracket moves by bitwise selects on the
     residual's sign (a zero or NaN residual stops its row, so its bracket is not read again).
+    The arithmetic is in place, in the scalar order, into buffers made once (views of their
+    first rows after a compaction); the rare cases (a zero or NaN norm, a slope that is not
+    positive, a zero or NaN residual, a step outside the bracket) are found by one reduction
+    each and handled only where they occur.
     """
-    out = np.empty(len(s))
-    w = Working(np.arange(len(s)), s=s.copy(), t=t, wt=wt, fx0=fx0, fy0=fy0, ex=ex, ey=ey,
-                hx=hx, hy=hy, w2=w2, g2x=g2x, g2y=g2y, d=d, lo=np.zeros(len(s)),
-                hi=np.full(len(s), np.inf), going=np.ones(len(s), dtype=bool))  # fmt: skip
+    k = len(s)
+    out = np.empty(k)
+    w = Working(np.arange(k), s=s.copy(), t=t, wt=wt, fx0=fx0, fy0=fy0, ex=ex, ey=ey,
+                hx=hx, hy=hy, w2=w2, g2x=g2x, g2y=g2y, d=d, lo=np.zeros(k),
+                hi=np.full(k, np.inf), going=np.ones(k, dtype=bool))  # fmt: skip
+    floats = np.empty((8, k))
+    lane = np.empty(k, dtype=np.int64)
+    flags = np.empty((5, k), dtype=bool)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         for _ in range(60):
             v = w.values
             s, lo, hi, going = v["s"], v["lo"], v["hi"], v["going"]
-            u = v["t"] + s
-            wu = 1.0 - v["w2"] * u * (1.0 - u)
-            fx, fy = v["fx0"] + v["ex"] * s, v["fy0"] + v["ey"] * s
+            n = len(s)
+            u, wu, fx, fy, g, gx, gy, tmp = (row[:n] for row in floats)
+            sign = lane[:n]
+            rising, small, inside, below, stop = (row[:n] for row in flags)
+            np.add(v["t"], s, out=u)
+            np.multiply(v["w2"], u, out=wu)  # wu = 1 - w2 u (1 - u)
+            np.subtract(1.0, u, out=u)
+            wu *= u
+            np.subtract(1.0, wu, out=wu)
+            np.multiply(v["ex"], s, out=fx)
+            fx += v["fx0"]
+            np.multiply(v["ey"], s, out=fy)
+            fy += v["fy0"]
             fn = hypot(fx, fy)
-            g = s * fn / (wu * v["wt"]) - v["d"]
-            sign = g.view(np.int64) >> 63  # -1 where g < 0: lo = s there
+            np.multiply(s, fn, out=g)  # g = s fn / (wu wt) - d
+            np.multiply(wu, v["wt"], out=tmp)
+            g /= tmp
+            g -= v["d"]
+            np.right_shift(g.view(np.int64), 63, out=sign)  # -1 where g < 0: lo = s there
             choose(sign, s, lo)
-            np.right_shift(np.negative(g).view(np.int64), 63, out=sign)  # where g > 0: hi = s
+            np.negative(g, out=tmp)
+            np.right_shift(tmp.view(np.int64), 63, out=sign)  # where g > 0: hi = s
             choose(sign, s, hi)
-            gx = v["fx0"] + s * (v["hx"] + v["g2x"] * s)
-            gy = v["fy0"] + s * (v["hy"] + v["g2y"] * s)
-            slope = np.where(fn > 0.0, (fx * gx + fy * gy) / (wu * wu * fn), 0.0)
-            rising = slope > 0.0
-            new = np.where(rising, s - g / slope, -1.0)
-            converged = rising & (np.abs(new - s) <= _TOL * s)
-            outside = ~((lo < new) & (new < hi))
-            fallback = np.where(hi < np.inf, 0.5 * (lo + hi), 2.0 * py_max(s, lo))
-            lost = outside & ((fallback > 1e12) | (fallback == lo) | (fallback == hi))
-            new = np.where(outside, fallback, new)
-            keep_s = ~(np.abs(g) > 0.0) | converged  # a zero (or NaN) residual, or converged
-            stop = (keep_s | lost) & going
+            np.multiply(v["g2x"], s, out=gx)  # gx = fx0 + s (hx + g2x s)
+            gx += v["hx"]
+            gx *= s
+            gx += v["fx0"]
+            np.multiply(v["g2y"], s, out=gy)
+            gy += v["hy"]
+            gy *= s
+            gy += v["fy0"]
+            gx *= fx  # slope = (fx gx + fy gy) / (wu wu fn)
+            gy *= fy
+            slope = gx
+            slope += gy
+            np.multiply(wu, wu, out=tmp)
+            tmp *= fn
+            slope /= tmp
+            if not fn.min() > 0.0:  # a zero (or NaN) norm: no slope there
+                slope[~(fn > 0.0)] = 0.0
+            np.greater(slope, 0.0, out=rising)
+            new = np.divide(g, slope, out=fn)
+            np.subtract(s, new, out=new)
+            if not rising.all():
+                new[~rising] = -1.0
+            np.subtract(new, s, out=tmp)
+            np.abs(tmp, out=tmp)
+            np.multiply(_TOL, s, out=u)
+            np.less_equal(tmp, u, out=small)
+            small &= rising  # converged
+            np.less(lo, new, out=inside)
+            inside &= np.less(new, hi, out=below)
+            np.abs(g, out=g)
+            np.copyto(stop, small)  # keep_s: converged, or a zero (or NaN) residual
+            if not g.min() > 0.0:
+                stop |= ~(g > 0.0)
+            keep_s = stop.copy() if not inside.all() else stop
+            if not inside.all():
+                outside = np.flatnonzero(~inside)
+                lo_o, hi_o = lo[outside], hi[outside]
+                fallback = np.where(
+                    hi_o < np.inf, 0.5 * (lo_o + hi_o), 2.0 * py_max(s[outside], lo_o)
+                )
+                lost = (fallback > 1e12) | (fallback == lo_o) | (fallback == hi_o)
+                new[outside] = fallback
+                stop[outside[lost]] = True
+            stop &= going
             if stop.any():
                 at = np.flatnonzero(stop)
                 out[w.index[at]] = np.where(keep_s[at], s[at], -1.0)
@@ -127,11 +181,12 @@ def _newton(s, t, wt, fx0, fy0, ex, ey, hx, hy, w2, g2x, g2y, d) -> np.ndarray:
             live = np.count_nonzero(going)
             if not live:
                 return out
-            if live == len(going):
+            if live == n:
                 np.copyto(s, new)  # nothing has stopped since the last compaction
             else:
-                choose(lanes(going), new, s)
-            if 2 * live < len(going):
+                np.negative(going, dtype=np.int64, out=sign)
+                choose(sign, new, s)
+            if 2 * live < n:
                 w.keep(going)
     going = w.values["going"]
     out[w.index[going]] = -1.0  # no convergence in 60 steps

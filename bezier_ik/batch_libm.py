@@ -64,15 +64,18 @@ def _square(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return p, err
 
 
-def _hypot_port(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+def _hypot_port(x: np.ndarray, y: np.ndarray, big: np.ndarray | None = None) -> np.ndarray:
     """CPython's ``vector_norm`` for two finite values whose larger is a normal double.
 
     Scale by the power of two that brings the larger into [0.5, 1) (exact), square exactly,
     sum with compensation from 1.0, take the square root and correct it by one Newton step
     on the residual, then scale back: CPython's steps in its order, so the same rounding
     (written with ``out=`` to spare the temporaries; each comment gives the scalar step).
+    ``big``, if given, is ``max(|x|, |y|)`` already computed, and is overwritten.
     """
-    exponent = np.maximum(np.abs(x), np.abs(y)).view(np.int64)
+    if big is None:
+        big = np.maximum(np.abs(x), np.abs(y))
+    exponent = big.view(np.int64)
     exponent >>= 52
     np.subtract(2045, exponent, out=exponent)
     exponent <<= 52
@@ -113,11 +116,15 @@ def hypot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
     if not exact().hypot_port:
         return mapped(math.hypot, x, y)
-    big = np.maximum(np.abs(x), np.abs(y))
+    big = np.abs(x)
+    np.maximum(big, np.abs(y), out=big)
     # Zero, subnormal, huge and non-finite values take CPython's special cases: math itself.
+    # (The bounds on big are checked by two reductions: NaN fails both comparisons.)
+    if big.size and big.min() >= 2.0**-1021 and big.max() < 2.0**1021:
+        return _hypot_port(x, y, big)
     odd = ~((big >= 2.0**-1021) & (big < 2.0**1021))
     if not odd.any():
-        return _hypot_port(x, y)
+        return _hypot_port(x, y, big)
     out = np.empty(x.shape)
     normal = ~odd
     out[normal] = _hypot_port(x[normal], y[normal])

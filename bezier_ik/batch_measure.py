@@ -54,13 +54,28 @@ def clearances(
 
 
 def _point_segment_squared(px, py, ax, ay, abx, aby, denom) -> np.ndarray:
-    """Squared distances from points ``p`` to segments ``a``-``a + ab`` (1-D columns)."""
+    """Squared distances from points ``p`` to segments ``a``-``a + ab`` (1-D columns).
+
+    ``clip((ap . ab) / denom, 0, 1)`` (0 where ``denom`` is not positive), then ``|ap - t ab|^2``,
+    in place in that order.
+    """
     apx, apy = px - ax, py - ay
+    t = apx * abx
+    tmp = apy * aby
+    t += tmp
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.clip((apx * abx + apy * aby) / denom, 0.0, 1.0)
-    t = np.where(denom > 0.0, t, 0.0)
-    dx, dy = apx - t * abx, apy - t * aby
-    return dx * dx + dy * dy
+        t /= denom
+        np.clip(t, 0.0, 1.0, out=t)
+    if denom.size and not denom.min() > 0.0:
+        t[~(denom > 0.0)] = 0.0
+    np.multiply(t, abx, out=tmp)
+    apx -= tmp  # dx = apx - t abx
+    np.multiply(t, aby, out=tmp)
+    apy -= tmp
+    apx *= apx
+    apy *= apy
+    apx += apy
+    return apx
 
 
 def self_clearances(joints: np.ndarray, link_radius: float = 0.0) -> np.ndarray:
@@ -74,8 +89,8 @@ def self_clearances(joints: np.ndarray, link_radius: float = 0.0) -> np.ndarray:
     best = np.full(len(joints), np.inf)
     if links < 3:
         return best
-    xs = [np.ascontiguousarray(joints[:, j, 0]) for j in range(links + 1)]
-    ys = [np.ascontiguousarray(joints[:, j, 1]) for j in range(links + 1)]
+    xs = np.ascontiguousarray(joints[:, :, 0].T)  # (m, k): one contiguous row per joint
+    ys = np.ascontiguousarray(joints[:, :, 1].T)
     ux = [xs[j + 1] - xs[j] for j in range(links)]
     uy = [ys[j + 1] - ys[j] for j in range(links)]
     uu = [ux[j] * ux[j] + uy[j] * uy[j] for j in range(links)]
@@ -83,10 +98,10 @@ def self_clearances(joints: np.ndarray, link_radius: float = 0.0) -> np.ndarray:
         for j in range(i + 2, links):
             # In the plane the distance is 0 (a crossing) or at an end of one of the two.
             ends = ((j, i), (j + 1, i), (i, j), (i + 1, j))  # (point, segment)
-            d = np.full(len(joints), np.inf)
+            d = None
             for k, g in ends:
                 far = _point_segment_squared(xs[k], ys[k], xs[g], ys[g], ux[g], uy[g], uu[g])
-                d = np.minimum(d, far)
+                d = far if d is None else np.minimum(d, far, out=d)
             # The segments cross: each one's ends on opposite sides of the other.
             d1 = ux[i] * (ys[j] - ys[i]) - uy[i] * (xs[j] - xs[i])
             d2 = ux[i] * (ys[j + 1] - ys[i]) - uy[i] * (xs[j + 1] - xs[i])

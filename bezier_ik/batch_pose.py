@@ -78,10 +78,13 @@ def parabola_pose(
 
 def tip_and_drift(rows: Rows, joints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Tip-to-target distance and largest |link length - given length| per row [link units]."""
-    error = hypot(joints[:, -1, 0] - rows.tx, joints[:, -1, 1] - rows.ty)
+    xs = np.ascontiguousarray(joints[:, :, 0].T)  # (m, k): one contiguous row per joint
+    ys = np.ascontiguousarray(joints[:, :, 1].T)
+    error = hypot(xs[-1] - rows.tx, ys[-1] - rows.ty)
     drift = np.zeros(len(rows))
     for i, given in enumerate(rows.lengths):
-        step = joints[:, i + 1] - joints[:, i]
-        gap = np.abs(hypot(step[:, 0], step[:, 1]) - given)
+        gap = hypot(xs[i + 1] - xs[i], ys[i + 1] - ys[i])
+        gap -= given
+        np.abs(gap, out=gap)
         drift = gap if i == 0 else np.where(gap > drift, gap, drift)  # max() keeps the first
     return error, drift
