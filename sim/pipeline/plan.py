@@ -5,8 +5,10 @@ ramp from the start to a collision-free goal can sweep a link through an obstacl
 Fig. 10 scenes do exactly that). :func:`plan_path` checks the straight ramp and, when it cannot
 be certified, searches joint space with RRT-Connect (Kuffner & LaValle 2000) followed by random
 shortcutting, so that the harness drives the arm along a path that provably keeps a stated
-margin from every obstacle, the floor and the arm itself. The trees check their edges lazily:
-only the edges of a path found are certified, and an edge that fails is cut out.
+margin from every obstacle, the floor and the arm itself. A new tree edge is probed at a few
+samples (:func:`_probe`): refused when one is too close, certified at once when they prove it,
+and otherwise certified lazily, only when a path found runs through it (an edge that fails
+then is cut out).
 
 **The certificate** of every segment is :meth:`sim.pipeline.clearance.PathChecker.certify`:
 a Lipschitz bound from the chain's reach beyond each joint, proven by interval halving.
@@ -214,11 +216,11 @@ def _probe(
 class _Trees:
     """The two RRT-Connect trees, rooted at the start (0) and the goal (1), with lazy edges.
 
-    A node is added once its configuration keeps the margin; the edge to its parent is
-    certified only when a path through it is found (:meth:`certify_path`), and a node whose
-    edge fails is removed with every node that hangs from it (Bohlin & Kavraki's lazy
-    checking: most edges of a tree are never on the path, and certifying an edge costs tens
-    of clearance evaluations).
+    A node is added once its edge passes the probe (:func:`_probe`); an edge the probe did not
+    prove is certified only when a path through it is found (:meth:`certify_path`), and a node
+    whose edge fails then is removed with every node that hangs from it (Bohlin & Kavraki's
+    lazy checking: most edges of a tree are never on the path, and certifying an edge costs
+    tens of clearance evaluations).
     """
 
     def __init__(self, start: list[float], goal: list[float]) -> None:
