@@ -9,7 +9,6 @@ each row where the scalar loop does and drop it from the working set (:mod:`bezi
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -17,8 +16,8 @@ import numpy as np
 
 from .batch_libm import exact
 from .batch_rows import Working, choose, py_max, py_min
-from .frame import EPS
-from .parabola import FIRST_CROSSING_STEPS, first_crossing_newton
+from .parabola import _TOL, FIRST_CROSSING_STEPS, first_crossing_newton
+from .parabola import chord_newton as scalar_chord_newton
 from .parabola import chord_walk as scalar_chord_walk
 from .parabola import first_crossing_walk as scalar_first_crossing_walk
 
@@ -30,7 +29,6 @@ __all__ = [
     "parabola_margin",
 ]
 
-_TOL = 4.0 * EPS
 _NEWTON = ("s", "vv", "vb", "bb", "d", "lo", "hi", "going")
 
 
@@ -129,44 +127,10 @@ def _chord_newton(s: np.ndarray, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray,
                 v = w.values
                 per_row = [np.broadcast_to(v[name], (live,)).tolist() for name in _NEWTON[:-1]]
                 rows = zip(*per_row, strict=True)
-                out[w.index] = [_chord_newton_row(*row, 59 - it) for row in rows]
+                out[w.index] = [scalar_chord_newton(*row, 59 - it) for row in rows]
                 return out
     out[w.index] = w.values["s"]  # stopped rows' frozen steps; where the budget is spent, the last
     return out
-
-
-def _chord_newton_row(
-    s: float, vv: float, vb: float, bb: float, d: float, lo: float, hi: float, steps: int
-) -> float:
-    """:func:`_chord_newton` for one row from ``s`` in ``(lo, hi)``, at most ``steps`` steps.
-
-    The loop of :func:`bezier_ik.parabola.chord_walk` (the same operations: the same bits);
-    a negative squared distance gives NaN, as numpy's square root does.
-    """
-    sqrt, inf = math.sqrt, math.inf
-    for _ in range(steps):
-        s2 = s * s
-        q = s2 * (vv + 2.0 * s * vb + s2 * bb)
-        dist = sqrt(q) if q >= 0.0 else math.nan
-        g = dist - d
-        if g < 0.0:
-            lo = s
-        elif g > 0.0:
-            hi = s
-        else:
-            break
-        slope = s * (vv + 3.0 * s * vb + 2.0 * s2 * bb) / dist if dist > 0.0 else 0.0
-        if slope > 0.0:
-            step = g / slope
-            if abs(step) <= _TOL * s:
-                break
-            new = s - step
-        else:
-            new = -1.0
-        if not (lo < new < hi):
-            new = 0.5 * (lo + hi) if hi < inf else 2.0 * max(s, lo)
-        s = new
-    return s
 
 
 def chord_walk(

@@ -16,6 +16,7 @@ from collections.abc import Sequence
 from .frame import EPS as _EPS
 
 __all__ = [
+    "chord_newton",
     "chord_walk",
     "finish_steps",
     "first_crossing_walk",
@@ -44,6 +45,47 @@ def valid_height_interval(a: float) -> tuple[float, float] | None:
         x_lo = 0.0  # there v.B >= 0 for small h as well: the whole [0, x_hi) is safe
     margin = 1e-9
     return math.sqrt(x_lo) * (1.0 + margin), math.sqrt(x_hi) * (1.0 - margin)
+
+
+_TOL = 4.0 * _EPS
+"""A Newton correction below ``_TOL * s`` is rounding: the step has converged."""
+
+
+def chord_newton(
+    s: float, vv: float, vb: float, bb: float, d: float, lo: float, hi: float, steps: int
+) -> float:
+    """The step ``s`` with ``|s v + s^2 B| = d``: bracketed Newton on the distance.
+
+    ``vv = v.v``, ``vb = v.B``, ``bb = B.B`` (``v`` the tangent at the walk's joint), from
+    ``s`` inside ``(lo, hi)``, at most ``steps`` steps. One link of :func:`chord_walk`, and the
+    last rows of the vectorised walk (:mod:`bezier_ik.batch_parabola`), which must end on the
+    same bits: a negative squared distance (rounding) gives NaN, as numpy's square root does.
+    """
+    sqrt, inf = math.sqrt, math.inf
+    for _ in range(steps):
+        # w = s v + s^2 B; |w|^2 = s^2 vv + 2 s^3 vb + s^4 bb
+        s2 = s * s
+        q = s2 * (vv + 2.0 * s * vb + s2 * bb)
+        dist = sqrt(q) if q >= 0.0 else math.nan
+        g = dist - d
+        if g < 0.0:
+            lo = s
+        elif g > 0.0:
+            hi = s
+        else:
+            break
+        slope = s * (vv + 3.0 * s * vb + 2.0 * s2 * bb) / dist if dist > 0.0 else 0.0
+        if slope > 0.0:
+            step = g / slope
+            if abs(step) <= _TOL * s:
+                break  # converged: the correction is below rounding
+            new = s - step
+        else:
+            new = -1.0
+        if not (lo < new < hi):
+            new = 0.5 * (lo + hi) if hi < inf else 2.0 * max(s, lo)
+        s = new
+    return s
 
 
 def chord_walk(
@@ -83,7 +125,7 @@ def chord_walk(
     """
     bx, by = tx - 2.0 * px, -2.0 * py  # B = P0 - 2 P1 + P2 (P0 at the origin)
     bb = bx * bx + by * by
-    sqrt, inf, tol = math.sqrt, math.inf, 4.0 * _EPS  # locals: this loop is the hot path
+    sqrt, inf = math.sqrt, math.inf  # locals: this loop is the hot path
     t = start
     tau = 0.0  # dt/dpy
     valid = True
@@ -101,29 +143,7 @@ def chord_walk(
                 s *= max(0.5, 1.0 - s * vb / vv)  # second order: |s v + s^2 B| ~ d
             else:
                 s = sqrt(d / sqrt(bb))
-        lo, hi = 0.0, inf
-        for _ in range(60):
-            # w = s v + s^2 B; |w|^2 = s^2 vv + 2 s^3 vb + s^4 bb
-            s2 = s * s
-            dist = sqrt(s2 * (vv + 2.0 * s * vb + s2 * bb))
-            g = dist - d
-            if g < 0.0:
-                lo = s
-            elif g > 0.0:
-                hi = s
-            else:
-                break
-            slope = s * (vv + 3.0 * s * vb + 2.0 * s2 * bb) / dist if dist > 0.0 else 0.0
-            if slope > 0.0:
-                step = g / slope
-                if abs(step) <= tol * s:
-                    break  # converged: the correction is below rounding
-                new = s - step
-            else:
-                new = -1.0
-            if not (lo < new < hi):
-                new = 0.5 * (lo + hi) if hi < inf else 2.0 * max(s, lo)
-            s = new
+        s = chord_newton(s, vv, vb, bb, d, 0.0, inf, 60)
         guesses[i] = s
         # Distance from C(t) grows along the curve while 2 bb s^2 + 3 vb s + vv > 0.
         if vb < 0.0 and bb > 0.0:
