@@ -105,9 +105,9 @@ class RestToRest:
         """Start time of each segment and the end of the last (k,) [s]."""
         return np.concatenate([[0.0], np.cumsum(self.durations)])
 
-    @property
+    @cached_property
     def duration(self) -> float:
-        """Duration of the whole motion [s]."""
+        """Duration of the whole motion [s] (summed once: the control loop reads it often)."""
         return float(self.durations.sum())
 
     def _segment(self, t: float) -> tuple[int, float]:

@@ -139,10 +139,10 @@ class _Interpolate:
     out_of_range: set[int] = field(default_factory=set)
     moving: bool = False
     tracking_error: float = 0.0
-    duration: float = field(init=False)
 
-    def __post_init__(self) -> None:
-        self.duration = self.schedule.duration  # the loop reads it often: summed once
+    @property
+    def duration(self) -> float:
+        return self.schedule.duration
 
     def setpoint(self, t: float, arm: Arm) -> np.ndarray:
         self.observe(np.array([t]), arm.qpos[None])
