@@ -181,8 +181,8 @@ def _newton(s, t, wt, fx0, fy0, ex, ey, hx, hy, w2, g2x, g2y, d) -> np.ndarray:
             live = np.count_nonzero(going)
             if not live:
                 return out
-            if live == n:
-                np.copyto(s, new)  # nothing has stopped since the last compaction
+            if live == n:  # nothing has stopped since the last compaction: new is the step
+                w.values["s"] = new  # (the norm's own new array, written over)
             else:
                 np.negative(going, dtype=np.int64, out=sign)
                 choose(sign, new, s)
@@ -253,8 +253,8 @@ def conic_walk(
             odd |= ~(low > 0.0)
             guesses[i] = s
             margin = py_min(margin, low)
-            slope_t, point = _step_derivative(t + s, slope_t, point, coef, dq)
             t = t + s
+            slope_t, point = _step_derivative(t, slope_t, point, coef, dq)
             ts.append(t)
     return ConicWalk(t, ~odd, ts, margin, slope_t, odd)
 
