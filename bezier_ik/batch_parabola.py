@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from .batch_libm import exact
-from .batch_rows import Working, choose, py_max, py_min
+from .batch_rows import Working, choose, choose_else, py_max, py_min
 from .parabola import _TOL, FIRST_CROSSING_STEPS, first_crossing_newton
 from .parabola import chord_newton as scalar_chord_newton
 from .parabola import chord_walk as scalar_chord_walk
@@ -81,7 +81,7 @@ def _chord_newton(s: np.ndarray, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray,
             np.subtract(dist, d, out=g)
             np.right_shift(g.view(np.int64), 63, out=sign)  # -1 where g < 0: lo = s there
             choose(sign, s, lo)
-            _choose_else(sign, s, hi, b.view(np.int64))  # hi = s where the sign bit is clear
+            choose_else(sign, s, hi, b.view(np.int64))  # hi = s where the sign bit is clear
             np.multiply(3.0, s, out=slope)  # s (vv + 3 s vb + 2 s2 bb) / dist
             slope *= vb
             slope += vv
@@ -137,13 +137,6 @@ def _chord_newton(s: np.ndarray, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray,
                 return out
     out[w.index] = w.values["s"]  # stopped rows' frozen steps; where the budget is spent, the last
     return out
-
-
-def _choose_else(lane: np.ndarray, a: np.ndarray, b: np.ndarray, bits: np.ndarray) -> None:
-    """``b[...] = np.where(lane, b, a)`` in place (``bits``: an int64 buffer), as ``choose``."""
-    np.bitwise_xor(b.view(np.int64), a.view(np.int64), out=bits)
-    bits &= lane
-    np.bitwise_xor(bits, a.view(np.int64), out=b.view(np.int64))
 
 
 def _past_turn(turned: np.ndarray, s, vb, disc, bb4) -> None:
