@@ -202,3 +202,44 @@ def test_sampled_path_is_the_smallest_clearance_of_every_sample_while_evaluating
             assert got == pytest.approx(min(every), abs=1e-12)
             skipped += len(every) - (checker.checks - before)
     assert skipped > 0  # the bound did skip samples (so the test held the skipping to account)
+
+
+def test_smallest_is_the_same_float_as_the_minimum_of_every_clearance_with_a_floor():
+    """:meth:`PathChecker.smallest` measures a self pair only where its bound is under the
+    floor's gap; the minimum is still that of :meth:`PathChecker.clearances`, bit for bit, on
+    sampled straight segments (what the estimate samples) of chains over floors at every
+    depth, the arm's own gap the smallest on some, the floor's on others, some pairs measured
+    and some skipped."""
+    rng = np.random.default_rng(11)
+    kinds, measured, skipped = set(), 0, 0
+    for _ in range(150):
+        links = int(rng.integers(2, 7))
+        lengths, base = rng.uniform(0.3, 1.5, links), rng.uniform(-2.0, 2.0, 2)
+        floor = Floor(float(base[1]) - rng.uniform(0.05, 2.0))
+        limits = np.tile([-1.5, 1.5], (links, 1)) if rng.random() < 0.2 else None
+        checker = PathChecker(lengths, base, [floor], RADIUS, limits=limits)
+        q = rng.uniform(-2.9, 2.9, (2, links)) * rng.uniform(0.2, 1.0)
+        s = np.linspace(0.0, 1.0, int(rng.integers(_SCALAR_BATCH + 1, 60)))
+        rows = q[0] + s[:, None] * (q[1] - q[0])
+        want = float(checker.clearances(rows).min())
+        before = checker.checks
+        got = checker.smallest(rows)
+        assert np.float64(got).tobytes() == np.float64(want).tobytes()
+        assert checker.checks - before == len(rows)  # every sample counts as evaluated
+        if math.isfinite(want):
+            joints = checker.positions(rows)
+            floor_gap = float(joints[:, 1:, 1].min()) - RADIUS - floor.height
+            kinds.add("floor" if want == floor_gap else "self")
+            need = int(np.count_nonzero(_pair_bounds(checker, joints) < floor_gap))
+            measured += need
+            skipped += len(rows) * len(checker._first) - need
+        else:
+            kinds.add("outside the limits")
+    assert kinds == {"floor", "self", "outside the limits"}
+    assert measured > 0 and skipped > 0
+
+
+def _pair_bounds(checker: PathChecker, joints: np.ndarray) -> np.ndarray:
+    mid = 0.5 * (joints[:, :-1] + joints[:, 1:])
+    apart = mid[:, checker._first] - mid[:, checker._second]
+    return np.hypot(apart[..., 0], apart[..., 1]) - checker._pair_slack

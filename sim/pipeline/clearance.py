@@ -112,6 +112,7 @@ class PathChecker:
             for i, j in pairs
         ]
         self._bounds = None if self.limits is None else self.limits.tolist()
+        self._pair_slack = np.array([slack for *_, slack in self._self_pairs])
 
     def _one(self, angles: list[float]) -> float:
         """Smallest gap of one configuration, in Python floats (see :meth:`clearances`).
@@ -202,6 +203,42 @@ class PathChecker:
             d = segment_distances(p[:, i], r[:, i], p[:, j], r[:, j])
             gap = np.minimum(gap, d.min(axis=1) - 2.0 * self.link_radius)
         return self._limit(q, gap)
+
+    def smallest(self, angles: np.ndarray) -> float:
+        """``clearances(angles).min()`` of configurations (S, n), the same float, cheaper.
+
+        The floor's gap is cheap; a pair of the arm's own links is measured only where the
+        lower bound of :meth:`_one` (midpoint distance less half lengths, radii and 1e-12)
+        falls below the smallest floor gap of all the configurations, which the smallest
+        clearance cannot exceed. The gaps measured are those :meth:`clearances` measures, and
+        rounding is monotone, so the minimum is the same float. Obstacles make every
+        configuration dear: then (and without a floor) it is :meth:`clearances`.
+        """
+        q = np.atleast_2d(np.asarray(angles, dtype=float))
+        if len(self._a) or self._floor is None or len(q) <= _SCALAR_BATCH:
+            return float(self.clearances(q).min())
+        self.checks += len(q)
+        if self.limits is not None:
+            low, high = self.limits.T
+            if np.any((q < low) | (q > high)):
+                return -math.inf
+        joints = self.positions(q)
+        # min(y - r - f) is (min y) - r - f: each subtraction rounds monotonically.
+        best = float(joints[:, 1:, 1].min()) - self.link_radius - self._floor
+        if not len(self._first):
+            return best
+        p, r = joints[:, :-1], joints[:, 1:]
+        mid = p + r
+        mid *= 0.5
+        i, j = self._first, self._second
+        apart = mid[:, i] - mid[:, j]  # (S, pairs, 2)
+        bound = np.hypot(apart[..., 0], apart[..., 1]) - self._pair_slack
+        rows, pairs = np.nonzero(bound < best)
+        if len(rows):
+            i, j = i[pairs], j[pairs]
+            d = segment_distances(p[rows, i], r[rows, i], p[rows, j], r[rows, j])
+            best = min(best, float(d.min()) - 2.0 * self.link_radius)
+        return best
 
     def _limit(self, q: np.ndarray, gap: np.ndarray) -> np.ndarray:
         if self.limits is not None:
@@ -301,15 +338,18 @@ class PathChecker:
         Each segment a->b is sampled at ``max(2, ceil(max|b - a| / resolution) + 1)`` evenly
         spaced configurations, ends included; the smallest of their clearances is returned.
 
-        Without obstacles (the floor and the arm's own gaps only) every sample is evaluated,
-        in one numpy call for the whole path. With obstacles, samples are evaluated in Python
-        floats and most are skipped, exactly (to rounding): the clearance is ``D``-Lipschitz
-        along a segment (module doc), so no sample between two evaluated ones with clearances
-        ``c_i`` and ``c_j``, ``h`` apart, lies below ``(c_i + c_j - D h) / 2``, and a run of
-        samples whose bound is not below the smallest clearance found so far cannot hold a
-        smaller one. Runs are split lowest bound first. (Obstacles make the numpy call dear
-        and the skipping pay: 1.7x on the random scenes' ramps; without them the arm's gaps
-        change slowly against ``D``, almost nothing is skipped, and numpy is 1.4x cheaper.)
+        Without obstacles (the floor and the arm's own gaps only) every sample is evaluated in
+        numpy at once, for the whole path (:meth:`smallest`: the arm's own pairs measured only
+        where a bound says they may be under the floor's gap: none on five of the paper trials'
+        nine ramps, half the pairs on the others). With obstacles, samples are evaluated in
+        Python floats and most are skipped, exactly (to rounding): the clearance is
+        ``D``-Lipschitz along a segment (module doc), so no sample between two evaluated ones
+        with clearances ``c_i`` and ``c_j``, ``h`` apart, lies below ``(c_i + c_j - D h) / 2``,
+        and a run of samples whose bound is not below the smallest clearance found so far
+        cannot hold a smaller one. Runs are split lowest bound first. (Obstacles make the numpy
+        call dear and the skipping pay: 1.7x on the random scenes' ramps; without them the
+        arm's gaps change slowly against ``D``, almost nothing is skipped, and numpy is 1.4x
+        cheaper.)
         """
         ends = [
             (np.asarray(a, dtype=float), np.asarray(b, dtype=float))
@@ -322,7 +362,7 @@ class PathChecker:
         ]  # fmt: skip
         if not self._capsules:
             rows = np.concatenate([a + s[:, None] * (b - a) for a, b, s in grids])
-            return float(self.clearances(rows).min())
+            return self.smallest(rows)
         best = math.inf
         for a, b, s in grids:
             rows = (a + s[:, None] * (b - a)).tolist()
