@@ -46,7 +46,11 @@ class Feedforward:
         self.model = model
         self._data = mujoco.MjData(model)
         self._kp = model.actuator_gainprm[: model.nu, 0].copy()
-        self._n = int(model.nu)
+        self._n = n = int(model.nu)
+        # The driven joints' entries of the inverse dynamics' inputs and output, as views made
+        # once (MjData's arrays do not move): one per access costs as much as the assignment.
+        data = self._data
+        self._views = data.qpos[:n], data.qvel[:n], data.qacc[:n], data.qfrc_inverse[:n]
 
     def setpoint(self, q: np.ndarray, qdot: np.ndarray, qddot: np.ndarray) -> np.ndarray:
         """The setpoints (n,) [rad] that track the desired angles, speeds and accelerations."""
@@ -68,16 +72,17 @@ class Feedforward:
         moving = np.flatnonzero(np.any(qdot, axis=1) | np.any(qddot, axis=1))
         if not len(moving):
             return out
-        model, data, n = self.model, self._data, self._n
-        qpos, qvel, qacc, force = data.qpos, data.qvel, data.qacc, data.qfrc_inverse
-        tau = np.empty((len(moving), n))
+        model, data = self.model, self._data
+        qpos, qvel, qacc, force = self._views
+        tau = np.empty((len(moving), self._n))
         flags = model.opt.disableflags
         model.opt.disableflags = flags | _FREE_SPACE  # the model is the arm's: restored below
+        inverse = mujoco.mj_inverse
         try:
             for row, k in enumerate(moving.tolist()):
-                qpos[:n], qvel[:n], qacc[:n] = out[k], qdot[k], qddot[k]
-                mujoco.mj_inverse(model, data)
-                tau[row] = force[:n]
+                qpos[...], qvel[...], qacc[...] = out[k], qdot[k], qddot[k]
+                inverse(model, data)
+                tau[row] = force
         finally:
             model.opt.disableflags = flags
         out[moving] += tau / self._kp
