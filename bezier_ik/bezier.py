@@ -124,6 +124,7 @@ __all__ = ["solve", "solve_exact"]
 
 _OPTIONS = ("tol", "max_iter", "side", "p1_along", "min_clearance", "curve", "search")
 _CURVES = ("auto", "quadratic", "arc", "fold")
+_VALID = frozenset((*_OPTIONS, *LIMIT_OPTIONS))
 _EPS = 2.220446049250313e-16
 
 
@@ -260,7 +261,8 @@ def solve(
     Raises:
         BezierIKError: Bad joints, target, obstacles, link radius or options.
     """
-    unknown_options("bezier", options, (*_OPTIONS, *LIMIT_OPTIONS))
+    if not _VALID.issuperset(options):
+        unknown_options("bezier", options, _VALID)  # raises, naming the option
     problem = make_problem(joints, target, obstacles, link_radius, **limit_options(options))
     return solve_exact(problem, **_parse_options(options))
 

@@ -19,6 +19,8 @@ __all__ = [
     "as_lengths",
     "chain_and_lengths",
     "as_point",
+    "checked_chain",
+    "checked_point",
     "forward_kinematics",
     "link_lengths",
     "max_link_error",
@@ -51,6 +53,19 @@ def chain_and_lengths(
     joints: npt.ArrayLike, *, name: str = "joints"
 ) -> tuple[np.ndarray, list[float]]:
     """:func:`as_joints`, also returning the link lengths as Python floats."""
+    array, _, lengths, _ = checked_chain(joints, name=name)
+    return array, lengths
+
+
+def checked_chain(
+    joints: npt.ArrayLike, *, name: str = "joints"
+) -> tuple[np.ndarray, list[list[float]], list[float], float]:
+    """:func:`chain_and_lengths`, with what its checks computed on the way.
+
+    Returns:
+        ``(array, rows, lengths, total)``: the (m, 2) copy, its rows as Python floats
+        (``array.tolist()``), the link lengths and their sum (``math.fsum``) [link units].
+    """
     try:
         array = np.array(joints, dtype=float, copy=True)
     except (TypeError, ValueError) as exc:
@@ -67,15 +82,24 @@ def chain_and_lengths(
             f"{name}: expected at least 2 joints (one link), got {array.shape[0]}", joints
         )
     rows = array.tolist()
+    isfinite = math.isfinite
+    largest = 0.0  # the largest |coordinate|, found on the way (every solve runs this)
     for i, (x, y) in enumerate(rows):
-        if not (math.isfinite(x) and math.isfinite(y)):
+        if not (isfinite(x) and isfinite(y)):
             raise InvalidChainError(
                 f"{name}: expected finite coordinates, got ({x}, {y}) at row {i}", joints
             )
-    lengths = [math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(rows, rows[1:], strict=False)]
-    scale = max(*(max(abs(x), abs(y)) for x, y in rows), math.fsum(lengths), 1.0)
+        if abs(x) > largest:  # noqa: PLR1730 (max() calls cost more on this per-call path)
+            largest = abs(x)
+        if abs(y) > largest:  # noqa: PLR1730
+            largest = abs(y)
+    hypot = math.hypot
+    lengths = [hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(rows, rows[1:], strict=False)]
+    total = math.fsum(lengths)
+    scale = max(largest, total, 1.0)
+    bound = _MIN_LINK_FRACTION * scale
     for i, length in enumerate(lengths):
-        if length <= _MIN_LINK_FRACTION * scale:
+        if length <= bound:
             raise InvalidChainError(
                 f"{name}: expected links of positive length, longer than {_MIN_LINK_FRACTION:g} x "
                 f"the chain's scale "
@@ -83,7 +107,7 @@ def chain_and_lengths(
                 f"between joints {i} and {i + 1}",
                 joints,
             )
-    return array, lengths
+    return array, rows, lengths, total
 
 
 def as_point(point: npt.ArrayLike, *, name: str = "target") -> np.ndarray:
@@ -92,6 +116,13 @@ def as_point(point: npt.ArrayLike, *, name: str = "target") -> np.ndarray:
     Raises:
         InvalidTargetError: Not two finite numbers.
     """
+    return checked_point(point, name=name)[0]
+
+
+def checked_point(
+    point: npt.ArrayLike, *, name: str = "target"
+) -> tuple[np.ndarray, tuple[float, float]]:
+    """:func:`as_point`, also returning the point as Python floats ``(x, y)``."""
     try:
         array = np.array(point, dtype=float, copy=True)
     except (TypeError, ValueError) as exc:
@@ -105,7 +136,7 @@ def as_point(point: npt.ArrayLike, *, name: str = "target") -> np.ndarray:
     x, y = array.tolist()
     if not (math.isfinite(x) and math.isfinite(y)):
         raise InvalidTargetError(f"{name}: expected finite coordinates, got ({x}, {y})", point)
-    return array
+    return array, (x, y)
 
 
 def _lengths(array: np.ndarray) -> list[float]:

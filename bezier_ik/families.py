@@ -15,7 +15,6 @@ import numpy as np
 
 from .admissible import Admissible, Measure
 from .arc import arc_candidate
-from .chain import stretched_pose
 from .continuous import continuous_candidate
 from .frame import EPS as _EPS
 from .frame import Candidate, Frame, bend_side, frame
@@ -175,11 +174,19 @@ def fold_candidate(problem: Problem, side: int) -> Candidate:
 
 
 def straight_candidate(problem: Problem) -> Candidate:
-    """The chain stretched toward the target (on or beyond the outer boundary)."""
+    """The chain stretched toward the target (on or beyond the outer boundary).
+
+    :func:`~bezier_ik.chain.stretched_pose` in Python floats (the same operations: offsets
+    summed link by link, each joint ``base + offset * u``), cheaper on a chain's few rows.
+    """
     f = frame(problem, 1)
-    return Candidate(
-        stretched_pose(problem.base, problem.lengths, np.array([f.ux, f.uy])), "straight"
-    )
+    (bx, by), ux, uy = problem.base_xy, f.ux, f.uy
+    offset = 0.0
+    rows = [(bx + offset * ux, by + offset * uy)]
+    for length in problem.lengths_list:
+        offset += length
+        rows.append((bx + offset * ux, by + offset * uy))
+    return Candidate(np.array(rows), "straight")
 
 
 def folded_candidate(problem: Problem) -> Candidate:

@@ -48,10 +48,11 @@ def link_angles(rows: Sequence[Sequence[float]], base_angle: float) -> list[floa
     """Relative joint angles of a pose given as Python floats (``joints.tolist()``) [rad]."""
     out = []
     previous = base_angle
-    atan2 = math.atan2
+    atan2, pi, two_pi = math.atan2, _PI, _TWO_PI
     for a, b in zip(rows, rows[1:], strict=False):
         absolute = atan2(b[1] - a[1], b[0] - a[0])
-        out.append(wrap(absolute - previous))
+        wrapped = (absolute - previous + pi) % two_pi - pi  # wrap(), inlined: every solve
+        out.append(wrapped + two_pi if wrapped <= -pi else wrapped)
         previous = absolute
     return out
 
@@ -92,8 +93,12 @@ class JointLimits:
         """
         worst, joint = -math.inf, -1
         for k, (angle, lo, hi) in enumerate(zip(angles, self.low, self.high, strict=True)):
-            a = self.represent(k, angle)
-            e = max(lo - a, a - hi)
+            # represent() and max() inlined (this runs on every measured pose): an angle
+            # within its limits is itself; max(x, y) is y only where y > x.
+            a = angle if lo <= angle <= hi else self.represent(k, angle)
+            e, above = lo - a, a - hi
+            if above > e:  # noqa: PLR1730 (max()'s rule without its call)
+                e = above
             if e > worst:
                 worst, joint = e, k
         return worst, joint
@@ -127,7 +132,10 @@ def as_base_angle(value: Any) -> float:
 def _pair(k: int, item: Any, given: Any) -> tuple[float, float]:
     expected = "a pair (low, high) of numbers with -pi <= low <= high <= pi [rad]"
     try:
-        low, high = (float(v) for v in item)
+        if type(item) in (list, tuple) and len(item) == 2:
+            low, high = float(item[0]), float(item[1])  # the usual pair: the same conversions
+        else:
+            low, high = (float(v) for v in item)
     except (TypeError, ValueError) as exc:
         raise InvalidOptionError(
             f"joint_limits[{k}]: expected {expected}, got {item!r}", "joint_limits", given
@@ -174,7 +182,8 @@ def as_joint_limits(
             value,
         )
     pairs = [_pair(k, item, value) for k, item in enumerate(items)]
-    limits = JointLimits(tuple(p[0] for p in pairs), tuple(p[1] for p in pairs))
+    lows, highs = zip(*pairs, strict=True)
+    limits = JointLimits(lows, highs)
     if start is not None:
         angles = link_angles(start, base_angle)
         excess, k = limits.excess(angles)

@@ -305,9 +305,12 @@ class ClearanceFunction:
         capsules = [o for o in obstacles if isinstance(o, Capsule)]
         floors = [o.height for o in obstacles if isinstance(o, Floor)]
         self.link_radius = float(link_radius)
-        self.a = np.array([c.a for c in capsules]).reshape(-1, 2)
-        self.b = np.array([c.b for c in capsules]).reshape(-1, 2)
-        self.radius = np.array([c.radius for c in capsules])
+        if capsules:
+            self.a = np.array([c.a for c in capsules]).reshape(-1, 2)
+            self.b = np.array([c.b for c in capsules]).reshape(-1, 2)
+            self.radius = np.array([c.radius for c in capsules])
+        else:  # the floor alone (every solve of the harness): no arrays to gather
+            self.a, self.b, self.radius = np.empty((0, 2)), np.empty((0, 2)), np.empty(0)
         self.floor = max(floors) if floors else None
         self.empty = not capsules and self.floor is None
         self._capsules = [

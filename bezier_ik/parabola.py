@@ -10,6 +10,7 @@ whether every crossing was the first one on a strictly increasing stretch of dis
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 
@@ -27,8 +28,11 @@ __all__ = [
 ]
 
 
+@functools.lru_cache(maxsize=256)
 def valid_height_interval(a: float) -> tuple[float, float] | None:
     """Heights ``h / D`` for which every chord crossing on the parabola is unique.
+
+    Cached: it depends on ``a`` alone, and every solve asks for ``a = 0.5``.
 
     With ``x = (h / D)^2`` the condition at ``t = 0`` reads
     ``4 x^2 - (8 + 4a - 8a^2) x + a^2 (1 - 2a)^2 < 0`` (or ``v.B >= 0``).

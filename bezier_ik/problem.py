@@ -17,7 +17,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .admissible import Admissible, Measure
-from .chain import as_point, chain_and_lengths, max_link_error
+from .chain import checked_chain, checked_point, max_link_error
 from .limits import JointLimits, as_base_angle, as_joint_limits
 from .obstacles import Obstacle, as_link_radius, as_obstacles
 from .options import option, unknown_options
@@ -87,11 +87,8 @@ class Problem:
 
     def __post_init__(self) -> None:
         (bx, by), (tx, ty) = self.joints[0].tolist(), self.target.tolist()
-        put = object.__setattr__  # frozen: the derived fields are set once, here
-        put(self, "base_xy", (bx, by))
-        put(self, "target_xy", (tx, ty))
-        put(self, "lengths_list", self.lengths.tolist())
-        put(self, "distance", math.hypot(tx - bx, ty - by))
+        # Frozen: the derived fields are set once, here, in one update of the instance dict.
+        self.__dict__.update(_derived((bx, by), (tx, ty), self.lengths.tolist()))
 
     @property
     def n_links(self) -> int:
@@ -105,6 +102,19 @@ class Problem:
     def inside_inner_disc(self, tol: float) -> bool:
         """Whether the target is more than ``tol`` inside the inner unreachable disc."""
         return self.r_min - self.distance > tol
+
+
+def _derived(
+    base_xy: tuple[float, float], target_xy: tuple[float, float], lengths_list: list[float]
+) -> dict[str, Any]:
+    """The :class:`Problem` fields derived from the others, from their Python floats."""
+    (bx, by), (tx, ty) = base_xy, target_xy
+    return {
+        "base_xy": base_xy,
+        "target_xy": target_xy,
+        "lengths_list": lengths_list,
+        "distance": math.hypot(tx - bx, ty - by),
+    }
 
 
 def make_problem(
@@ -134,22 +144,30 @@ def make_problem(
         InvalidOptionError: Bad ``joint_limits`` or ``base_angle``, or a start pose outside
             its limits.
     """
-    chain, values = chain_and_lengths(joints)
-    point = as_point(target)
+    chain, rows, values, total = checked_chain(joints)
+    point, target_xy = checked_point(target)
     items = as_obstacles(obstacles)
     radius = as_link_radius(link_radius)
     lengths = np.array(values)
-    for array in (chain, point, lengths):
-        array.setflags(write=False)
-    total = math.fsum(values)
+    chain.setflags(write=False)
+    point.setflags(write=False)
+    lengths.setflags(write=False)
     r_min = max(0.0, 2.0 * max(values) - total)
     angle = base_angle if type(base_angle) is float else as_base_angle(base_angle)
     if not math.isfinite(angle):
         angle = as_base_angle(angle)  # raises, naming the option
     limits = None
     if joint_limits is not None:
-        limits = as_joint_limits(joint_limits, len(values), chain.tolist(), angle)
-    return Problem(chain, point, lengths, total, r_min, items, radius, limits, angle)
+        limits = as_joint_limits(joint_limits, len(values), rows, angle)
+    # Built without Problem's __init__: the checks above have every derived value already
+    # (the same floats: rows[0] and target_xy are the arrays' tolist(), values the lengths').
+    problem = object.__new__(Problem)
+    problem.__dict__.update(
+        joints=chain, target=point, lengths=lengths, total=total, r_min=r_min, obstacles=items,
+        link_radius=radius, limits=limits, base_angle=angle,
+        **_derived((rows[0][0], rows[0][1]), target_xy, values),
+    )  # fmt: skip
+    return problem
 
 
 def limit_options(options: Mapping[str, Any]) -> dict[str, Any]:
