@@ -78,9 +78,15 @@ class Frame(NamedTuple):
         )
 
     def points(self, local: Iterable[tuple[float, float]]) -> np.ndarray:
-        """Local points to a world (k, 2) array (:meth:`world` of each, inlined)."""
+        """Local points to a world (k, 2) array, k >= 1 (:meth:`world` of each, inlined).
+
+        The coordinates go to numpy as one flat list (a list of pairs costs more to convert).
+        """
         ox, oy, ux, uy, nx, ny = self[:6]
-        return np.array([(ox + x * ux + y * nx, oy + x * uy + y * ny) for x, y in local])
+        flat: list[float] = []
+        for x, y in local:
+            flat += (ox + x * ux + y * nx, oy + x * uy + y * ny)
+        return np.array(flat).reshape(-1, 2)
 
 
 def frame(problem: Problem, side: int) -> Frame:

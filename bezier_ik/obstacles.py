@@ -346,7 +346,9 @@ class ClearanceFunction:
         rows = joints.tolist()
         best = math.inf
         if self.floor is not None:
-            best = min(y for _, y in rows[1:]) - self.link_radius - self.floor
+            best = min([y for _, y in rows[1:]]) - self.link_radius - self.floor
+        if not self._capsules:
+            return best  # the floor alone
         if len(rows) * len(self._capsules) > 256:  # large problems: vectorised
             gaps, _ = self.per_obstacle(joints)
             return min(best, float(gaps.min()))

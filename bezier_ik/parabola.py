@@ -259,14 +259,21 @@ def parabola_margin(px: float, py: float, tx: float, ts: Sequence[float]) -> flo
     bx, by = tx - 2.0 * px, -2.0 * py
     bb = bx * bx + by * by
     margin = 1.0
+    # min(a, b) is b only where b < a: written out, without a builtin call per link.
     for t, t_next in zip(ts[:-1], ts[1:], strict=True):
         vx, vy = 2.0 * (px + t * bx), 2.0 * (py + t * by)
         vv, vb, s = vx * vx + vy * vy, vx * bx + vy * by, t_next - t
-        low = min(1.0, 1.0 + s * (3.0 * vb + 2.0 * bb * s) / vv)
+        low = 1.0
+        value = 1.0 + s * (3.0 * vb + 2.0 * bb * s) / vv
+        if value < low:  # noqa: PLR1730
+            low = value
         vertex = -0.75 * vb / bb if bb > 0.0 else -1.0
         if 0.0 < vertex < s:
-            low = min(low, 1.0 + vertex * (3.0 * vb + 2.0 * bb * vertex) / vv)
-        margin = min(margin, low)
+            value = 1.0 + vertex * (3.0 * vb + 2.0 * bb * vertex) / vv
+            if value < low:  # noqa: PLR1730
+                low = value
+        if low < margin:  # noqa: PLR1730
+            margin = low
     return margin
 
 

@@ -89,7 +89,12 @@ def _thaw(value: Any) -> Any:
     return value
 
 
-@dataclass(frozen=True)
+_INF = float("inf")
+_NO_INFO: Mapping[str, Any] = types.MappingProxyType({})
+"""``info``'s default: frozen into a new empty mapping, as ``field(default_factory=dict)``."""
+
+
+@dataclass(frozen=True, init=False)
 class IKResult:
     """Outcome of one IK solve. Owns its arrays (read-only copies, never views of inputs).
 
@@ -127,18 +132,34 @@ class IKResult:
     info: Mapping[str, Any] = field(default_factory=dict)
     self_clearance: float = float("inf")
 
-    def __post_init__(self) -> None:
-        control = self.control_points
-        # Frozen: the converted fields are set once, here, in one update of the instance dict.
+    def __init__(
+        self,
+        joints: np.ndarray,
+        status: Status,
+        error: float,
+        iterations: int,
+        link_error: float = 0.0,
+        clearance: float = _INF,
+        control_points: np.ndarray | None = None,
+        curve: str | None = None,
+        solver: str = "",
+        info: Mapping[str, Any] = _NO_INFO,
+        self_clearance: float = _INF,
+    ) -> None:
+        # Frozen: every field is set once, converted, in one update of the instance dict (the
+        # generated __init__ would set each field apart first; every solve builds a result).
         self.__dict__.update(
-            joints=_frozen_array(self.joints),
-            control_points=None if control is None else _frozen_array(control),
-            error=float(self.error),
-            link_error=float(self.link_error),
-            clearance=float(self.clearance),
-            self_clearance=float(self.self_clearance),
-            iterations=int(self.iterations),
-            info=_freeze(self.info),
+            joints=_frozen_array(joints),
+            status=status,
+            error=float(error),
+            iterations=int(iterations),
+            link_error=float(link_error),
+            clearance=float(clearance),
+            control_points=None if control_points is None else _frozen_array(control_points),
+            curve=curve,
+            solver=solver,
+            info=_freeze(info),
+            self_clearance=float(self_clearance),
         )
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
