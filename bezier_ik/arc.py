@@ -93,7 +93,8 @@ def _by_arc_angle(lengths: list[float], dist: float, total: float, max_iter: int
         half_sin = math.sin(0.5 * theta)
         acc = 0.0
         for r in ratios:
-            acc += asin(min(1.0, r * half_sin))
+            y = r * half_sin
+            acc += asin(y if y < 1.0 else 1.0)  # min(1.0, y), without the call
         return (2.0 * acc - theta) / theta
 
     theta, _, _, ok = _brent(excess, 0.0, 2.0 * math.pi, total / dist - 1.0, -1.0, 1e-15, max_iter)
@@ -123,7 +124,8 @@ def _by_longest_chord(lengths: list[float], dist: float, max_iter: int) -> ArcSo
         sin_y = math.sin(y)
         acc = y + asin(min(1.0, ratio * sin_y))
         for r in others:
-            acc += asin(min(1.0, r * sin_y))
+            z = r * sin_y
+            acc += asin(z if z < 1.0 else 1.0)  # min(1.0, z), without the call
         return 2.0 * acc - two_pi
 
     g_top = major(0.5 * math.pi)

@@ -121,9 +121,10 @@ def bend_side(problem: Problem) -> int:
     line bends to the left (counter-clockwise of the base->target direction).
     """
     f = frame(problem, 1)
+    ux, uy, ox, oy = f.ux, f.uy, f.ox, f.oy
     total = 0.0
     for x, y in problem.joints.tolist()[1:]:
-        total += f.ux * (y - f.oy) - f.uy * (x - f.ox)
+        total += ux * (y - oy) - uy * (x - ox)
     if abs(total) <= 1e-12 * problem.total * problem.n_links:
         return 1
     return 1 if total > 0 else -1

@@ -196,16 +196,17 @@ def parabola_length(px: float, py: float, tx: float) -> float:
         return 2.0 * math.sqrt(a2)
     ab = ax * bx + ay * by
     m = max(0.0, a2 / b2 - (ab / b2) ** 2)
-
-    def primitive(w: float) -> float:
-        # 2 * integral of sqrt(w^2 + m) dw, with asinh in place of log(w + root): stable for
-        # negative w and equal up to a constant that cancels in the difference below.
-        if m <= 0.0:
-            return w * abs(w)
-        return w * math.sqrt(w * w + m) + m * math.asinh(w / math.sqrt(m))
-
     u0 = ab / b2
-    return math.sqrt(b2) * (primitive(1.0 + u0) - primitive(u0))
+    # 2 * integral of sqrt(w^2 + m) dw from w = u0 to 1 + u0, with asinh in place of
+    # log(w + root): stable for negative w and equal up to a constant that cancels in the
+    # difference (the primitive written out at both ends: every solve evaluates it).
+    w1 = 1.0 + u0
+    if m <= 0.0:
+        return math.sqrt(b2) * (w1 * abs(w1) - u0 * abs(u0))
+    sqrt, asinh, root_m = math.sqrt, math.asinh, math.sqrt(m)
+    upper = w1 * sqrt(w1 * w1 + m) + m * asinh(w1 / root_m)
+    lower = u0 * sqrt(u0 * u0 + m) + m * asinh(u0 / root_m)
+    return sqrt(b2) * (upper - lower)
 
 
 def height_for_length(px: float, tx: float, length: float, cap: float) -> tuple[float, bool]:

@@ -51,7 +51,8 @@ class _Walks:
     def __call__(self, h: float) -> tuple[float, float, bool]:
         """``(t_tip - 1, d t_tip / dh, valid)`` at height ``h`` (only ``valid`` if not valid)."""
         self.count += 1
-        self._finish()
+        if self.unfinished is not None:
+            self._finish()
         t_tip, dt, ok, ts = chord_walk(
             self.px, h, self.dist, self.lengths, self.guesses, stop_invalid=True
         )
