@@ -132,4 +132,5 @@ def bend_side(problem: Problem) -> int:
 
 def control_polygon(problem: Problem, f: Frame, px: float, py: float) -> np.ndarray:
     """The control points (3, 2) P0, P1, P2 with P1 at local ``(px, py)``."""
-    return np.array([problem.base_xy, f.world(px, py), problem.target_xy])
+    (bx, by), (tx, ty) = problem.base_xy, problem.target_xy
+    return np.array([bx, by, *f.world(px, py), tx, ty]).reshape(3, 2)  # one flat list: cheaper

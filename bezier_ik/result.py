@@ -59,10 +59,7 @@ def _freeze(value: Any) -> Any:
         else:
             return value
     if kind is dict:
-        scalars = _SCALARS
-        return types.MappingProxyType(
-            {k: v if type(v) in scalars else _freeze(v) for k, v in value.items()}
-        )
+        return types.MappingProxyType(_frozen_items(value))
     if isinstance(value, np.ndarray):
         return _frozen_array(value, value.dtype.type)
     if isinstance(value, Mapping):
@@ -76,6 +73,29 @@ def _freeze(value: Any) -> Any:
             return value  # already immutable all the way down (the common case: short tuples)
         return tuple([_freeze(v) for v in value])
     return value
+
+
+def _frozen_items(value: dict[str, Any]) -> dict[str, Any]:
+    """A dict's items frozen by :func:`_freeze`.
+
+    Scalars and tuples of scalars (a solve's usual values) are kept without a call.
+    """
+    scalars = _SCALARS
+    out = {}
+    for k, v in value.items():
+        kind = type(v)
+        if kind in scalars:
+            out[k] = v
+        elif kind is tuple:
+            for item in v:
+                if type(item) not in scalars:
+                    out[k] = _freeze(v)
+                    break
+            else:
+                out[k] = v
+        else:
+            out[k] = _freeze(v)
+    return out
 
 
 def _thaw(value: Any) -> Any:
