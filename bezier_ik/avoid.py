@@ -86,7 +86,12 @@ class Search:
     """
 
     def __init__(
-        self, problem: Problem, check: Admissible, default: Candidate, evaluations: int
+        self,
+        problem: Problem,
+        check: Admissible,
+        default: Candidate,
+        evaluations: int,
+        measure: Measure | None = None,
     ) -> None:
         self.problem = problem
         self.check = check
@@ -95,7 +100,8 @@ class Search:
         self.rejected = 0
         self.default = default
         self.best = default
-        self.best_measure = check.measure(default.joints)
+        # ``measure``: check's measure of the default pose, if the caller has it already.
+        self.best_measure = check.measure(default.joints) if measure is None else measure
         self._best_deficit: float | None = None  # computed on the first rejection only
 
     @property
@@ -243,9 +249,13 @@ def search_pose(
     families tried before it (``tried``); the result's ``iterations`` adds the search's own.
     """
     default = _with_exact_base(problem, default)  # measured once, as the result will be
-    search = Search(problem, check, default, evaluations)
-    default_free = search.best_measure.admissible
+    first = check.measure(default.joints)
+    default_free = first.admissible
     plain = {"solver": solver, "tol": tol, "check": check, "tried": tried}
+    if default_free and not problem.obstacles and problem.limits is None:
+        # Nothing was searched for: the plain result, without the search's bookkeeping.
+        return candidate_result(problem, default, evaluations=evaluations, measure=first, **plain)
+    search = Search(problem, check, default, evaluations, first)
 
     def result(cand: Candidate, *, blocked: bool = False, **extra: Any) -> IKResult:
         rejected = tuple(a for a in search.attempts if a["joints"] is not cand.joints)
@@ -256,11 +266,6 @@ def search_pose(
             extra={**book, **extra}, **plain,
         )  # fmt: skip
 
-    if default_free and not problem.obstacles and problem.limits is None:
-        # Nothing was searched for: the plain result, without the search's bookkeeping.
-        return candidate_result(
-            problem, default, evaluations=evaluations, measure=search.best_measure, **plain
-        )
     if default_free:
         return result(default)
     search.reject(default, search.best_measure, f"default side={side:+d} along={along:g}")

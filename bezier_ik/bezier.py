@@ -125,11 +125,12 @@ __all__ = ["solve", "solve_exact"]
 _OPTIONS = ("tol", "max_iter", "side", "p1_along", "min_clearance", "curve", "search")
 _CURVES = ("auto", "quadratic", "arc", "fold")
 _VALID = frozenset((*_OPTIONS, *LIMIT_OPTIONS))
+_SIDE_TYPES = str | int | float | None
 _EPS = 2.220446049250313e-16
 
 
 def _parse_side(value: Any) -> int | None:
-    if isinstance(value, bool) or not isinstance(value, str | int | float | None):
+    if isinstance(value, bool) or not isinstance(value, _SIDE_TYPES):
         value = repr(value)  # only strings, +-1 or None are accepted below
     if value in ("auto", None):
         return None
@@ -185,7 +186,7 @@ def solve_exact(
     cand, tried = exact_candidates(
         problem, side=chosen_side, along=p1_along, curve=curve, max_iter=max_iter
     )
-    evaluations = cand.evaluations + sum(c.evaluations for c in tried)
+    evaluations = cand.evaluations + sum([c.evaluations for c in tried])
     if cand.joints is None:
         # A forced family that cannot hold this chain: report the stretched pose, honestly.
         fallback = straight_candidate(problem)
@@ -214,7 +215,7 @@ def solve_exact(
             solver=solver,
             fixed_side=bend is not None,
             evaluations=evaluations,
-            tried=tuple(c.curve for c in tried),
+            tried=tuple([c.curve for c in tried]),
         )
     return candidate_result(
         problem,
