@@ -93,7 +93,8 @@ def _critical(p: tuple[float, float, float, float]) -> list[float]:
         if disc < 0.0:
             return []
         root = math.sqrt(disc)
-        return sorted(((-b - root) / (2.0 * a), (-b + root) / (2.0 * a)))
+        x1, x2 = (-b - root) / (2.0 * a), (-b + root) / (2.0 * a)
+        return [x2, x1] if x2 < x1 else [x1, x2]  # sorted()'s order, without its call
     return [-c / b] if b != 0.0 else []
 
 
@@ -102,10 +103,17 @@ def _cubic_min(p: tuple[float, float, float, float], s: float) -> float:
 
     It is at an end or at a root of the derivative (a quadratic): closed form.
     """
-    low = min(p[0], _cubic(p, s))
+    # min(a, b) is b only where b < a: written out (every link of every conic walk runs this).
+    p0, p1, p2, p3 = p
+    low = p0
+    value = p0 + s * (p1 + s * (p2 + s * p3))  # _cubic(p, s), inlined
+    if value < low:  # noqa: PLR1730
+        low = value
     for x in _critical(p):
         if 0.0 < x < s:
-            low = min(low, _cubic(p, x))
+            value = p0 + x * (p1 + x * (p2 + x * p3))
+            if value < low:  # noqa: PLR1730
+                low = value
     return low
 
 
