@@ -142,9 +142,9 @@ def as_obstacles(obstacles: Iterable[object] | None) -> tuple[Obstacle, ...]:
     Raises:
         InvalidObstacleError: An item is neither a :class:`Capsule` nor a :class:`Floor`.
     """
-    if obstacles is None:
+    if obstacles is None or (type(obstacles) is tuple and not obstacles):
         return ()
-    if isinstance(obstacles, Capsule | Floor):
+    if isinstance(obstacles, Obstacle):
         return (obstacles,)
     try:
         items = tuple(obstacles)
@@ -153,7 +153,7 @@ def as_obstacles(obstacles: Iterable[object] | None) -> tuple[Obstacle, ...]:
             f"obstacles: expected an iterable of Capsule or Floor, got {obstacles!r}", obstacles
         ) from exc
     for item in items:
-        if not isinstance(item, Capsule | Floor):
+        if not isinstance(item, Obstacle):
             raise InvalidObstacleError(
                 f"obstacles: expected Capsule or Floor items, got {type(item).__name__}: {item!r}",
                 item,
