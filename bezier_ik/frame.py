@@ -78,9 +78,15 @@ class Frame(NamedTuple):
         )
 
     def points(self, local: Iterable[tuple[float, float]]) -> np.ndarray:
-        """Local points to a world (k, 2) array (:meth:`world` of each, inlined)."""
+        """Local points to a world (k, 2) array, k >= 1 (:meth:`world` of each, inlined).
+
+        The coordinates go to numpy as one flat list (a list of pairs costs more to convert).
+        """
         ox, oy, ux, uy, nx, ny = self[:6]
-        return np.array([(ox + x * ux + y * nx, oy + x * uy + y * ny) for x, y in local])
+        flat: list[float] = []
+        for x, y in local:
+            flat += (ox + x * ux + y * nx, oy + x * uy + y * ny)
+        return np.array(flat).reshape(-1, 2)
 
 
 def frame(problem: Problem, side: int) -> Frame:
@@ -115,9 +121,10 @@ def bend_side(problem: Problem) -> int:
     line bends to the left (counter-clockwise of the base->target direction).
     """
     f = frame(problem, 1)
+    ux, uy, ox, oy = f.ux, f.uy, f.ox, f.oy
     total = 0.0
     for x, y in problem.joints.tolist()[1:]:
-        total += f.ux * (y - f.oy) - f.uy * (x - f.ox)
+        total += ux * (y - oy) - uy * (x - ox)
     if abs(total) <= 1e-12 * problem.total * problem.n_links:
         return 1
     return 1 if total > 0 else -1
@@ -125,4 +132,5 @@ def bend_side(problem: Problem) -> int:
 
 def control_polygon(problem: Problem, f: Frame, px: float, py: float) -> np.ndarray:
     """The control points (3, 2) P0, P1, P2 with P1 at local ``(px, py)``."""
-    return np.array([problem.base_xy, f.world(px, py), problem.target_xy])
+    (bx, by), (tx, ty) = problem.base_xy, problem.target_xy
+    return np.array([bx, by, *f.world(px, py), tx, ty]).reshape(3, 2)  # one flat list: cheaper

@@ -142,9 +142,9 @@ def as_obstacles(obstacles: Iterable[object] | None) -> tuple[Obstacle, ...]:
     Raises:
         InvalidObstacleError: An item is neither a :class:`Capsule` nor a :class:`Floor`.
     """
-    if obstacles is None:
+    if obstacles is None or (type(obstacles) is tuple and not obstacles):
         return ()
-    if isinstance(obstacles, Capsule | Floor):
+    if isinstance(obstacles, Obstacle):
         return (obstacles,)
     try:
         items = tuple(obstacles)
@@ -153,7 +153,7 @@ def as_obstacles(obstacles: Iterable[object] | None) -> tuple[Obstacle, ...]:
             f"obstacles: expected an iterable of Capsule or Floor, got {obstacles!r}", obstacles
         ) from exc
     for item in items:
-        if not isinstance(item, Capsule | Floor):
+        if not isinstance(item, Obstacle):
             raise InvalidObstacleError(
                 f"obstacles: expected Capsule or Floor items, got {type(item).__name__}: {item!r}",
                 item,
@@ -305,9 +305,12 @@ class ClearanceFunction:
         capsules = [o for o in obstacles if isinstance(o, Capsule)]
         floors = [o.height for o in obstacles if isinstance(o, Floor)]
         self.link_radius = float(link_radius)
-        self.a = np.array([c.a for c in capsules]).reshape(-1, 2)
-        self.b = np.array([c.b for c in capsules]).reshape(-1, 2)
-        self.radius = np.array([c.radius for c in capsules])
+        if capsules:
+            self.a = np.array([c.a for c in capsules]).reshape(-1, 2)
+            self.b = np.array([c.b for c in capsules]).reshape(-1, 2)
+            self.radius = np.array([c.radius for c in capsules])
+        else:  # the floor alone (every solve of the harness): no arrays to gather
+            self.a, self.b, self.radius = np.empty((0, 2)), np.empty((0, 2)), np.empty(0)
         self.floor = max(floors) if floors else None
         self.empty = not capsules and self.floor is None
         self._capsules = [
@@ -343,7 +346,9 @@ class ClearanceFunction:
         rows = joints.tolist()
         best = math.inf
         if self.floor is not None:
-            best = min(y for _, y in rows[1:]) - self.link_radius - self.floor
+            best = min([y for _, y in rows[1:]]) - self.link_radius - self.floor
+        if not self._capsules:
+            return best  # the floor alone
         if len(rows) * len(self._capsules) > 256:  # large problems: vectorised
             gaps, _ = self.per_obstacle(joints)
             return min(best, float(gaps.min()))

@@ -10,6 +10,7 @@ whether every crossing was the first one on a strictly increasing stretch of dis
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 
@@ -27,8 +28,11 @@ __all__ = [
 ]
 
 
+@functools.lru_cache(maxsize=256)
 def valid_height_interval(a: float) -> tuple[float, float] | None:
     """Heights ``h / D`` for which every chord crossing on the parabola is unique.
+
+    Cached: it depends on ``a`` alone, and every solve asks for ``a = 0.5``.
 
     With ``x = (h / D)^2`` the condition at ``t = 0`` reads
     ``4 x^2 - (8 + 4a - 8a^2) x + a^2 (1 - 2a)^2 < 0`` (or ``v.B >= 0``).
@@ -192,16 +196,17 @@ def parabola_length(px: float, py: float, tx: float) -> float:
         return 2.0 * math.sqrt(a2)
     ab = ax * bx + ay * by
     m = max(0.0, a2 / b2 - (ab / b2) ** 2)
-
-    def primitive(w: float) -> float:
-        # 2 * integral of sqrt(w^2 + m) dw, with asinh in place of log(w + root): stable for
-        # negative w and equal up to a constant that cancels in the difference below.
-        if m <= 0.0:
-            return w * abs(w)
-        return w * math.sqrt(w * w + m) + m * math.asinh(w / math.sqrt(m))
-
     u0 = ab / b2
-    return math.sqrt(b2) * (primitive(1.0 + u0) - primitive(u0))
+    # 2 * integral of sqrt(w^2 + m) dw from w = u0 to 1 + u0, with asinh in place of
+    # log(w + root): stable for negative w and equal up to a constant that cancels in the
+    # difference (the primitive written out at both ends: every solve evaluates it).
+    w1 = 1.0 + u0
+    if m <= 0.0:
+        return math.sqrt(b2) * (w1 * abs(w1) - u0 * abs(u0))
+    sqrt, asinh, root_m = math.sqrt, math.asinh, math.sqrt(m)
+    upper = w1 * sqrt(w1 * w1 + m) + m * asinh(w1 / root_m)
+    lower = u0 * sqrt(u0 * u0 + m) + m * asinh(u0 / root_m)
+    return sqrt(b2) * (upper - lower)
 
 
 def height_for_length(px: float, tx: float, length: float, cap: float) -> tuple[float, bool]:
@@ -255,14 +260,21 @@ def parabola_margin(px: float, py: float, tx: float, ts: Sequence[float]) -> flo
     bx, by = tx - 2.0 * px, -2.0 * py
     bb = bx * bx + by * by
     margin = 1.0
+    # min(a, b) is b only where b < a: written out, without a builtin call per link.
     for t, t_next in zip(ts[:-1], ts[1:], strict=True):
         vx, vy = 2.0 * (px + t * bx), 2.0 * (py + t * by)
         vv, vb, s = vx * vx + vy * vy, vx * bx + vy * by, t_next - t
-        low = min(1.0, 1.0 + s * (3.0 * vb + 2.0 * bb * s) / vv)
+        low = 1.0
+        value = 1.0 + s * (3.0 * vb + 2.0 * bb * s) / vv
+        if value < low:  # noqa: PLR1730
+            low = value
         vertex = -0.75 * vb / bb if bb > 0.0 else -1.0
         if 0.0 < vertex < s:
-            low = min(low, 1.0 + vertex * (3.0 * vb + 2.0 * bb * vertex) / vv)
-        margin = min(margin, low)
+            value = 1.0 + vertex * (3.0 * vb + 2.0 * bb * vertex) / vv
+            if value < low:  # noqa: PLR1730
+                low = value
+        if low < margin:  # noqa: PLR1730
+            margin = low
     return margin
 
 
