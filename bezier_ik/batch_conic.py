@@ -3,7 +3,7 @@
 Every per-row number of the scalar walk (the step polynomials, Newton on the distance in a
 bracket, the closed-form validity cubic, the walk's margin and the implicit derivative along
 the blend's family) is an array over the rows here, computed with the same operations in the
-same order (``math.hypot`` by :func:`bezier_ik.batch_libm.hypot_pair`), so each row's walk is the
+same order (``math.hypot`` by :func:`bezier_ik.batch_libm.hypot`), so each row's walk is the
 scalar walk's bit for bit.
 
 One branch is not vectorised: a step whose Newton finds no crossing, or one past a turn of the
@@ -20,8 +20,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .batch_libm import hypot_pair
-from .batch_rows import Working, choose, choose_else, py_max, py_min
+from .batch_libm import hypot
+from .batch_rows import Working, choose, py_max, py_min
 from .conic import conic_walk as scalar_conic_walk
 from .frame import EPS
 
@@ -120,14 +120,16 @@ def _newton(s, t, wt, fx0, fy0, ex, ey, hx, hy, w2, g2x, g2y, d) -> np.ndarray:
             fx += v["fx0"]
             np.multiply(v["ey"], s, out=fy)
             fy += v["fy0"]
-            fn = hypot_pair(floats[2:4, :n])  # (fx, fy)
+            fn = hypot(fx, fy)
             np.multiply(s, fn, out=g)  # g = s fn / (wu wt) - d
             np.multiply(wu, v["wt"], out=tmp)
             g /= tmp
             g -= v["d"]
             np.right_shift(g.view(np.int64), 63, out=sign)  # -1 where g < 0: lo = s there
             choose(sign, s, lo)
-            choose_else(sign, s, hi, tmp.view(np.int64))  # hi = s where the sign bit is clear
+            np.negative(g, out=tmp)
+            np.right_shift(tmp.view(np.int64), 63, out=sign)  # where g > 0: hi = s
+            choose(sign, s, hi)
             np.multiply(v["g2x"], s, out=gx)  # gx = fx0 + s (hx + g2x s)
             gx += v["hx"]
             gx *= s
@@ -179,8 +181,8 @@ def _newton(s, t, wt, fx0, fy0, ex, ey, hx, hy, w2, g2x, g2y, d) -> np.ndarray:
             live = np.count_nonzero(going)
             if not live:
                 return out
-            if live == n:  # nothing has stopped since the last compaction: new is the step
-                w.values["s"] = new  # (the norm's own new array, written over)
+            if live == n:
+                np.copyto(s, new)  # nothing has stopped since the last compaction
             else:
                 np.negative(going, dtype=np.int64, out=sign)
                 choose(sign, new, s)
@@ -251,8 +253,8 @@ def conic_walk(
             odd |= ~(low > 0.0)
             guesses[i] = s
             margin = py_min(margin, low)
+            slope_t, point = _step_derivative(t + s, slope_t, point, coef, dq)
             t = t + s
-            slope_t, point = _step_derivative(t, slope_t, point, coef, dq)
             ts.append(t)
     return ConicWalk(t, ~odd, ts, margin, slope_t, odd)
 

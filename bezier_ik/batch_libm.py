@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Libm", "exact", "hypot", "hypot_pair", "mapped"]
+__all__ = ["Libm", "exact", "hypot", "mapped"]
 
 _SPLIT = 134217729.0  # 2^27 + 1: Veltkamp's split of a double into two 26-bit halves
 _PROBE_SIZE = 4096
@@ -75,33 +75,13 @@ def _hypot_port(x: np.ndarray, y: np.ndarray, big: np.ndarray | None = None) -> 
     """
     if big is None:
         big = np.maximum(np.abs(x), np.abs(y))
-    scale = _scale(big)
-    px, lx = _square(x * scale)
-    py, ly = _square(y * scale)
-    return _norm(px, lx, py, ly, scale)
-
-
-def _pair_port(xy: np.ndarray, big: np.ndarray) -> np.ndarray:
-    """:func:`_hypot_port` of ``xy[0]`` and ``xy[1]``, both coordinates squared in one pass."""
-    scale = _scale(big)
-    p, low = _square(xy * scale)
-    return _norm(p[0], low[0], p[1], low[1], scale)
-
-
-def _scale(big: np.ndarray) -> np.ndarray:
-    """``2^-e`` with ``frexp(big) = (m, e)``, by the exponent bits (``big`` is overwritten)."""
     exponent = big.view(np.int64)
     exponent >>= 52
     np.subtract(2045, exponent, out=exponent)
     exponent <<= 52
-    return exponent.view(np.float64)
-
-
-def _norm(px, lx, py, ly, scale) -> np.ndarray:
-    """The compensated sum of the exact squares, its root corrected, scaled back.
-
-    ``lx`` and ``ly`` (the squares' errors) are overwritten.
-    """
+    scale = exponent.view(np.float64)  # 2^-e with frexp(big) = (m, e)
+    px, lx = _square(x * scale)
+    py, ly = _square(y * scale)
     s1 = 1.0 + px
     frac2 = 1.0 - s1
     frac2 += px  # frac2 = (1 - s1) + px
@@ -150,22 +130,6 @@ def hypot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     out[normal] = _hypot_port(x[normal], y[normal])
     out[odd] = mapped(math.hypot, x[odd], y[odd])
     return out
-
-
-def hypot_pair(xy: np.ndarray) -> np.ndarray:
-    """``math.hypot(xy[0], xy[1])`` elementwise for a (2, k) float array, bit for bit.
-
-    :func:`hypot` with both coordinates scaled and squared in one call each: the same
-    operations on each value, in fewer numpy calls (a Newton step on a few thousand rows
-    costs what its calls cost more than what its rows do).
-    """
-    if not exact().hypot_port:
-        return mapped(math.hypot, xy[0], xy[1])
-    mag = np.abs(xy)
-    big = np.maximum(mag[0], mag[1], out=mag[0])
-    if big.size and big.min() >= 2.0**-1021 and big.max() < 2.0**1021:
-        return _pair_port(xy, big)
-    return hypot(xy[0], xy[1])  # zero, subnormal, huge or non-finite values somewhere
 
 
 def _float_power(x: np.ndarray, y: Any) -> np.ndarray:

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from .batch_libm import exact
-from .batch_rows import Working, choose, choose_else, py_max, py_min
+from .batch_rows import Working, choose, py_max, py_min
 from .parabola import _TOL, FIRST_CROSSING_STEPS, first_crossing_newton
 from .parabola import chord_newton as scalar_chord_newton
 from .parabola import chord_walk as scalar_chord_walk
@@ -57,18 +57,15 @@ def _chord_newton(s: np.ndarray, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray,
     k = len(s)
     w = Working(np.arange(k), s=s.copy(), vv=vv, vb=vb, bb=bb, d=d, lo=np.zeros(k),
                 hi=np.full(k, np.inf), going=np.ones(k, dtype=bool))  # fmt: skip
-    floats = np.empty((5, k))
-    spare = np.empty(k)  # the next step's buffer: swapped with the step while no row stops
+    floats = np.empty((6, k))
     lane = np.empty(k, dtype=np.int64)
     flags = np.empty((3, k), dtype=bool)
-    finite = bool(np.isfinite(d).all())
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         for it in range(60):
             v = w.values
             s, vv, vb, bb, d, lo, hi, going = (v[n] for n in _NEWTON)
             n = len(s)
-            s2, q, b, g, slope = (row[:n] for row in floats)
-            new = spare[:n]
+            s2, q, b, g, slope, new = (row[:n] for row in floats)
             sign, stop, inside, below = lane[:n], flags[0, :n], flags[1, :n], flags[2, :n]
             np.multiply(s, s, out=s2)
             np.multiply(2.0, s, out=q)  # vv + 2 s vb + s2 bb, as the scalar loop groups it
@@ -81,7 +78,9 @@ def _chord_newton(s: np.ndarray, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray,
             np.subtract(dist, d, out=g)
             np.right_shift(g.view(np.int64), 63, out=sign)  # -1 where g < 0: lo = s there
             choose(sign, s, lo)
-            choose_else(sign, s, hi, b.view(np.int64))  # hi = s where the sign bit is clear
+            np.negative(g, out=b)
+            np.right_shift(b.view(np.int64), 63, out=sign)  # -1 where g > 0: hi = s there
+            choose(sign, s, hi)
             np.multiply(3.0, s, out=slope)  # s (vv + 3 s vb + 2 s2 bb) / dist
             slope *= vb
             slope += vv
@@ -90,8 +89,7 @@ def _chord_newton(s: np.ndarray, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray,
             slope += b
             slope *= s
             slope /= dist
-            positive = dist.min() > 0.0
-            if not positive:  # a zero distance (or NaN): no slope there
+            if not dist.min() > 0.0:  # a zero distance (or NaN): no slope there
                 slope[~(dist > 0.0)] = 0.0
             step = np.divide(g, slope, out=s2)
             np.subtract(s, step, out=new)
@@ -102,12 +100,8 @@ def _chord_newton(s: np.ndarray, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray,
                 falling = ~(slope > 0.0)
                 stop &= ~falling
                 new[falling] = -1.0
-            # A zero (or NaN) residual stops its row; with d finite, g is NaN only where dist is.
-            if positive and finite:
-                if not g.all():
-                    stop |= g == 0.0
-            elif not np.abs(g, out=g).min() > 0.0:
-                stop |= ~(g > 0.0)
+            if not np.abs(g, out=g).min() > 0.0:
+                stop |= ~(g > 0.0)  # a zero (or NaN) residual
             np.less(lo, new, out=inside)
             inside &= np.less(new, hi, out=below)
             if not inside.all():
@@ -118,8 +112,8 @@ def _chord_newton(s: np.ndarray, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray,
                 )
             np.greater(going, stop, out=going)  # going and not stop
             live = np.count_nonzero(going)
-            if live == n:  # nothing has stopped since the last compaction: new is the step
-                w.values["s"], spare, s = new, s, new
+            if live == n:
+                np.copyto(s, new)  # nothing has stopped since the last compaction
             else:
                 np.negative(going, dtype=np.int64, out=sign)
                 choose(sign, new, s)
@@ -137,25 +131,6 @@ def _chord_newton(s: np.ndarray, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray,
                 return out
     out[w.index] = w.values["s"]  # stopped rows' frozen steps; where the budget is spent, the last
     return out
-
-
-def _past_turn(turned: np.ndarray, s, vb, disc, bb4) -> None:
-    """Keep in ``turned`` the rows whose step reaches the distance's turn (``disc`` is spent).
-
-    ``s >= (-3 vb - sqrt(disc)) / (4 bb)``; on the turned rows alone where they are few (on
-    the later links they are a handful), the same operations either way.
-    """
-    pick = np.flatnonzero(turned)
-    few = 4 * pick.size < len(turned)
-    if few:
-        vb, disc, bb4, s = vb[pick], disc[pick], bb4[pick], s[pick]
-    root = -3.0 * vb
-    root -= np.sqrt(disc, out=disc)
-    root /= bb4
-    if few:
-        turned[pick] = s >= root
-    else:
-        turned &= s >= root
 
 
 def chord_walk(
@@ -207,7 +182,10 @@ def chord_walk(
             turned &= bends
             turned &= disc >= 0.0
             if turned.any():  # s >= (-3 vb - sqrt(disc)) / (4 bb) where the distance turns
-                _past_turn(turned, s, vb, disc, bb4)
+                root = -3.0 * vb
+                root -= np.sqrt(disc, out=disc)
+                root /= bb4
+                turned &= s >= root
             np.greater(valid, turned, out=valid)  # valid and not turned
             t2 = t + s
             s_twice = 2.0 * s

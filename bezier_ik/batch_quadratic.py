@@ -100,10 +100,8 @@ class _Search:
         v = w.values
         t_tip, df, ok, walk_ts = chord_walk(v["px"], v["h"], v["dist"], v["lengths"], v["guesses"])
         v["count"] = v["count"] + 1
-        every = bool(ok.all())  # the usual case: no boolean gathers
-        at = w.index if every else w.index[ok]
         for j, t in enumerate(walk_ts):
-            self.ts[j][at] = t if every else t[ok]
+            self.ts[j][w.index[ok]] = t[ok]
         f = t_tip - 1.0
         bad = ~ok
         self.stop(bad & (v["detours"] == 0), False)  # outside the continuous region

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Working", "choose", "choose_else", "lanes", "py_max", "py_min"]
+__all__ = ["Working", "choose", "lanes", "py_max", "py_min"]
 
 
 def py_min(a: Any, b: Any) -> np.ndarray:
@@ -46,17 +46,6 @@ def choose(lane: np.ndarray, a: np.ndarray, b: np.ndarray) -> None:
     diff = np.bitwise_xor(a.view(np.int64), bits)
     diff &= lane
     bits ^= diff
-
-
-def choose_else(lane: np.ndarray, a: np.ndarray, b: np.ndarray, bits: np.ndarray) -> None:
-    """``b[...] = np.where(lane, b, a)`` in place: :func:`choose` with the lane's sense turned.
-
-    ``bits`` is an int64 buffer of ``b``'s length for the difference; three bitwise passes, as
-    :func:`choose`. On a sign-bit lane, ``b`` takes ``a`` where the sign bit is clear.
-    """
-    np.bitwise_xor(b.view(np.int64), a.view(np.int64), out=bits)
-    bits &= lane
-    np.bitwise_xor(bits, a.view(np.int64), out=b.view(np.int64))
 
 
 class Working:

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from bezier_ik.batch_libm import _hypot_port, exact, hypot, hypot_pair, mapped
+from bezier_ik.batch_libm import _hypot_port, exact, hypot, mapped
 
 
 @pytest.mark.parametrize("scale", [1e-300, 1e-8, 1.0, 1e8, 1e300])
@@ -21,10 +21,6 @@ def test_the_numpy_port_of_hypot_is_math_hypot_bit_for_bit(scale: float) -> None
     big = np.maximum(np.abs(x), np.abs(y))
     normal = (big >= 2.0**-1021) & (big < 2.0**1021)  # the port's domain (the rest is math's)
     assert np.array_equal(_hypot_port(x[normal], y[normal]), want[normal])
-    pair = np.empty((3, len(x)))  # a strided (2, k) view, as the conic walk passes it
-    pair[0], pair[2] = x, y
-    assert np.array_equal(hypot_pair(pair[::2]), want)
-    assert np.array_equal(hypot_pair(np.stack([x[normal], y[normal]])), want[normal])
 
 
 def test_the_probe_keeps_the_port_of_hypot_on_this_python() -> None:
@@ -39,9 +35,3 @@ def test_hypot_takes_math_for_zeros_subnormals_and_non_finite_values() -> None:
     got = hypot(x, y)
     want = np.array([math.hypot(a, b) for a, b in zip(x, y, strict=True)])
     assert np.array_equal(got, want, equal_nan=True)
-
-
-def test_hypot_pair_takes_math_for_zeros_subnormals_and_non_finite_values() -> None:
-    xy = np.array([[0.0, 5e-324, np.inf, np.nan, -0.0, 3.0], [0.0, 1e-320, 1.0, 1.0, -0.0, -4.0]])
-    want = np.array([math.hypot(a, b) for a, b in zip(*xy, strict=True)])
-    assert np.array_equal(hypot_pair(xy), want, equal_nan=True)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from bezier_ik.batch_rows import choose, choose_else, lanes
+from bezier_ik.batch_rows import choose, lanes
 
 
 def test_choose_copies_the_bits_np_where_picks_nan_and_signed_zeros_included() -> None:
@@ -26,14 +26,3 @@ def test_choose_on_a_sign_bit_lane_selects_where_the_value_is_negative() -> None
     s, lo = np.arange(4.0) + 10.0, np.zeros(4)
     choose(g.view(np.int64) >> 63, s, lo)
     assert lo.tolist() == [10.0, 0.0, 12.0, 0.0]
-
-
-def test_choose_else_takes_a_where_the_lane_is_clear_bits_included() -> None:
-    rng = np.random.default_rng(8)
-    a, b = rng.standard_normal(1000), rng.standard_normal(1000)
-    a[:3], b[3:6] = [np.nan, -0.0, np.inf], [-0.0, np.nan, 0.0]
-    mask = rng.random(1000) < 0.5
-    want = np.where(mask, b, a)
-    got = b.copy()
-    choose_else(lanes(mask), a, got, np.empty(1000, dtype=np.int64))
-    assert np.array_equal(got.view(np.int64), want.view(np.int64))
