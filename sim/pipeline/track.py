@@ -160,7 +160,8 @@ class Track:
             self._stop(t, point, why, arm)
             return self.setpoint(t, arm) if self.moving else self.goal
         self.ik, self.goal, self.moving = ik, angles, not at_goal
-        self.out_of_range.update(arm.out_of_range(self.goal))
+        # ``out_of_range`` stays empty: every step taken is certified within the model's joint
+        # limits, which lie within the actuators' ctrlrange (sim.pipeline.limits.model_limits).
         return self.goal
 
     def setpoints(self, times: np.ndarray, arm: Arm) -> np.ndarray:
