@@ -275,3 +275,22 @@ def test_a_tree_edge_the_probe_proves_keeps_the_margin_and_one_it_refuses_cannot
             assert not checker.certify(base, new, PLAN_MARGIN)
     # Every answer was given often: proofs, refusals and edges left to certify later.
     assert min(seen.values()) >= 20, seen
+
+
+def test_shortcuts_only_try_pairs_of_waypoints_that_would_skip_one():
+    """A shortcut between neighbouring waypoints removes nothing: it is never certified (it
+    would spend the plan's evaluations on an edge the path already has)."""
+    from sim.pipeline.plan import _shortcut
+
+    path = [[0.1 * k, -0.05 * k, 0.02 * k] for k in range(6)]
+    tried = []
+
+    class Refusing:  # every shortcut fails, so the path keeps its waypoints
+        def certify(self, a, b, margin, budget):
+            tried.append((path.index(a), path.index(b)))
+            return False
+
+    out = _shortcut(list(path), Refusing(), 0.01, np.random.default_rng(3), 200, 10**6)
+    assert out == path
+    assert tried and all(j - i >= 2 for i, j in tried)
+    assert {(i, j) for i, j in tried} == {(i, j) for i in range(6) for j in range(i + 2, 6)}

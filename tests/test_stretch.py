@@ -302,3 +302,22 @@ def test_the_settle_rule_measures_the_first_periods_tip_speed_from_the_last_stre
     rule = loop._SettleRule(duration=0.0, timeout=5.0, control_dt=0.01)
     rule.scan(stretch, clock, still[0])
     assert rule.settle_time == pytest.approx(0.01)
+
+
+def test_the_contact_sensor_counts_mujocos_contacts():
+    """The trial sensor reads how many contacts MuJoCo's collision found (the stretch's steps
+    with contacts are those where it is not zero): poses with none, one and several."""
+    from sim.pipeline.index import set_obstacles
+    from sim.pipeline.sensors import TrialSensors
+
+    arm = Arm(build_scene(CHAIN, obstacle_slots=3, extend=add_trial_sensors))
+    column = TrialSensors(arm.model, arm.index).contacts_column
+    # Discs on the straight arm's axis; the folded pose touches only one, the turned one none.
+    discs = [Capsule.disc((0, 1.5), 0.3), Capsule.disc((0, 3.5), 0.3), Capsule.disc((0, 4.5), 0.2)]
+    set_obstacles(arm.model, discs, arm.index)
+    seen = set()
+    for q in ([0.0, 0, 0, 0, 0], [1.2, 0, 0, 0, 0], [0.0, 3.0, -3.0, 0, 0]):
+        arm.set_pose(q)
+        assert arm.data.sensordata[column] == arm.data.ncon
+        seen.add(min(int(arm.data.ncon), 2))
+    assert seen == {0, 1, 2}  # none, one, and more than one contact
