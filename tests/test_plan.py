@@ -294,3 +294,13 @@ def test_shortcuts_only_try_pairs_of_waypoints_that_would_skip_one():
     assert out == path
     assert tried and all(j - i >= 2 for i, j in tried)
     assert {(i, j) for i, j in tried} == {(i, j) for i in range(6) for j in range(i + 2, 6)}
+
+
+def test_a_searched_path_reports_half_its_sampled_clearance_certified_when_that_holds(planned):
+    """The searched path's certificate is raised from the margin to half its sampled clearance
+    (what covers the servos' tracking error) exactly when every segment certifies it."""
+    checker = two_link()
+    half = 0.5 * planned.clearance
+    segments = list(zip(planned.waypoints, planned.waypoints[1:], strict=False))
+    assert half > PLAN_MARGIN and all(checker.certify(a, b, half) for a, b in segments)
+    assert planned.certified == half
