@@ -2,6 +2,7 @@
 """Benchmark of the MuJoCo reach trials against bare physics on the same model, in one run.
 
 Run: .venv/bin/python scripts/bench_trials.py [--solver S] [--repeats N] [--motion M] [--profile]
+     .venv/bin/python scripts/bench_trials.py --old REF [--pairs K] [--repeats N]
 
 For the paper's nine targets (one process, so per core) it prints trials per second, the
 real-time factor (simulated time / trial time) and its ratio to that of a bare ``mj_step``
@@ -11,6 +12,10 @@ is shared: wall-clock times include other programs' turns); the wall-clock ratio
 too. Bare stepping is measured between the trials, so both see the same machine. Physics steps
 are reported twice: those a trial's result spans (``sim_time``, what the real-time factor
 counts) and those MuJoCo simulated (stretches run past the point where a trial ends).
+
+``--old REF`` compares the checkout with git ref ``REF`` instead: each tree's own copy of this
+script runs in a process of its own (``REF`` exported with ``git archive``), the two alternated
+``--pairs`` times, and the ratios each run measured against its own bare loop are tabulated.
 """
 
 from __future__ import annotations
@@ -22,8 +27,13 @@ import cProfile
 import os
 import platform
 import pstats
+import re
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import mujoco
 import mujoco.rollout
@@ -91,7 +101,12 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=20)
     parser.add_argument("--motion", default="interpolate")
     parser.add_argument("--profile", action="store_true", help="print a cProfile of the trials")
+    parser.add_argument("--old", help="git ref to compare with, alternated run by run")
+    parser.add_argument("--pairs", type=int, default=3, help="old/new run pairs with --old")
     args = parser.parse_args()
+    if args.old:
+        compare(args)
+        return
 
     plain = build_scene(PAPER_JOINTS)  # the paper's scene, no trial sensors, no obstacle slots
     trial_model = arm_for(np.asarray(PAPER_JOINTS, dtype=float), 0.05, 0).model
@@ -172,6 +187,61 @@ def report(
     print(f"ratio: trial RTF / bare RTF (paper scene) = {bc / cpu:.2f} CPU, {bw / wall:.2f} "
           f"wall; control loop alone {bc / clock.cpu[loop]:.2f}; without solve + plan "
           f"{bc / (cpu - clock.cpu['_schedule']):.2f}")  # fmt: skip
+
+
+ROOT = Path(__file__).resolve().parents[1]
+_MEASURES = {
+    "trial / bare RTF": r"bare RTF \(paper scene\) = ([0-9.]+) CPU",
+    "control loop alone": r"control loop alone ([0-9.]+)",
+    "without solve + plan": r"without solve \+ plan ([0-9.]+)",
+    "CPU per trial [ms]": r"CPU time per trial: ([0-9.]+) ms",
+    "solve + plan [ms]": r"solve \+ plan ([0-9.]+) ms",
+    "bare mj_step [us/step]": r"bare mj_step \(plain\): ([0-9.]+) us/step",
+}
+
+
+def compare(args: argparse.Namespace) -> None:
+    """Alternate this checkout's benchmark with ``args.old``'s, one process per run."""
+    runs: dict[str, list[dict[str, float]]] = {"old": [], "new": []}
+    with tempfile.TemporaryDirectory(prefix="bench-trials-") as folder:
+        archive = subprocess.run(
+            ["git", "-C", str(ROOT), "archive", args.old], capture_output=True, check=True
+        ).stdout
+        subprocess.run(["tar", "-x", "-C", folder], input=archive, check=True)
+        trees = {"old": Path(folder), "new": ROOT}
+        for k in range(args.pairs):
+            for name in ("old", "new") if k % 2 == 0 else ("new", "old"):
+                tree = trees[name]
+                command = [sys.executable, str(tree / "scripts" / "bench_trials.py")]
+                command += ["--solver", args.solver, "--motion", args.motion]
+                command += ["--repeats", str(args.repeats)]
+                env = {**os.environ, "PYTHONPATH": str(tree)}
+                out = subprocess.run(
+                    command, capture_output=True, text=True, env=env, cwd=tree, check=False
+                )
+                if out.returncode:
+                    sys.exit(f"bench_trials: the {name} tree's run failed:\n{out.stderr[-2000:]}")
+                runs[name].append(
+                    {key: float(m.group(1)) for key, rx in _MEASURES.items()
+                     if (m := re.search(rx, out.stdout))}  # fmt: skip
+                )
+                print(f"run {k + 1}/{args.pairs} {name}: " + ", ".join(
+                    f"{key} {value:g}" for key, value in runs[name][-1].items()
+                ), flush=True)  # fmt: skip
+    print(f"\nold = {args.old}, new = this checkout; {args.pairs} alternated pairs, ranges:")
+    print("| measure | old | new |\n|---|---|---|")
+    for key in _MEASURES:
+        cells = []
+        for name in ("old", "new"):
+            values = [run[key] for run in runs[name] if key in run]
+            cells.append(f"{min(values):g}-{max(values):g}" if values else "-")
+        print(f"| {key} | {cells[0]} | {cells[1]} |")
+    key = "CPU per trial [ms]"
+    pairs = zip(runs["old"], runs["new"], strict=True)
+    ratios = sorted(a[key] / b[key] for a, b in pairs if key in a and key in b)
+    if ratios:
+        print(f"CPU per trial, old / new within each pair: {ratios[0]:.2f}-{ratios[-1]:.2f} "
+              f"(median {statistics.median(ratios):.2f})")  # fmt: skip
 
 
 if __name__ == "__main__":
