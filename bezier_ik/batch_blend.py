@@ -19,6 +19,7 @@ from .batch_conic import conic_point, conic_walk
 from .batch_frame import Rows, world
 from .batch_libm import exact
 from .batch_rows import py_max, py_min
+from .carry import last_step_rows
 from .frame import EPS
 
 __all__ = ["BlendRows", "blend_conic", "blend_pose", "blend_rows"]
@@ -72,6 +73,8 @@ class _Walked(NamedTuple):
     valid: np.ndarray
     slope: np.ndarray
     odd: np.ndarray
+    ts: list[np.ndarray]
+    slopes: list[np.ndarray]
 
 
 def _walk(rows: Rows, live: np.ndarray, m, lam, guesses, out: BlendRows) -> _Walked:
@@ -85,7 +88,7 @@ def _walk(rows: Rows, live: np.ndarray, m, lam, guesses, out: BlendRows) -> _Wal
         full[live] = part
     for full, part in zip(out.ts, walk.ts, strict=True):
         full[live] = part
-    return _Walked(walk.t_tip, walk.valid, walk.slope, walk.odd)
+    return _Walked(walk.t_tip, walk.valid, walk.slope, walk.odd, walk.ts, walk.slopes)
 
 
 def blend_rows(
@@ -98,6 +101,10 @@ def blend_rows(
     m = m_parabola - exact().pow(lam, 1.5) * (m_parabola - m_circle)
     guesses = [np.zeros(k) for _ in range(rows.n_links)]
     t_tip, valid = np.full(k, np.nan), np.zeros(k, dtype=bool)
+    # The last walk's mid-height, validity and slopes, as the scalar loop's ``last`` (a valid
+    # walk here is never cut short: such a row is odd).
+    walked, was_valid = np.zeros(k), np.zeros(k, dtype=bool)
+    before = [np.zeros(k) for _ in range(rows.n_links + 1)]
     live = np.arange(k)
     with np.errstate(divide="ignore", invalid="ignore"):
         while live.size:
@@ -111,17 +118,37 @@ def blend_rows(
             f = np.where(walk.t_tip == np.inf, 1.0, walk.t_tip - 1.0)
             found = (f == 0.0) & walk.valid
             ml, low, high = m[live], lo[live], hi[live]
+            gap = np.where(was_valid[live] & walk.valid, np.abs(ml - walked[live]), 0.0)
+            last = [b[live] for b in before]
+            walked[live], was_valid[live] = ml, walk.valid
+            for full, part in zip(before, walk.slopes, strict=True):
+                full[live] = part
             low, high = np.where(f > 0.0, ml, low), np.where(f > 0.0, high, ml)
             new = np.where(walk.valid & (walk.slope < 0.0), ml - f / walk.slope, np.nan)
-            new = np.where((low < new) & (new < high), new, 0.5 * (low + high))
-            small = (np.abs(new - ml) <= _TOL * ml) | (high - low <= _TOL * high)
+            newton = (low < new) & (new < high)
+            new = np.where(newton, new, 0.5 * (low + high))
+            step = np.abs(new - ml)
+            small = (step <= _TOL * ml) | (high - low <= _TOL * high)
             lo[live], hi[live] = low, high
             going = ~(found | small | walk.odd)
-            m[live[going]] = new[going]
+            carry = going & newton
+            if carry.any():
+                carry &= last_step_rows(step, new, gap, walk.slopes, last)
+                _carry(out, live, carry, walk, new - ml)
+                t_tip[live[carry]] = out.ts[-1][live[carry]]
+                going &= ~carry
+            m[live[going | carry]] = new[going | carry]
             live = live[going]
     out.m = m
     out.ok = ~out.odd & valid & (np.abs(t_tip - 1.0) <= 1e-12)
     return out
+
+
+def _carry(out: BlendRows, live: np.ndarray, carry: np.ndarray, walk: _Walked, dm) -> None:
+    """The walk's joints carried by ``dm`` along their slopes where ``carry`` (``carried``)."""
+    where, dm = live[carry], dm[carry]
+    for full, t, slope in zip(out.ts, walk.ts, walk.slopes, strict=True):
+        full[where] = t[carry] + slope[carry] * dm
 
 
 def blend_pose(rows: Rows, side: np.ndarray, blend: BlendRows) -> tuple[np.ndarray, np.ndarray]:

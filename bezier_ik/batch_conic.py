@@ -3,8 +3,7 @@
 Every per-row number of the scalar walk (the step polynomials, Newton on the distance in a
 bracket, the closed-form validity cubic, the walk's margin and the implicit derivative along
 the blend's family) is an array over the rows here, computed with the same operations in the
-same order (``math.hypot`` by :func:`bezier_ik.batch_libm.hypot`), so each row's walk is the
-scalar walk's bit for bit.
+same order, so each row's walk is the scalar walk's bit for bit.
 
 One branch is not vectorised: a step whose Newton finds no crossing, or one past a turn of the
 distance, is redone in the scalar walk by an exact search over the distance's monotone pieces.
@@ -20,7 +19,6 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .batch_libm import hypot
 from .batch_rows import Working, choose, py_max, py_min
 from .conic import conic_walk as scalar_conic_walk
 from .frame import EPS
@@ -44,6 +42,7 @@ class ConicWalk(NamedTuple):
         margin: The walk's margin.
         slope: ``d t_tip`` along the family parameter.
         odd: Rows whose walk needs the scalar walk's exact first-crossing search.
+        slopes: ``d t`` of every joint along the family, one array per joint.
     """
 
     t_tip: np.ndarray
@@ -52,6 +51,7 @@ class ConicWalk(NamedTuple):
     margin: np.ndarray
     slope: np.ndarray
     odd: np.ndarray
+    slopes: list[np.ndarray]
 
 
 def _coefficients(qx, qy, w, dist) -> tuple[np.ndarray, ...]:
@@ -120,7 +120,10 @@ def _newton(s, t, wt, fx0, fy0, ex, ey, hx, hy, w2, g2x, g2y, d) -> np.ndarray:
             fx += v["fx0"]
             np.multiply(v["ey"], s, out=fy)
             fy += v["fy0"]
-            fn = hypot(fx, fy)
+            np.multiply(fx, fx, out=g)  # fn = sqrt(fx fx + fy fy), as the scalar walk
+            np.multiply(fy, fy, out=tmp)
+            g += tmp
+            fn = np.sqrt(g)
             np.multiply(s, fn, out=g)  # g = s fn / (wu wt) - d
             np.multiply(wu, v["wt"], out=tmp)
             g /= tmp
@@ -231,6 +234,7 @@ def conic_walk(
     t, ts = np.zeros(k), [np.zeros(k)]
     margin, odd = np.ones(k), np.zeros(k, dtype=bool)
     slope_t = np.zeros(k)
+    slopes = [slope_t]
     point = (np.zeros(k), np.zeros(k), n1x, n1y, np.zeros(k), np.zeros(k))
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         for i, d in enumerate(lengths):
@@ -254,9 +258,10 @@ def conic_walk(
             guesses[i] = s
             margin = py_min(margin, low)
             slope_t, point = _step_derivative(t + s, slope_t, point, coef, dq)
+            slopes.append(slope_t)
             t = t + s
             ts.append(t)
-    return ConicWalk(t, ~odd, ts, margin, slope_t, odd)
+    return ConicWalk(t, ~odd, ts, margin, slope_t, odd, slopes)
 
 
 def _conic_walk_rows(qx, qy, w, dist, lengths, guesses, dq) -> ConicWalk:
@@ -272,6 +277,7 @@ def _conic_walk_rows(qx, qy, w, dist, lengths, guesses, dq) -> ConicWalk:
     t_tip, margin, slope = np.empty(k), np.empty(k), np.empty(k)
     valid, odd = np.zeros(k, dtype=bool), np.zeros(k, dtype=bool)
     ts, steps = np.zeros((links + 1, k)), np.zeros((links, k))
+    joint_slopes = np.zeros((links + 1, k))
     rows = zip(qx.tolist(), qy.tolist(), w.tolist(), dist.tolist(), strict=True)
     for r, (x, y, weight, d) in enumerate(rows):
         row = [g[r] for g in starts]
@@ -280,9 +286,9 @@ def _conic_walk_rows(qx, qy, w, dist, lengths, guesses, dq) -> ConicWalk:
         t_tip[r], valid[r], margin[r], slope[r] = walk.t_tip, walk.valid, walk.margin, walk.slope
         odd[r] = len(walk.ts) != links + 1
         if not odd[r]:
-            ts[:, r], steps[:, r] = walk.ts, row
+            ts[:, r], steps[:, r], joint_slopes[:, r] = walk.ts, row, walk.slopes
     guesses[:] = list(steps)
-    return ConicWalk(t_tip, valid & ~odd, list(ts), margin, slope, odd)
+    return ConicWalk(t_tip, valid & ~odd, list(ts), margin, slope, odd, list(joint_slopes))
 
 
 def _rows(d: Any, k: int) -> np.ndarray:

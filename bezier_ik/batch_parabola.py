@@ -134,17 +134,24 @@ def _chord_newton(s: np.ndarray, vv: np.ndarray, vb: np.ndarray, bb: np.ndarray,
 
 
 def chord_walk(
-    px: np.ndarray, py: np.ndarray, tx: np.ndarray, lengths: Sequence[Any], guesses: list[Any]
+    px: np.ndarray,
+    py: np.ndarray,
+    tx: np.ndarray,
+    lengths: Sequence[Any],
+    guesses: list[Any],
+    taus: list[np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[np.ndarray]]:
     """:func:`bezier_ik.parabola.chord_walk` over rows; ``guesses`` (per link) is updated.
 
     ``guesses[i]`` is an array of the previous walk's steps, or 0.0 for a first walk.
+    ``taus``, if given, gets each joint's ``d t / d py`` appended (one array per joint), as
+    the scalar walk's.
 
     Returns:
         ``(t_tip, dt_tip/dpy, valid, ts)``, each per row (``ts``: one array per joint).
     """
     if len(px) <= _WALK_TAIL:
-        return _chord_walk_rows(px, py, tx, lengths, guesses)
+        return _chord_walk_rows(px, py, tx, lengths, guesses, taus)
     bx, by = tx - 2.0 * px, -2.0 * py
     bb = bx * bx + by * by
     bb4, bb8, bends = 4.0 * bb, 8.0 * bb, bb > 0.0
@@ -153,6 +160,8 @@ def chord_walk(
     tau = np.zeros(k)
     valid = np.ones(k, dtype=bool)
     ts = [t]
+    if taus is not None:
+        taus.append(tau)
     tmp = np.empty(k)
     before = 2.0 * t * (1.0 - t)  # 2 t (1 - t) at the joint, carried from the link before
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -222,23 +231,34 @@ def chord_walk(
             tau = tau + f_t  # tau + -(f_t tau + f_h) / f_s
             t = t2
             ts.append(t)
+            if taus is not None:
+                taus.append(tau)
     return t, tau, valid, ts
 
 
 def _chord_walk_rows(
-    px: np.ndarray, py: np.ndarray, tx: np.ndarray, lengths: Sequence[Any], guesses: list[Any]
+    px: np.ndarray,
+    py: np.ndarray,
+    tx: np.ndarray,
+    lengths: Sequence[Any],
+    guesses: list[Any],
+    taus: list[np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[np.ndarray]]:
     """:func:`chord_walk` for a few rows: the scalar walk itself, row by row (the same bits)."""
     k, links = len(px), len(lengths)
     per_link = [np.broadcast_to(d, (k,)).tolist() for d in lengths]
     starts = [np.broadcast_to(g, (k,)).tolist() for g in guesses]
     t_tip, tau, valid = np.empty(k), np.empty(k), np.empty(k, dtype=bool)
-    ts, steps = np.empty((links + 1, k)), np.empty((links, k))
+    ts, steps, slopes = np.empty((links + 1, k)), np.empty((links, k)), np.empty((links + 1, k))
     for r, (x, y, d) in enumerate(zip(px.tolist(), py.tolist(), tx.tolist(), strict=True)):
-        row = [g[r] for g in starts]
-        t_tip[r], tau[r], valid[r], walk = scalar_chord_walk(x, y, d, [c[r] for c in per_link], row)
-        ts[:, r], steps[:, r] = walk, row
+        row, row_taus = [g[r] for g in starts], []
+        t_tip[r], tau[r], valid[r], walk = scalar_chord_walk(
+            x, y, d, [c[r] for c in per_link], row, taus=row_taus
+        )
+        ts[:, r], steps[:, r], slopes[:, r] = walk, row, row_taus
     guesses[:] = list(steps)
+    if taus is not None:
+        taus.extend(slopes)
     return t_tip, tau, valid, list(ts)
 
 

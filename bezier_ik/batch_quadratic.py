@@ -20,6 +20,7 @@ from .batch_frame import Rows
 from .batch_parabola import chord_walk, first_crossing_walk, height_for_length, parabola_margin
 from .batch_rows import Working, py_max, py_min
 from .blend import TALL_FULL
+from .carry import last_step_rows
 from .frame import EPS
 from .quadratic import _DETOURS
 
@@ -67,7 +68,9 @@ class _Search:
         self.w = Working(np.arange(k), h=h.copy(), lo=lo.copy(), hi=np.full(k, np.inf),
                          cap=cap.copy(), px=0.5 * rows.dist, dist=rows.dist.copy(),
                          detours=np.full(k, _DETOURS), count=np.zeros(k, dtype=np.int64),
-                         guesses=[0.0] * rows.n_links, lengths=list(rows.lengths))  # fmt: skip
+                         guesses=[0.0] * rows.n_links, lengths=list(rows.lengths),
+                         taus=[0.0] * (rows.n_links + 1), valid=np.zeros(k, dtype=bool),
+                         walked=np.zeros(k))  # fmt: skip
         self.stopped = np.zeros(k, dtype=bool)
 
     def stop(self, mask: np.ndarray, converged: Any) -> None:
@@ -98,7 +101,23 @@ class _Search:
         """The walk at each row's ``h`` (and the first-crossing walk where it is invalid)."""
         w = self.w
         v = w.values
-        t_tip, df, ok, walk_ts = chord_walk(v["px"], v["h"], v["dist"], v["lengths"], v["guesses"])
+        valid = v["valid"]
+        if valid.any():  # the last walk valid: its steps moved to h along their slopes
+            dh = v["h"] - v["walked"]
+            taus = v["taus"]
+            v["guesses"] = [
+                np.where(valid, g + (b - a) * dh, g)
+                for g, a, b in zip(v["guesses"], taus, taus[1:], strict=False)
+            ]
+        taus: list[np.ndarray] = []
+        t_tip, df, ok, walk_ts = chord_walk(
+            v["px"], v["h"], v["dist"], v["lengths"], v["guesses"], taus
+        )
+        # The walk before: its slopes are read only where it and this one are valid (``gap``
+        # nonzero), and then they are the scalar's ``before``.
+        v["gap"] = np.where(v["valid"] & ok, np.abs(v["h"] - v["walked"]), 0.0)
+        v["before"], v["taus"], self.walk_ts = v["taus"], taus, walk_ts
+        v["valid"], v["walked"] = ok, v["h"]
         v["count"] = v["count"] + 1
         for j, t in enumerate(walk_ts):
             self.ts[j][w.index[ok]] = t[ok]
@@ -131,10 +150,36 @@ class _Search:
         bounded = hi < np.inf
         self.stop(outside & ~bounded & (h >= cap), False)  # still too short at the cap
         new = np.where(outside, np.where(bounded, 0.5 * (lo + hi), py_min(2.0 * h, cap)), new)
-        small = (np.abs(new - h) <= _TOL * np.abs(new)) | (bounded & (hi - lo <= _TOL * hi))
+        step = np.abs(new - h)
+        small = (step <= _TOL * np.abs(new)) | (bounded & (hi - lo <= _TOL * hi))
         # A collapsed bracket with a large residual is a jump, not a root.
         self.stop(small, ok & (np.abs(f) <= 1e-12))
+        self._last_step(~outside, step, new)
         self.w.set(h=new, lo=lo, hi=hi)
+
+    def _last_step(self, newton: np.ndarray, step: np.ndarray, new: np.ndarray) -> None:
+        """Stop the rows whose Newton step ends the search without a walk, at the new height.
+
+        :func:`bezier_ik.carry.last_step` over rows (the same floats): the last walk's joints
+        carried to ``new`` along their derivatives.
+        """
+        v = self.w.values
+        pick = np.flatnonzero(newton & ~self.stopped & (v["gap"] != 0.0))
+        if not pick.size:
+            return
+        step, new, h = step[pick], new[pick], v["h"][pick]
+        taus = [tau[pick] for tau in v["taus"]]
+        done = last_step_rows(step, new, v["gap"][pick], taus, [b[pick] for b in v["before"]])
+        pick, dh = pick[done], (new - h)[done]
+        if not pick.size:
+            return
+        where = self.w.index[pick]
+        self.height[where] = new[done]
+        self.converged[where] = True
+        self.count[where] = v["count"][pick]
+        for j, (t, tau) in enumerate(zip(self.walk_ts, taus, strict=True)):
+            self.ts[j][where] = t[pick] + tau[done] * dh
+        self.stopped[pick] = True
 
 
 def quadratic_rows(rows: Rows, max_iter: int) -> Quadratic:

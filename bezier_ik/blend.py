@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 
+from .carry import carried, last_step
 from .conic import conic_point, conic_walk
 from .frame import EPS as _EPS
 from .frame import Candidate, frame
@@ -108,7 +109,9 @@ def blend_candidate(
     (``lam = 0``) to the circle's (``lam = 1``): Newton starts in between, at the fraction
     ``lam^1.5`` of the way, and is kept inside the two (bisection when a step leaves them or a
     walk is invalid). A sign change at an invalid walk is a jump of the first crossings, not a
-    root: the candidate is then not converged.
+    root: the candidate is then not converged. Where Newton's last step lands within rounding
+    (:func:`bezier_ik.carry.last_step`), the last walk's joints are carried to it instead of
+    walked again (``info["margin"]`` is that walk's).
 
     Args:
         problem: The problem.
@@ -127,11 +130,15 @@ def blend_candidate(
     m = m_parabola - lam**1.5 * (m_parabola - m_circle)
     walk = None
     count = 0
+    last = None  # the last walk's mid-height and slopes, where it was valid
     while count < max_iter:
         count += 1
         qx, qy, w = blend_conic(m, dist, lam)
         walk = conic_walk(qx, qy, w, dist, lengths, guesses, blend_conic_slope(m, dist, lam))
         f = 1.0 if walk.t_tip == math.inf else walk.t_tip - 1.0
+        measured = walk.valid and walk.t_tip != math.inf  # (a walk cut short has no slopes)
+        gap, before = (abs(m - last[0]), last[1]) if last and measured else (0.0, [])
+        last = (m, walk.slopes) if measured else None
         if f == 0.0 and walk.valid:
             break
         if f > 0.0:
@@ -139,9 +146,15 @@ def blend_candidate(
         else:
             hi = m
         new = m - f / walk.slope if walk.valid and walk.slope < 0.0 else math.nan
-        if not lo < new < hi:
+        newton = lo < new < hi
+        if not newton:
             new = 0.5 * (lo + hi)
-        if abs(new - m) <= 4.0 * _EPS * m or hi - lo <= 4.0 * _EPS * hi:
+        step = abs(new - m)
+        if step <= 4.0 * _EPS * m or hi - lo <= 4.0 * _EPS * hi:
+            break
+        if newton and last_step(step, new, gap, walk.slopes, before):
+            ts = carried(walk.ts, walk.slopes, new - m)  # the walk at ``new``, within rounding
+            walk, m = walk._replace(t_tip=ts[-1], ts=ts), new
             break
         m = new
     if walk is None or not (walk.valid and abs(walk.t_tip - 1.0) <= 1e-12):

@@ -50,6 +50,7 @@ class Walk(NamedTuple):
         ts: Joint parameters, first 0.
         margin: The walk's margin (0 when invalid).
         slope: ``d t_tip`` along the family parameter given by ``dq`` (NaN without it).
+        slopes: ``d t`` of every joint along it, first 0 (empty without ``dq``).
     """
 
     t_tip: float
@@ -57,6 +58,7 @@ class Walk(NamedTuple):
     ts: list[float]
     margin: float
     slope: float
+    slopes: list[float]
 
 
 class _Step(NamedTuple):
@@ -187,7 +189,7 @@ def _gap(st: _Step, d: float, coef: tuple[float, ...]) -> _Gap:
         u = t + s
         wu = 1.0 - w2 * u * (1.0 - u)
         fx, fy = fx0 + ex * s, fy0 + ey * s
-        fn = math.hypot(fx, fy)
+        fn = math.sqrt(fx * fx + fy * fy)  # the walk's chord length, as the walk computes it
         gx, gy = fx0 + s * (hx + g2x * s), fy0 + s * (hy + g2y * s)
         return s * fn / (wu * wt) - d, (fx * gx + fy * gy) / (wu * wu * fn) if fn else 0.0
 
@@ -278,8 +280,9 @@ def conic_walk(
     n1x, n1y, n2x, n2y, w2, g2x, g2y = coef
     t, ts, valid, margin = 0.0, [0.0], True, 1.0
     slope_t = 0.0  # d t_i along the family
+    slopes = [slope_t] if dq is not None else []
     point = (0.0, 0.0, n1x, n1y, 0.0, 0.0)  # C, C' and dC along the family, at t_i
-    hypot = math.hypot
+    sqrt = math.sqrt
     for i, d in enumerate(lengths):
         # The step polynomials (see _Step), inlined: this is the hot loop.
         wt = 1.0 - w2 * t * (1.0 - t)
@@ -300,7 +303,7 @@ def conic_walk(
             u = t + s
             wu = 1.0 - w2 * u * (1.0 - u)
             fx, fy = fx0 + ex * s, fy0 + ey * s
-            fn = hypot(fx, fy)
+            fn = sqrt(fx * fx + fy * fy)  # not hypot: no overflow here, and half the cost in numpy
             g = s * fn / (wu * wt) - d
             if g < 0.0:
                 lo = s
@@ -327,7 +330,7 @@ def conic_walk(
             st = _Step(t, wt, (fx0, fy0), (ex, ey), (hx, hy), p)
             s = _first_crossing(_gap(st, d, coef), p)
             if s is None:
-                return Walk(math.inf, valid, ts, margin, math.nan)  # d is never reached
+                return Walk(math.inf, valid, ts, margin, math.nan, [])  # d is never reached
             low = _cubic_min(p, s) / p[0]
             if low <= 0.0:
                 valid, low = False, 0.0
@@ -336,9 +339,10 @@ def conic_walk(
         margin = min(margin, low)
         if dq is not None:
             slope_t, point = _step_derivative(t + s, slope_t, point, coef, dq)
+            slopes.append(slope_t)
         t += s
         ts.append(t)
-    return Walk(t, valid, ts, margin, slope_t if dq is not None else math.nan)
+    return Walk(t, valid, ts, margin, slope_t if dq is not None else math.nan, slopes)
 
 
 def _step_derivative(

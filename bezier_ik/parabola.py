@@ -102,6 +102,7 @@ def chord_walk(
     stop_invalid: bool = False,
     first: int = 0,
     start: float = 0.0,
+    taus: list[float] | None = None,
 ) -> tuple[float, float, bool, list[float]]:
     """Walk the chain along the local-frame parabola P0=(0,0), P1=(px,py), P2=(tx,0).
 
@@ -120,6 +121,8 @@ def chord_walk(
             steps as the next walk's guesses.
         first: The link to start from (with ``start``: the rest of an earlier walk).
         start: The curve parameter of joint ``first``.
+        taus: If given, each placed joint's ``d t / d py`` is appended to it (``start``'s, 0,
+            first), the derivatives that carry the joints to a nearby height.
 
     Returns:
         ``(t_tip, dt_tip/dpy, valid, ts)``: the tip's curve parameter, its derivative with
@@ -134,6 +137,8 @@ def chord_walk(
     tau = 0.0  # dt/dpy
     valid = True
     ts = [start]
+    if taus is not None:
+        taus.append(tau)
     for i in range(first, len(lengths)):
         d = lengths[i]
         # Tangent C'(t) = 2 P1 + 2 t B.
@@ -168,6 +173,8 @@ def chord_walk(
         tau += -(f_t * tau + f_h) / f_s
         t = t2
         ts.append(t)
+        if taus is not None:
+            taus.append(tau)
         if stop_invalid and not valid:
             break
     return t, tau, valid, ts

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from .carry import carried, last_step, predicted
 from .frame import EPS as _EPS
 from .frame import Candidate, Frame, control_polygon, frame
 from .parabola import (
@@ -44,6 +45,11 @@ class _Walks:
         self.count = 0
         self.height: float | None = None  # the last valid walk: its height and joint parameters
         self.ts: list[float] = []
+        self.taus: list[float] = []  # the last valid walk's d t / d h at each joint
+        self.valid = False  # whether the last walk was valid
+        # The walk before the last valid one, where that was valid too: the gap in height
+        # between them (0 where it was not) and its slopes, which measure the joints' t''.
+        self.gap, self.before = 0.0, []
         # An invalid walk stops at its first invalid crossing (its residual is not used); the
         # rest of its steps, the next walk's guesses, are placed only if a next walk comes.
         self.unfinished: tuple[float, list[float]] | None = None
@@ -53,14 +59,24 @@ class _Walks:
         self.count += 1
         if self.unfinished is not None:
             self._finish()
+        elif self.valid:  # the last walk was valid: its steps moved to h along their slopes
+            self.guesses = predicted(self.guesses, self.taus, h - self.height)
+        taus: list[float] = []
         t_tip, dt, ok, ts = chord_walk(
-            self.px, h, self.dist, self.lengths, self.guesses, stop_invalid=True
+            self.px, h, self.dist, self.lengths, self.guesses, stop_invalid=True, taus=taus
         )
         if ok:
-            self.height, self.ts = h, ts
+            self.gap = abs(h - self.height) if self.valid else 0.0
+            self.height, self.ts, self.before, self.taus = h, ts, self.taus, taus
         else:
             self.unfinished = h, ts
+        self.valid = ok
         return t_tip - 1.0, dt, ok
+
+    def carry(self, h: float) -> None:
+        """Move the last valid walk's joints to the height ``h`` along their derivatives."""
+        self.ts = carried(self.ts, self.taus, h - self.height)
+        self.height = h
 
     def steps(self) -> list[float]:
         """Every link's step of the last walk (the guesses a next walk would start from)."""
@@ -138,16 +154,21 @@ def _solve_height(
         else:
             hi = h
         new = h - f / df if df < 0.0 else math.nan
-        if not lo < new < min(hi, cap):
+        newton = lo < new < min(hi, cap)  # only after a valid walk: df is NaN after others
+        if not newton:
             if hi < math.inf:
                 new = 0.5 * (lo + hi)
             elif h >= cap:
                 return h, False  # still too short at the cap
             else:
                 new = min(2.0 * h, cap)
-        if abs(new - h) <= 4.0 * _EPS * abs(new) or (hi < math.inf and hi - lo <= 4.0 * _EPS * hi):
+        step = abs(new - h)
+        if step <= 4.0 * _EPS * abs(new) or (hi < math.inf and hi - lo <= 4.0 * _EPS * hi):
             # A collapsed bracket with a large residual is a jump, not a root.
             return h, ok and abs(f) <= 1e-12
+        if newton and last_step(step, new, walks.gap, walks.taus, walks.before):
+            walks.carry(new)
+            return new, True
         h = new
     return h, False
 

@@ -1,0 +1,83 @@
+"""Ending a curve family's Newton search on its last step, without the walk that confirms it.
+
+The parabola's and the blend's searches (:mod:`bezier_ik.quadratic`, :mod:`bezier_ik.blend`)
+find one number, P1's height or the conic's mid-height, by Newton's method on the tip's curve
+parameter, each evaluation a walk of the chain along the curve. Newton stops once its next step
+is below rounding, so its last walk, at a height already within rounding of the root, only
+confirms it. Every walk also gives each joint's derivative ``d t / d h`` (implicit
+differentiation along the walk, which Newton needs for the tip anyway), and that is enough to
+carry the last walk's joints to the new height: each joint's curve parameter is then off by
+about ``t'' step^2 / 2``. :func:`last_step` says where that is below rounding, measuring ``t''``
+from the last two walks (where both were valid); there the search ends one walk early.
+
+The scalar test and its array form (:func:`last_step_rows`, for :mod:`bezier_ik.batch_quadratic`
+and :mod:`bezier_ik.batch_blend`) compute the same floats in the same order, so a row of a
+batch ends where ``solve`` ends, on the same bits.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from .frame import EPS
+
+__all__ = ["LAST_STEP", "carried", "last_step", "last_step_rows", "predicted"]
+
+LAST_STEP = 1e-6
+"""Largest Newton step, relative to the new height, that may end a search without a walk: the
+joints' ``t''`` is measured over the step before, so it must be well ahead of this one."""
+
+
+def last_step(
+    step: float, h: float, gap: float, slopes: Sequence[float], before: Sequence[float]
+) -> bool:
+    """Whether Newton's ``step`` to ``h`` carries the joints to within rounding of their walk's.
+
+    Args:
+        step: This Newton step's size, ``|h - h_walk|`` (above the search's own stopping size).
+        h: The height Newton steps to.
+        gap: The height between the last walk and the one before it, where both were valid;
+            0 where the one before was not (nothing measured: no shortcut).
+        slopes: Each joint's ``d t / d h`` from the last walk (the tip's included).
+        before: The same from the walk before it.
+
+    ``|slopes - before| / gap`` measures ``t''``; the error left, ``t'' step^2 / 2``, must be at
+    most ``EPS / 2``. The tip is a joint, so the height's own error
+    (``t_tip'' step^2 / (2 |t_tip'|)``) is bounded with it.
+    """
+    if gap == 0.0 or step > LAST_STEP * abs(h):
+        return False
+    bound = EPS * gap / (step * step)
+    return all(abs(a - b) <= bound for a, b in zip(slopes, before, strict=True))
+
+
+def last_step_rows(
+    step: np.ndarray,
+    h: np.ndarray,
+    gap: np.ndarray,
+    slopes: Sequence[np.ndarray],
+    before: Sequence[np.ndarray],
+) -> np.ndarray:
+    """:func:`last_step` over rows (arrays (k,); the same floats): a mask."""
+    done = (gap != 0.0) & (step <= LAST_STEP * np.abs(h))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        bound = EPS * gap / (step * step)
+    for a, b in zip(slopes, before, strict=True):
+        done &= np.abs(a - b) <= bound
+    return done
+
+
+def carried(ts: Sequence[float], slopes: Sequence[float], dh: float) -> list[float]:
+    """The joints' curve parameters ``ts`` carried by ``dh`` along their ``slopes``."""
+    return [t + s * dh for t, s in zip(ts, slopes, strict=True)]
+
+
+def predicted(steps: Sequence[float], slopes: Sequence[float], dh: float) -> list[float]:
+    """A walk's ``steps`` moved by ``dh`` along their slopes: the next walk's Newton starts.
+
+    A step is the difference of two joints' parameters, so its slope is the difference of
+    theirs; the start is then off by about ``step''  dh^2 / 2`` instead of ``step' dh``.
+    """
+    return [s + (b - a) * dh for s, a, b in zip(steps, slopes, slopes[1:], strict=False)]
