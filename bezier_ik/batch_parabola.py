@@ -236,14 +236,7 @@ def chord_walk(
     return t, tau, valid, ts
 
 
-def _chord_walk_rows(
-    px: np.ndarray,
-    py: np.ndarray,
-    tx: np.ndarray,
-    lengths: Sequence[Any],
-    guesses: list[Any],
-    taus: list[np.ndarray] | None = None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[np.ndarray]]:
+def _chord_walk_rows(px, py, tx, lengths, guesses, taus) -> tuple[np.ndarray, ...]:
     """:func:`chord_walk` for a few rows: the scalar walk itself, row by row (the same bits)."""
     k, links = len(px), len(lengths)
     per_link = [np.broadcast_to(d, (k,)).tolist() for d in lengths]
