@@ -4,7 +4,9 @@
 default pose (P1 centred, heights up to ``3 D``, stepping over up to four invalid walks), row
 by row in numpy: the start height, every Newton or bisection step, every walk (valid or not,
 then the first-crossing walk that tells the side of the root) and every stopping rule are the
-scalar function's, so each row ends at the same height after the same residual evaluations.
+scalar function's, so each row ends at the same height after the same residual evaluations;
+so are each walk's start (the last valid walk's steps moved along their slopes) and the last
+Newton step carried instead of walked (:mod:`bezier_ik.carry`).
 Rows leave the working set as they stop; a row whose chain is at least as long as the
 parabola at the cap is refused before any walk, as there.
 """

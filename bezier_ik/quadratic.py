@@ -4,6 +4,9 @@ Joints are placed by walking the chain along the parabola (:mod:`bezier_ik.parab
 the first crossing of the curve with a circle of link-length radius; P1's height is found by
 safeguarded Newton on the tip's curve parameter, its derivative coming out of the same walk.
 See :mod:`bezier_ik.bezier` for why the walk's validity test keeps the residual continuous.
+Each walk after a valid one starts from that walk's steps moved along their slopes, and a
+search whose last Newton step lands within rounding carries the last walk's joints there
+instead of walking again (:mod:`bezier_ik.carry`).
 """
 
 from __future__ import annotations
