@@ -108,7 +108,7 @@ class _Search:
             dh = v["h"] - v["walked"]
             taus = v["taus"]
             v["guesses"] = [
-                np.where(valid, g + (b - a) * dh, g)
+                _moved(valid, g, g + (b - a) * dh)
                 for g, a, b in zip(v["guesses"], taus, taus[1:], strict=False)
             ]
         taus: list[np.ndarray] = []
@@ -182,6 +182,13 @@ class _Search:
         for j, (t, tau) in enumerate(zip(self.walk_ts, taus, strict=True)):
             self.ts[j][where] = t[pick] + tau[done] * dh
         self.stopped[pick] = True
+
+
+def _moved(valid: np.ndarray, steps: Any, moved: np.ndarray) -> np.ndarray:
+    """:func:`bezier_ik.carry.predicted` where ``valid`` (a start not positive and finite: 0)."""
+    with np.errstate(invalid="ignore"):
+        moved = np.where((moved > 0.0) & (moved < np.inf), moved, 0.0)
+    return np.where(valid, moved, steps)
 
 
 def quadratic_rows(rows: Rows, max_iter: int) -> Quadratic:

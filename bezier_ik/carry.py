@@ -17,17 +17,22 @@ batch ends where ``solve`` ends, on the same bits.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
 
 from .frame import EPS
 
-__all__ = ["LAST_STEP", "carried", "last_step", "last_step_rows", "predicted"]
+__all__ = ["LAST_MOVE", "LAST_STEP", "carried", "last_step", "last_step_rows", "predicted"]
 
 LAST_STEP = 1e-6
 """Largest Newton step, relative to the new height, that may end a search without a walk: the
 joints' ``t''`` is measured over the step before, so it must be well ahead of this one."""
+
+LAST_MOVE = 1e-5
+"""Largest move of a joint's curve parameter that a carry may make (a walk that is nearly
+degenerate can have huge slopes whose difference is still small)."""
 
 
 def last_step(
@@ -45,12 +50,13 @@ def last_step(
 
     ``|slopes - before| / gap`` measures ``t''``; the error left, ``t'' step^2 / 2``, must be at
     most ``EPS / 2``. The tip is a joint, so the height's own error
-    (``t_tip'' step^2 / (2 |t_tip'|)``) is bounded with it.
+    (``t_tip'' step^2 / (2 |t_tip'|)``) is bounded with it. No joint may move by more than
+    :data:`LAST_MOVE`.
     """
     if gap == 0.0 or step > LAST_STEP * abs(h):
         return False
-    bound = EPS * gap / (step * step)
-    return all(abs(a - b) <= bound for a, b in zip(slopes, before, strict=True))
+    bound, most = EPS * gap / (step * step), LAST_MOVE / step
+    return all(abs(a - b) <= bound and abs(a) <= most for a, b in zip(slopes, before, strict=True))
 
 
 def last_step_rows(
@@ -63,9 +69,10 @@ def last_step_rows(
     """:func:`last_step` over rows (arrays (k,); the same floats): a mask."""
     done = (gap != 0.0) & (step <= LAST_STEP * np.abs(h))
     with np.errstate(divide="ignore", invalid="ignore"):
-        bound = EPS * gap / (step * step)
+        bound, most = EPS * gap / (step * step), LAST_MOVE / step
     for a, b in zip(slopes, before, strict=True):
         done &= np.abs(a - b) <= bound
+        done &= np.abs(a) <= most
     return done
 
 
@@ -78,6 +85,8 @@ def predicted(steps: Sequence[float], slopes: Sequence[float], dh: float) -> lis
     """A walk's ``steps`` moved by ``dh`` along their slopes: the next walk's Newton starts.
 
     A step is the difference of two joints' parameters, so its slope is the difference of
-    theirs; the start is then off by about ``step''  dh^2 / 2`` instead of ``step' dh``.
+    theirs; the start is then off by about ``step''  dh^2 / 2`` instead of ``step' dh``. A
+    start that is not positive and finite is 0, a cold start (as a walk's first).
     """
-    return [s + (b - a) * dh for s, a, b in zip(steps, slopes, slopes[1:], strict=False)]
+    moved = (s + (b - a) * dh for s, a, b in zip(steps, slopes, slopes[1:], strict=False))
+    return [p if 0.0 < p < math.inf else 0.0 for p in moved]

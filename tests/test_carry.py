@@ -19,7 +19,7 @@ from bezier_ik import quadratic as quadratic_module
 from bezier_ik.arc import arc_candidate
 from bezier_ik.batch_conic import conic_walk as batch_conic_walk
 from bezier_ik.blend import blend_conic
-from bezier_ik.carry import LAST_STEP, carried, last_step, last_step_rows, predicted
+from bezier_ik.carry import LAST_MOVE, LAST_STEP, carried, last_step, last_step_rows, predicted
 from bezier_ik.conic import conic_point, conic_walk
 from bezier_ik.frame import EPS, frame
 from bezier_ik.parabola import chord_walk
@@ -209,3 +209,22 @@ def test_the_batch_blend_measures_curvature_only_between_two_consecutive_valid_w
     seen = dict(gaps)
     assert not np.any(seen[1]) and not np.any(seen[3])  # nothing, or an invalid walk, before
     assert np.all(seen[4] > 0.0)  # two valid walks in a row
+
+
+def test_a_carry_moves_no_joint_further_than_last_move_however_flat_its_slopes():
+    step, h, gap = 1e-9, 1.0, 1e-4
+    big = 2.0 * LAST_MOVE / step  # equal slopes (no curvature), but a move of 2 LAST_MOVE
+    assert not last_step(step, h, gap, [0.0, big], [0.0, big])
+    assert last_step(step, h, gap, [0.0, 0.5 * big], [0.0, 0.5 * big])
+    rows = last_step_rows(
+        np.full(2, step), np.full(2, h), np.full(2, gap),
+        [np.zeros(2), np.array([big, 0.5 * big])], [np.zeros(2), np.array([big, 0.5 * big])],
+    )  # fmt: skip
+    assert rows.tolist() == [False, True]
+
+
+def test_a_predicted_start_that_is_not_positive_and_finite_is_a_cold_start():
+    steps = [0.3, 0.3, 0.3]
+    slopes = [0.0, 1e308, -1e308, math.nan]  # overflow, a negative step, NaN
+    assert predicted(steps, slopes, 10.0) == [0.0, 0.0, 0.0]
+    assert predicted(steps, [0.0, 0.1, 0.2, 0.3], 0.01) == pytest.approx([0.301, 0.301, 0.301])
