@@ -22,7 +22,7 @@ from .batch_frame import Rows
 from .batch_parabola import chord_walk, first_crossing_walk, height_for_length, parabola_margin
 from .batch_rows import Working, py_max, py_min
 from .blend import TALL_FULL
-from .carry import last_step_rows
+from .carry import PREDICT_STEP, last_step_rows
 from .frame import EPS
 from .quadratic import _DETOURS
 
@@ -103,9 +103,9 @@ class _Search:
         """The walk at each row's ``h`` (and the first-crossing walk where it is invalid)."""
         w = self.w
         v = w.values
-        valid = v["valid"]
+        dh = v["h"] - v["walked"]
+        valid = v["valid"] & (np.abs(dh) <= PREDICT_STEP * np.abs(v["h"]))  # carry.predicts
         if valid.any():  # the last walk valid: its steps moved to h along their slopes
-            dh = v["h"] - v["walked"]
             taus = v["taus"]
             v["guesses"] = [
                 _moved(valid, g, g + (b - a) * dh)

@@ -24,7 +24,17 @@ import numpy as np
 
 from .frame import EPS
 
-__all__ = ["LAST_MOVE", "LAST_STEP", "carried", "last_step", "last_step_rows", "predicted"]
+__all__ = [
+    "LAST_GAP",
+    "LAST_MOVE",
+    "LAST_STEP",
+    "PREDICT_STEP",
+    "carried",
+    "last_step",
+    "last_step_rows",
+    "predicted",
+    "predicts",
+]
 
 LAST_STEP = 1e-6
 """Largest Newton step, relative to the new height, that may end a search without a walk: the
@@ -33,6 +43,15 @@ joints' ``t''`` is measured over the step before, so it must be well ahead of th
 LAST_MOVE = 1e-5
 """Largest move of a joint's curve parameter that a carry may make (a walk that is nearly
 degenerate can have huge slopes whose difference is still small)."""
+
+LAST_GAP = 1e-2
+"""Largest height between the last two walks, relative to the new height, over which their
+slopes measure ``t''`` (a secant over a bisection or a long first step is not local)."""
+
+PREDICT_STEP = 0.1
+"""Largest height change, relative to the new height, over which a walk's steps are moved
+along their slopes to start the next walk (:func:`predicts`); beyond it they start as they
+were (a doubling step or a bisection is no small change)."""
 
 
 def last_step(
@@ -48,15 +67,22 @@ def last_step(
         slopes: Each joint's ``d t / d h`` from the last walk (the tip's included).
         before: The same from the walk before it.
 
-    ``|slopes - before| / gap`` measures ``t''``; the error left, ``t'' step^2 / 2``, must be at
-    most ``EPS / 2``. The tip is a joint, so the height's own error
-    (``t_tip'' step^2 / (2 |t_tip'|)``) is bounded with it. No joint may move by more than
-    :data:`LAST_MOVE`.
+    ``|slopes - before| / gap`` measures ``t''``; the error left in each joint's curve
+    parameter, ``t'' step^2 / 2``, must be at most ``EPS / 2``, with ``gap`` at most
+    :data:`LAST_GAP` of the height (a local secant) and no joint moving by more than
+    :data:`LAST_MOVE`. The tip is a joint: its parameter lands within ``EPS / 2`` of 1, so the
+    pose is the walk at ``h`` to rounding, although ``h`` itself may be off the root by up to
+    ``EPS / (2 |t_tip'|)`` (more than the search's own stopping size where the tip moves
+    slowly with the height). The carried joints' validity is not checked again: the walk's
+    crossings were valid and none moves by more than :data:`LAST_MOVE`.
     """
-    if gap == 0.0 or step > LAST_STEP * abs(h):
+    if gap == 0.0 or step > LAST_STEP * abs(h) or gap > LAST_GAP * abs(h):
         return False
-    bound, most = EPS * gap / (step * step), LAST_MOVE / step
-    return all(abs(a - b) <= bound and abs(a) <= most for a, b in zip(slopes, before, strict=True))
+    square, wide = step * step, EPS * gap
+    return all(
+        abs(a - b) * square <= wide and abs(a) * step <= LAST_MOVE
+        for a, b in zip(slopes, before, strict=True)
+    )
 
 
 def last_step_rows(
@@ -67,18 +93,24 @@ def last_step_rows(
     before: Sequence[np.ndarray],
 ) -> np.ndarray:
     """:func:`last_step` over rows (arrays (k,); the same floats): a mask."""
-    done = (gap != 0.0) & (step <= LAST_STEP * np.abs(h))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        bound, most = EPS * gap / (step * step), LAST_MOVE / step
-    for a, b in zip(slopes, before, strict=True):
-        done &= np.abs(a - b) <= bound
-        done &= np.abs(a) <= most
+    size = np.abs(h)
+    done = (gap != 0.0) & (step <= LAST_STEP * size) & (gap <= LAST_GAP * size)
+    square, wide = step * step, EPS * gap
+    with np.errstate(invalid="ignore", over="ignore"):
+        for a, b in zip(slopes, before, strict=True):
+            done &= np.abs(a - b) * square <= wide
+            done &= np.abs(a) * step <= LAST_MOVE
     return done
 
 
 def carried(ts: Sequence[float], slopes: Sequence[float], dh: float) -> list[float]:
     """The joints' curve parameters ``ts`` carried by ``dh`` along their ``slopes``."""
     return [t + s * dh for t, s in zip(ts, slopes, strict=True)]
+
+
+def predicts(dh: float, h: float) -> bool:
+    """Whether a walk's steps are moved by ``dh`` to start the walk at ``h`` (:func:`predicted`)."""
+    return abs(dh) <= PREDICT_STEP * abs(h)
 
 
 def predicted(steps: Sequence[float], slopes: Sequence[float], dh: float) -> list[float]:

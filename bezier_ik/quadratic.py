@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .carry import carried, last_step, predicted
+from .carry import carried, last_step, predicted, predicts
 from .frame import EPS as _EPS
 from .frame import Candidate, Frame, control_polygon, frame
 from .parabola import (
@@ -62,7 +62,7 @@ class _Walks:
         self.count += 1
         if self.unfinished is not None:
             self._finish()
-        elif self.valid:  # the last walk was valid: its steps moved to h along their slopes
+        elif self.valid and predicts(h - self.height, h):  # moved to h along their slopes
             self.guesses = predicted(self.guesses, self.taus, h - self.height)
         taus: list[float] = []
         t_tip, dt, ok, ts = chord_walk(

@@ -19,7 +19,16 @@ from bezier_ik import quadratic as quadratic_module
 from bezier_ik.arc import arc_candidate
 from bezier_ik.batch_conic import conic_walk as batch_conic_walk
 from bezier_ik.blend import blend_conic
-from bezier_ik.carry import LAST_MOVE, LAST_STEP, carried, last_step, last_step_rows, predicted
+from bezier_ik.carry import (
+    LAST_GAP,
+    LAST_MOVE,
+    LAST_STEP,
+    PREDICT_STEP,
+    carried,
+    last_step,
+    last_step_rows,
+    predicted,
+)
 from bezier_ik.conic import conic_point, conic_walk
 from bezier_ik.frame import EPS, frame
 from bezier_ik.parabola import chord_walk
@@ -68,11 +77,22 @@ def test_every_parabola_and_blend_pose_is_where_a_fresh_walk_at_its_final_height
     assert seen["quadratic"] > 1500 and seen["blend"] > 150  # both families are exercised
 
 
-def test_most_paper_arm_parabola_searches_end_on_newtons_last_step_without_a_confirming_walk():
+def test_most_paper_arm_parabola_searches_end_on_newtons_last_step_without_a_confirming_walk(
+    monkeypatch,
+):
+    carries = []
+    carry = _Walks.carry
+
+    def counted(self, h):
+        carries.append(h)
+        carry(self, h)
+
+    monkeypatch.setattr(_Walks, "carry", counted)
     iterations = [
         r.iterations for r in (solve(PAPER_JOINTS, t) for t in _targets(1, 600))
         if r.curve == "quadratic"
     ]  # fmt: skip
+    assert len(carries) >= 0.8 * len(iterations)
     # Three walks: the start, Newton's first step, and the walk its last step is carried from
     # (four walks where each search ended on a confirming walk).
     assert np.mean(np.array(iterations) <= 3) >= 0.8, np.bincount(iterations)
@@ -88,8 +108,11 @@ def test_last_step_takes_the_shortcut_only_where_the_measured_curvature_leaves_r
     # No Newton step before to measure it: no shortcut, however flat the joints.
     assert not last_step(step, h, 0.0, [0.0, 1.0], [0.0, 1.0])
     # A step too large for the measure to hold: no shortcut.
-    assert last_step(0.9 * LAST_STEP * h, h, 1.0, [0.0, 1.0], [0.0, 1.0])
-    assert not last_step(1.1 * LAST_STEP * h, h, 1.0, [0.0, 1.0], [0.0, 1.0])
+    assert last_step(0.9 * LAST_STEP * h, h, 1e-3, [0.0, 1.0], [0.0, 1.0])
+    assert not last_step(1.1 * LAST_STEP * h, h, 1e-3, [0.0, 1.0], [0.0, 1.0])
+    # Slopes measured over too long a step (a secant, not t''): no shortcut.
+    assert last_step(step, h, 0.9 * LAST_GAP * h, [0.0, 1.0], [0.0, 1.0])
+    assert not last_step(step, h, 1.1 * LAST_GAP * h, [0.0, 1.0], [0.0, 1.0])
 
 
 def test_last_step_rows_is_last_step_row_by_row():
@@ -144,6 +167,11 @@ def test_each_walk_after_a_valid_one_starts_from_its_steps_moved_along_their_slo
     walks(1.31)
     assert starts[1] == pytest.approx(predicted(steps, taus, 1.31 - 1.3), abs=0.0)
     assert starts[1] != steps
+    # A large change of height (a doubling or a bisection): the steps start as they were.
+    steps = list(walks.guesses)
+    far = 1.31 * (1.0 + 1.5 * PREDICT_STEP)
+    walks(far)
+    assert starts[2] == steps
 
 
 def test_the_curvature_is_measured_only_between_two_consecutive_valid_walks():
