@@ -119,10 +119,6 @@ def blend_rows(
             found = (f == 0.0) & walk.valid
             ml, low, high = m[live], lo[live], hi[live]
             gap = np.where(was_valid[live] & walk.valid, np.abs(ml - walked[live]), 0.0)
-            last = [b[live] for b in before]
-            walked[live], was_valid[live] = ml, walk.valid
-            for full, part in zip(before, walk.slopes, strict=True):
-                full[live] = part
             low, high = np.where(f > 0.0, ml, low), np.where(f > 0.0, high, ml)
             new = np.where(walk.valid & (walk.slope < 0.0), ml - f / walk.slope, np.nan)
             newton = (low < new) & (new < high)
@@ -133,10 +129,14 @@ def blend_rows(
             going = ~(found | small | walk.odd)
             carry = going & newton
             if carry.any():
+                last = [b[live] for b in before]
                 carry &= last_step_rows(step, new, gap, walk.slopes, last)
                 _carry(out, live, carry, walk, new - ml)
                 t_tip[live[carry]] = out.ts[-1][live[carry]]
                 going &= ~carry
+            walked[live], was_valid[live] = ml, walk.valid
+            for full, part in zip(before, walk.slopes, strict=True):
+                full[live] = part
             m[live[going | carry]] = new[going | carry]
             live = live[going]
     out.m = m

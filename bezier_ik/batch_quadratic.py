@@ -22,7 +22,7 @@ from .batch_frame import Rows
 from .batch_parabola import chord_walk, first_crossing_walk, height_for_length, parabola_margin
 from .batch_rows import Working, py_max, py_min
 from .blend import TALL_FULL
-from .carry import PREDICT_STEP, last_step_rows
+from .carry import last_step_rows, predicted_rows
 from .frame import EPS
 from .quadratic import _DETOURS
 
@@ -103,21 +103,15 @@ class _Search:
         """The walk at each row's ``h`` (and the first-crossing walk where it is invalid)."""
         w = self.w
         v = w.values
-        dh = v["h"] - v["walked"]
-        valid = v["valid"] & (np.abs(dh) <= PREDICT_STEP * np.abs(v["h"]))  # carry.predicts
-        if valid.any():  # the last walk valid: its steps moved to h along their slopes
-            taus = v["taus"]
-            v["guesses"] = [
-                _moved(valid, g, g + (b - a) * dh)
-                for g, a, b in zip(v["guesses"], taus, taus[1:], strict=False)
-            ]
+        dh = v["h"] - v["walked"]  # from the last walk; its steps moved along their slopes
+        v["guesses"] = predicted_rows(v["guesses"], v["taus"], dh, v["h"], v["valid"])
         taus: list[np.ndarray] = []
         t_tip, df, ok, walk_ts = chord_walk(
             v["px"], v["h"], v["dist"], v["lengths"], v["guesses"], taus
         )
         # The walk before: its slopes are read only where it and this one are valid (``gap``
         # nonzero), and then they are the scalar's ``before``.
-        v["gap"] = np.where(v["valid"] & ok, np.abs(v["h"] - v["walked"]), 0.0)
+        v["gap"] = np.where(v["valid"] & ok, np.abs(dh), 0.0)
         v["before"], v["taus"], self.walk_ts = v["taus"], taus, walk_ts
         v["valid"], v["walked"] = ok, v["h"]
         v["count"] = v["count"] + 1
@@ -182,13 +176,6 @@ class _Search:
         for j, (t, tau) in enumerate(zip(self.walk_ts, taus, strict=True)):
             self.ts[j][where] = t[pick] + tau[done] * dh
         self.stopped[pick] = True
-
-
-def _moved(valid: np.ndarray, steps: Any, moved: np.ndarray) -> np.ndarray:
-    """:func:`bezier_ik.carry.predicted` where ``valid`` (a start not positive and finite: 0)."""
-    with np.errstate(invalid="ignore"):
-        moved = np.where((moved > 0.0) & (moved < np.inf), moved, 0.0)
-    return np.where(valid, moved, steps)
 
 
 def quadratic_rows(rows: Rows, max_iter: int) -> Quadratic:

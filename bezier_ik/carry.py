@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -33,6 +34,7 @@ __all__ = [
     "last_step",
     "last_step_rows",
     "predicted",
+    "predicted_rows",
     "predicts",
 ]
 
@@ -122,3 +124,22 @@ def predicted(steps: Sequence[float], slopes: Sequence[float], dh: float) -> lis
     """
     moved = (s + (b - a) * dh for s, a, b in zip(steps, slopes, slopes[1:], strict=False))
     return [p if 0.0 < p < math.inf else 0.0 for p in moved]
+
+
+def predicted_rows(
+    steps: Sequence[Any], slopes: Sequence[np.ndarray], dh: np.ndarray, h: np.ndarray, valid
+) -> list[Any]:
+    """:func:`predicted` over rows, the same floats, where ``valid`` and :func:`predicts` hold.
+
+    ``valid``: whether each row's last walk was valid. The other rows' steps are kept.
+    """
+    moving = valid & (np.abs(dh) <= PREDICT_STEP * np.abs(h))
+    if not moving.any():
+        return list(steps)
+    out = []
+    for s, a, b in zip(steps, slopes, slopes[1:], strict=False):
+        moved = s + (b - a) * dh
+        with np.errstate(invalid="ignore"):
+            moved = np.where((moved > 0.0) & (moved < np.inf), moved, 0.0)
+        out.append(np.where(moving, moved, s))
+    return out
