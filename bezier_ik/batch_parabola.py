@@ -16,7 +16,7 @@ import numpy as np
 
 from .batch_libm import exact
 from .batch_rows import Working, choose, py_max, py_min
-from .parabola import _TOL, FIRST_CROSSING_STEPS, first_crossing_newton
+from .parabola import _TOL, FIRST_CROSSING_STEPS, first_crossing_before, first_crossing_newton
 from .parabola import chord_newton as scalar_chord_newton
 from .parabola import chord_walk as scalar_chord_walk
 from .parabola import first_crossing_walk as scalar_first_crossing_walk
@@ -195,6 +195,8 @@ def chord_walk(
                 root -= np.sqrt(disc, out=disc)
                 root /= bb4
                 turned &= s >= root
+                if turned.any():
+                    _before_turns(s, root, vv, vb, bb, d, turned)
             np.greater(valid, turned, out=valid)  # valid and not turned
             t2 = t + s
             s_twice = 2.0 * s
@@ -234,6 +236,20 @@ def chord_walk(
             if taus is not None:
                 taus.append(tau)
     return t, tau, valid, ts
+
+
+def _before_turns(s, turn, vv, vb, bb, d, turned) -> None:
+    """Redo the ``turned`` rows' steps by :func:`~bezier_ik.parabola.first_crossing_before`.
+
+    Rows are rare (a Newton that went past a turn of the distance): each is the scalar
+    function on its Python floats, so the same bits. ``s`` and ``turned`` are updated in place.
+    """
+    rows = np.flatnonzero(turned)
+    lengths = np.broadcast_to(d, s.shape)[rows].tolist()
+    columns = (a[rows].tolist() for a in (s, turn, vv, vb, bb))
+    for r, args, length in zip(rows.tolist(), zip(*columns, strict=True), lengths, strict=True):
+        s[r] = first_crossing_before(*args, length)
+        turned[r] = s[r] >= args[1]
 
 
 def _chord_walk_rows(px, py, tx, lengths, guesses, taus) -> tuple[np.ndarray, ...]:

@@ -20,6 +20,7 @@ __all__ = [
     "chord_newton",
     "chord_walk",
     "finish_steps",
+    "first_crossing_before",
     "first_crossing_walk",
     "height_for_length",
     "parabola_length",
@@ -108,6 +109,9 @@ def chord_walk(
 
     Each step solves ``|C(t + s) - C(t)| = d`` for ``s > 0`` by Newton on the distance, kept
     inside a bracket; ``guesses`` holds the previous call's steps (warm start) and is updated.
+    A step that lands past a turn of the distance is redone before it where the distance
+    reaches ``d`` there (:func:`first_crossing_before`): whether the walk is valid does not
+    depend on the guesses.
 
     Args:
         px: P1's local x [link units].
@@ -153,12 +157,16 @@ def chord_walk(
             else:
                 s = sqrt(d / sqrt(bb))
         s = chord_newton(s, vv, vb, bb, d, 0.0, inf, 60)
-        guesses[i] = s
         # Distance from C(t) grows along the curve while 2 bb s^2 + 3 vb s + vv > 0.
         if vb < 0.0 and bb > 0.0:
             disc = 9.0 * vb * vb - 8.0 * bb * vv
-            if disc >= 0.0 and s >= (-3.0 * vb - math.sqrt(disc)) / (4.0 * bb):
-                valid = False
+            if disc >= 0.0:
+                turn = (-3.0 * vb - math.sqrt(disc)) / (4.0 * bb)
+                if s >= turn:
+                    s = first_crossing_before(s, turn, vv, vb, bb, d)
+                    if s >= turn:
+                        valid = False
+        guesses[i] = s
         # Implicit derivative of the crossing with respect to py (F = |w|^2 - d^2 = 0).
         t2 = t + s
         s2, s_twice = s * s, 2.0 * s
@@ -178,6 +186,22 @@ def chord_walk(
         if stop_invalid and not valid:
             break
     return t, tau, valid, ts
+
+
+def first_crossing_before(
+    s: float, turn: float, vv: float, vb: float, bb: float, d: float
+) -> float:
+    """The crossing before the distance's turn, where Newton's ``s`` landed past it.
+
+    The distance rises strictly on ``(0, turn)``: if it reaches ``d`` there, that crossing is
+    the first one, and Newton (from a warm start, or overshooting a cold one) went past it;
+    it is found by the same Newton bracketed in ``(0, turn)`` from the middle. If the distance
+    does not reach ``d`` before the turn, the first crossing is past it and ``s`` is returned:
+    the walk is invalid there whatever Newton started from.
+    """
+    if turn > 0.0 and turn * turn * (vv + turn * (2.0 * vb + turn * bb)) >= d * d:
+        return chord_newton(0.5 * turn, vv, vb, bb, d, 0.0, turn, 60)
+    return s
 
 
 def finish_steps(

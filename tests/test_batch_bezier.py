@@ -143,6 +143,36 @@ def test_vectorised_chord_walks_are_the_scalar_walks_bit_for_bit(tail, monkeypat
         py = py * (1.0 + rng.uniform(-1e-3, 1e-3, k) / (walk + 1))  # the next, warm walk
 
 
+def test_vectorised_walks_redo_a_newton_past_a_turn_as_the_scalar_walk_does(monkeypatch):
+    # Tall parabolas (the distance along them turns) walked from steps up to 5x the cold
+    # ones: Newton lands past a turn on many rows, and those rows are redone before the turn.
+    redone = []
+    before_turns = batch_parabola._before_turns
+
+    def spy(s, turn, vv, vb, bb, d, turned):
+        redone.append(int(np.count_nonzero(turned)))
+        before_turns(s, turn, vv, vb, bb, d, turned)
+
+    monkeypatch.setattr(batch_parabola, "_before_turns", spy)
+    rng = np.random.default_rng(5)
+    k = 300
+    tx = rng.uniform(0.5, 3.0, k)
+    px, py = 0.5 * tx, tx * rng.uniform(1.0, 4.0, k)
+    lengths = [1.0, rng.uniform(0.3, 1.5, k), 1.0]
+    cold = [0.0] * len(lengths)
+    _, steps = _walk_both_ways(px, py, tx, lengths, cold)[0]
+    guesses = [g * rng.uniform(1.0, 5.0, k) for g in steps]
+    (batch, guesses_out), rows = _walk_both_ways(px, py, tx, lengths, guesses)
+    assert sum(redone) >= 20
+    t_tip, tau, valid, ts = batch
+    for r, (r_tip, r_tau, r_valid, r_ts, r_guesses) in enumerate(rows):
+        assert (t_tip[r], tau[r], valid[r]) == (r_tip, r_tau, r_valid) or (
+            np.isnan(tau[r]) and math.isnan(r_tau) and t_tip[r] == r_tip
+        )
+        assert [t[r] for t in ts] == r_ts
+        assert [g[r] for g in guesses_out] == r_guesses
+
+
 @st.composite
 def chains_and_targets(draw):
     """Rows each with a random chain and a target of a random kind (as test_batch's)."""

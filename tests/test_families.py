@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 from strategies import chains, cross, has_free_pose, reachable
 
 from bezier_ik import blend as blend_module
+from bezier_ik import solve
 from bezier_ik.blend import (
     BLEND_FULL,
     BLEND_START,
@@ -43,7 +44,7 @@ from bezier_ik.families import (
     straight_candidate,
 )
 from bezier_ik.parabola import chord_walk as _chord_walk
-from bezier_ik.parabola import height_for_length
+from bezier_ik.parabola import first_crossing_before, height_for_length
 from bezier_ik.problem import make_problem
 from bezier_ik.quadratic import _solve_height, _Walks
 from bezier_ik.scenes import PAPER_JOINTS
@@ -262,6 +263,93 @@ def test_a_crossing_past_a_turn_of_the_distance_makes_the_walk_invalid():
     assert not walk.valid and walk.margin == 0.0
     assert not _chord_walk(0.75, 5.5, 1.5, [1.0] * 5, [0.0] * 5)[2]  # the paper walk agrees
     assert conic_walk(0.75, 1.2, 1.0, 1.5, [1.0] * 5).margin > 0.0
+
+
+@given(
+    st.floats(0.5, 5.0),
+    st.floats(0.01, 4.0),
+    st.lists(st.tuples(st.floats(0.1, 3.0), st.floats(0.2, 6.0)), min_size=2, max_size=8),
+)
+def test_a_parabola_walk_is_valid_where_its_cold_walk_is_whatever_newton_starts_from(
+    dist, rel_h, links
+):
+    # A warm start (the last walk's steps) can send Newton past a turn of the distance while
+    # the first crossing lies before it: the walk must still find that crossing.
+    lengths, factors = [d for d, _ in links], [f for _, f in links]
+    h = rel_h * dist
+    steps = [0.0] * len(lengths)
+    _, _, valid, ts = _chord_walk(0.5 * dist, h, dist, lengths, steps)
+    guesses = [s * f for s, f in zip(steps, factors, strict=True)]
+    _, _, warm_valid, warm_ts = _chord_walk(0.5 * dist, h, dist, lengths, guesses)
+    assert warm_valid == valid
+    if valid:
+        np.testing.assert_allclose(warm_ts, ts, rtol=1e-12, atol=1e-12)
+
+
+def test_first_crossing_before_a_turn_is_found_exactly_when_the_distance_reaches_d():
+    # Rising pieces of random parabolas: the crossing before the turn where the distance gets
+    # to d there (to rounding), the given step back where it does not (dense check).
+    rng = np.random.default_rng(7)
+    found = refused = 0
+    while found < 150 or refused < 150:
+        px, py, tx = rng.uniform(0.1, 3.0), rng.uniform(0.5, 10.0), rng.uniform(0.1, 5.0)
+        t, d = rng.uniform(0.0, 1.0), rng.uniform(0.05, 3.0)
+        bx, by = tx - 2.0 * px, -2.0 * py
+        vx, vy = 2.0 * (px + t * bx), 2.0 * (py + t * by)
+        vv, vb, bb = vx * vx + vy * vy, vx * bx + vy * by, bx * bx + by * by
+        disc = 9.0 * vb * vb - 8.0 * bb * vv
+        if vb >= 0.0 or disc < 0.0:
+            continue
+        turn = (-3.0 * vb - math.sqrt(disc)) / (4.0 * bb)
+        xs = np.linspace(0.0, turn, 2001)
+        gaps = np.hypot(xs * vx + xs * xs * bx, xs * vy + xs * xs * by)
+        s = first_crossing_before(2.0 * turn, turn, vv, vb, bb, d)
+        if s < turn:
+            found += 1
+            assert np.hypot(s * vx + s * s * bx, s * vy + s * s * by) == pytest.approx(d, rel=1e-12)
+            assert gaps[-1] >= d * (1.0 - 1e-9)
+        else:
+            refused += 1
+            assert s == 2.0 * turn and gaps.max() < d * (1.0 + 1e-9)
+
+
+def test_a_warm_start_past_the_turn_still_finds_the_first_crossing():
+    steps = [0.0] * 3
+    t_tip, _, valid, ts = _chord_walk(0.5, 2.0, 1.0, [1.0] * 3, steps)
+    assert valid
+    guesses = [3.0 * s for s in steps]  # plain Newton from here ends past the turn
+    warm_tip, _, warm_valid, warm_ts = _chord_walk(0.5, 2.0, 1.0, [1.0] * 3, guesses)
+    assert warm_valid and warm_tip == pytest.approx(t_tip, rel=1e-13)
+    np.testing.assert_allclose(warm_ts, ts, rtol=1e-13)
+    np.testing.assert_allclose(guesses, steps, rtol=1e-12)  # the next walk starts right
+
+
+# A chain and target whose parabola search (P1 at p1_along) had a warm walk end past a turn:
+# the walk was called invalid, the search left the family and the solve returned an arc.
+_OVERSHOT = (
+    [
+        [0.0, 0.0],
+        [0.4924517084012963, 1.6445966178005444],
+        [0.16302394102069517, 2.8422847776289735],
+        [-0.8345583618763093, 3.4325202168022364],
+    ],
+    (-0.7936693974806182, 1.322516745233232),
+    -0.08750888671659673,
+)
+
+
+def test_quadratic_holds_the_chain_where_a_warm_newton_went_past_a_turn():
+    joints, target, along = _OVERSHOT
+    problem = make_problem(joints, target)
+    cand = quadratic_candidate(problem, bend_side(problem), along, 100)
+    assert cand.converged and cand.curve == "quadratic"
+    _exact(problem, cand.joints)
+    cp = cand.control_points
+    ts = _params_on_quadratic(cp, cand.joints)
+    for i, d in enumerate(problem.lengths):  # every joint at its first crossing
+        between = quadratic_bezier(cp, np.linspace(ts[i], ts[i + 1], 400)[1:-1])
+        assert np.max(np.hypot(*(between - cand.joints[i]).T)) < d
+    assert solve(joints, target, p1_along=along).curve == "quadratic"
 
 
 @given(CONIC, st.lists(st.floats(0.1, 2.0), min_size=2, max_size=6))
