@@ -118,6 +118,17 @@ def _walk_both_ways(px, py, tx, lengths, guesses):
     return (batch, batch_guesses), rows
 
 
+def _assert_same_walks(batch, guesses_out, rows) -> None:
+    """The vectorised walk's rows are the scalar walks' bit for bit (see _walk_both_ways)."""
+    t_tip, tau, valid, ts = batch
+    for r, (r_tip, r_tau, r_valid, r_ts, r_guesses) in enumerate(rows):
+        assert (t_tip[r], tau[r], valid[r]) == (r_tip, r_tau, r_valid) or (
+            np.isnan(tau[r]) and math.isnan(r_tau) and t_tip[r] == r_tip
+        )
+        assert [t[r] for t in ts] == r_ts
+        assert [g[r] for g in guesses_out] == r_guesses
+
+
 @pytest.mark.parametrize("tail", [True, False])
 def test_vectorised_chord_walks_are_the_scalar_walks_bit_for_bit(tail, monkeypatch):
     # Cold and warm walks over many rows (past the scalar walk's size), heights from flat to
@@ -132,13 +143,7 @@ def test_vectorised_chord_walks_are_the_scalar_walks_bit_for_bit(tail, monkeypat
     guesses = [0.0] * len(lengths)
     for walk in range(3):
         (batch, guesses_out), rows = _walk_both_ways(px, py, tx, lengths, guesses)
-        t_tip, tau, valid, ts = batch
-        for r, (r_tip, r_tau, r_valid, r_ts, r_guesses) in enumerate(rows):
-            assert (t_tip[r], tau[r], valid[r]) == (r_tip, r_tau, r_valid) or (
-                np.isnan(tau[r]) and math.isnan(r_tau) and t_tip[r] == r_tip
-            )
-            assert [t[r] for t in ts] == r_ts
-            assert [g[r] for g in guesses_out] == r_guesses
+        _assert_same_walks(batch, guesses_out, rows)
         guesses = guesses_out
         py = py * (1.0 + rng.uniform(-1e-3, 1e-3, k) / (walk + 1))  # the next, warm walk
 
@@ -150,8 +155,9 @@ def test_vectorised_walks_redo_a_newton_past_a_turn_as_the_scalar_walk_does(monk
     before_turns = batch_parabola._before_turns
 
     def spy(s, turn, vv, vb, bb, d, turned):
-        redone.append(int(np.count_nonzero(turned)))
+        past = int(np.count_nonzero(turned))
         before_turns(s, turn, vv, vb, bb, d, turned)
+        redone.append(past - int(np.count_nonzero(turned)))  # rows now before their turn
 
     monkeypatch.setattr(batch_parabola, "_before_turns", spy)
     rng = np.random.default_rng(5)
@@ -164,13 +170,7 @@ def test_vectorised_walks_redo_a_newton_past_a_turn_as_the_scalar_walk_does(monk
     guesses = [g * rng.uniform(1.0, 5.0, k) for g in steps]
     (batch, guesses_out), rows = _walk_both_ways(px, py, tx, lengths, guesses)
     assert sum(redone) >= 20
-    t_tip, tau, valid, ts = batch
-    for r, (r_tip, r_tau, r_valid, r_ts, r_guesses) in enumerate(rows):
-        assert (t_tip[r], tau[r], valid[r]) == (r_tip, r_tau, r_valid) or (
-            np.isnan(tau[r]) and math.isnan(r_tau) and t_tip[r] == r_tip
-        )
-        assert [t[r] for t in ts] == r_ts
-        assert [g[r] for g in guesses_out] == r_guesses
+    _assert_same_walks(batch, guesses_out, rows)
 
 
 @st.composite
