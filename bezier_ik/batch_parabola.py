@@ -181,7 +181,6 @@ def chord_walk(
             if cold.any():
                 s = np.where(cold, _cold_start(d, vv, vb, bb), s)
             s = _chord_newton(s, vv, vb, bb, d)
-            guesses[i] = s
             # The same operations as the scalar walk in its order (in place where they can
             # be; a sum or product with its operands swapped is the same float).
             disc = 9.0 * vb  # 9 vb vb - 8 bb vv
@@ -197,6 +196,7 @@ def chord_walk(
                 turned &= s >= root
                 if turned.any():
                     _before_turns(s, root, vv, vb, bb, d, turned)
+            guesses[i] = s  # after any redo, as the scalar walk stores it
             np.greater(valid, turned, out=valid)  # valid and not turned
             t2 = t + s
             s_twice = 2.0 * s
@@ -241,8 +241,9 @@ def chord_walk(
 def _before_turns(s, turn, vv, vb, bb, d, turned) -> None:
     """Redo the ``turned`` rows' steps by :func:`~bezier_ik.parabola.first_crossing_before`.
 
-    Rows are rare (a Newton that went past a turn of the distance): each is the scalar
-    function on its Python floats, so the same bits. ``s`` and ``turned`` are updated in place.
+    The rows whose Newton went past a turn of the distance (a few % of a walk's rows; most of
+    them are invalid anyway and only pay the test at the turn): each is the scalar function
+    on its Python floats, so the same bits. ``s`` and ``turned`` are updated in place.
     """
     rows = np.flatnonzero(turned)
     lengths = np.broadcast_to(d, s.shape)[rows].tolist()

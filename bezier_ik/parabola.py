@@ -110,8 +110,8 @@ def chord_walk(
     Each step solves ``|C(t + s) - C(t)| = d`` for ``s > 0`` by Newton on the distance, kept
     inside a bracket; ``guesses`` holds the previous call's steps (warm start) and is updated.
     A step that lands past a turn of the distance is redone before it where the distance
-    reaches ``d`` there (:func:`first_crossing_before`): whether the walk is valid does not
-    depend on the guesses.
+    reaches ``d`` there (:func:`first_crossing_before`): from any guesses Newton converges
+    from, whether the walk is valid does not depend on them.
 
     Args:
         px: P1's local x [link units].
@@ -194,10 +194,11 @@ def first_crossing_before(
     """The crossing before the distance's turn, where Newton's ``s`` landed past it.
 
     The distance rises strictly on ``(0, turn)``: if it reaches ``d`` there, that crossing is
-    the first one, and Newton (from a warm start, or overshooting a cold one) went past it;
-    it is found by the same Newton bracketed in ``(0, turn)`` from the middle. If the distance
-    does not reach ``d`` before the turn, the first crossing is past it and ``s`` is returned:
-    the walk is invalid there whatever Newton started from.
+    the first one, and Newton (from a warm start: the last walk's step) went past it; it is
+    found by the same Newton bracketed in ``(0, turn)`` from the middle. Where ``d`` is the
+    distance at the turn to the last bit, that may return ``turn`` itself (still invalid). If
+    the distance does not reach ``d`` before the turn, the first crossing is past it and ``s``
+    is returned: the walk is invalid there whatever Newton started from.
     """
     if turn > 0.0 and turn * turn * (vv + turn * (2.0 * vb + turn * bb)) >= d * d:
         return chord_newton(0.5 * turn, vv, vb, bb, d, 0.0, turn, 60)

@@ -291,7 +291,9 @@ def test_first_crossing_before_a_turn_is_found_exactly_when_the_distance_reaches
     # to d there (to rounding), the given step back where it does not (dense check).
     rng = np.random.default_rng(7)
     found = refused = 0
-    while found < 150 or refused < 150:
+    for _ in range(20_000):
+        if found >= 150 and refused >= 150:
+            break
         px, py, tx = rng.uniform(0.1, 3.0), rng.uniform(0.5, 10.0), rng.uniform(0.1, 5.0)
         t, d = rng.uniform(0.0, 1.0), rng.uniform(0.05, 3.0)
         bx, by = tx - 2.0 * px, -2.0 * py
@@ -311,6 +313,7 @@ def test_first_crossing_before_a_turn_is_found_exactly_when_the_distance_reaches
         else:
             refused += 1
             assert s == 2.0 * turn and gaps.max() < d * (1.0 + 1e-9)
+    assert found >= 150 and refused >= 150
 
 
 def test_a_warm_start_past_the_turn_still_finds_the_first_crossing():
