@@ -10,7 +10,9 @@ Prints, per solver and set, the median / p95 / max solve time, iterations, the w
 link errors and the success rate, and the ratio of each solver's median and p95 to FABRIK's
 (tol 1e-10) measured in the same run, and to a *bare* FABRIK (:func:`bare_fabrik`: the same
 iteration on Python floats at tol 1e-10, with no validation and no result object; the
-per-call path's yardstick). Usage:
+per-call path's yardstick). The row "bezier: curve work" times, inside the same calls' kind,
+only the family candidates (``exact_candidates``: the root finding, no validation, no
+admissibility check, no result object), what the per-call path costs at the least. Usage:
 
     .venv/bin/python scripts/bench_solver.py [--n 1000] [--seed 0] [--obstacles]
 """
@@ -27,6 +29,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+import bezier_ik.bezier as bezier_module
 from bezier_ik import SOLVERS
 from bezier_ik.scenes import PAPER_JOINTS
 from sim.problems import annulus_points, capsule_scenes, fk_targets, stream
@@ -108,6 +111,34 @@ def run(solver: Callable, targets, **options) -> dict:
     }
 
 
+def run_curve_work(targets) -> dict:
+    """Time the Bezier solver's family candidates inside each :func:`bezier_ik.solve` call.
+
+    The median / p95 / max [µs] of the time spent in ``exact_candidates`` per call (0 where a
+    boundary target needs none), measured by wrapping it for the duration of the run.
+    """
+    spent = [0.0]
+    inner = bezier_module.exact_candidates
+
+    def timed(*args, **kwargs):
+        t0 = time.perf_counter()
+        try:
+            return inner(*args, **kwargs)
+        finally:
+            spent[0] += time.perf_counter() - t0
+
+    times, iters = [], []
+    bezier_module.exact_candidates = timed
+    try:
+        for target in targets:
+            spent[0] = 0.0
+            iters.append(SOLVERS["bezier"](PAPER_JOINTS, target).iterations)
+            times.append(spent[0])
+    finally:
+        bezier_module.exact_candidates = inner
+    return {**_timing(times, iters), "n": len(times)}
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=1000, help="targets per set (default 1000)")
@@ -147,6 +178,7 @@ def main() -> int:
             "bezier-paper-binary": run(SOLVERS["bezier-paper-binary"], targets),
             "bezier-paper-linear": run(SOLVERS["bezier-paper-linear"], targets[: args.n_linear]),
         }
+        curve = run_curve_work(targets)
         for solver, r in rows.items():
             print(
                 f"| {name} | {solver} | {r['n']} | {r['median_us']:.1f} | {r['p95_us']:.1f} | "
@@ -155,6 +187,13 @@ def main() -> int:
                 f"{r['median_us'] / ref['median_us']:.2f} | {r['p95_us'] / ref['p95_us']:.2f} | "
                 f"{r['median_us'] / bare['median_us']:.2f} | {r['p95_us'] / bare['p95_us']:.2f} |"
             )
+        c = curve
+        print(
+            f"| {name} | bezier: curve work | {c['n']} | {c['median_us']:.1f} | "
+            f"{c['p95_us']:.1f} | {c['max_us']:.1f} | {c['iterations']:.0f} | | | | "
+            f"{c['median_us'] / ref['median_us']:.2f} | {c['p95_us'] / ref['p95_us']:.2f} | "
+            f"{c['median_us'] / bare['median_us']:.2f} | {c['p95_us'] / bare['p95_us']:.2f} |"
+        )
         sys.stdout.flush()
     if args.obstacles:
         print("\n| capsules | scenes | median µs | p95 µs | solved (REACHED) | default pose free |")
