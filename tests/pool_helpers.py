@@ -36,6 +36,13 @@ def die_on(x, victims, marker_dir=None, delay=0.0):
     return x
 
 
+def nap_after_marking(x, marker_dir, seconds):
+    """Mark that item ``x`` started (a file ``started-x`` in ``marker_dir``), then sleep."""
+    (Path(marker_dir) / f"started-{x}").touch()
+    time.sleep(seconds)
+    return x
+
+
 def trial_or_death(trial, trajectory=False, victim=""):
     """A sweep's task that kills its worker on the trial ``victim`` (every time)."""
     if trial.id == victim:

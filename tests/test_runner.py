@@ -6,7 +6,7 @@ import threading
 import time
 
 import pytest
-from pool_helpers import die_on, fail_on_three, square
+from pool_helpers import die_on, fail_on_three, nap_after_marking, square
 
 from sim.pipeline.runner import DIED, ProcessPool, run_trials
 
@@ -29,25 +29,31 @@ def test_a_raising_item_is_reported_and_the_others_finish():
     assert {k: v for k, v in out.items() if k != 3} == {k: ("ok", k) for k in range(6) if k != 3}
 
 
-def test_ctrl_c_delivered_to_another_thread_still_stops_the_wait():
+def test_ctrl_c_delivered_to_another_thread_still_stops_the_wait(tmp_path):
     # The kernel may hand a process's SIGINT to any thread; Python runs the handler only in the
-    # main thread, which must therefore not sleep in a lock with no timeout.
-    def ctrl_c_elsewhere() -> None:
-        signal.pthread_kill(threading.get_ident(), signal.SIGINT)  # this timer thread
+    # main thread, which must therefore not sleep in a lock with no timeout. The Ctrl-C comes
+    # once an item runs (the parent then waits), however long the workers took to start.
+    sent = []
 
-    naps = 20.0  # each item's length [s]: far beyond the interrupt at 1 s
+    def ctrl_c_elsewhere() -> None:
+        deadline = time.monotonic() + 120.0
+        while not any(tmp_path.iterdir()) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        sent.append(time.monotonic())
+        signal.pthread_kill(threading.get_ident(), signal.SIGINT)  # this thread
+
+    naps = 20.0  # each item's length [s]: far beyond the interrupt
     yielded = []
     with ProcessPool(2) as pool:
-        timer = threading.Timer(1.0, ctrl_c_elsewhere)
-        start = time.monotonic()
-        timer.start()
+        thread = threading.Thread(target=ctrl_c_elsewhere)
+        thread.start()
         with pytest.raises(KeyboardInterrupt):
-            for item in pool.imap(time.sleep, [naps, naps]):
+            for item in pool.imap(nap_after_marking, [0, 1], str(tmp_path), naps):
                 yielded.append(item)
-        stopped = time.monotonic() - start
-        timer.join()
+        stopped = time.monotonic()
+        thread.join()
     # An order, not a speed: the wait ended while both items still ran, not once they ended.
-    assert yielded == [] and stopped < naps
+    assert yielded == [] and stopped - sent[0] < naps / 2
     assert multiprocessing.active_children() == []  # the workers of the running items ended
 
 
