@@ -10,9 +10,10 @@ Prints, per solver and set, the median / p95 / max solve time, iterations, the w
 link errors and the success rate, and the ratio of each solver's median and p95 to FABRIK's
 (tol 1e-10) measured in the same run, and to a *bare* FABRIK (:func:`bare_fabrik`: the same
 iteration on Python floats at tol 1e-10, with no validation and no result object; the
-per-call path's yardstick). The row "bezier: curve work" times, inside the same calls' kind,
-only the family candidates (``exact_candidates``: the root finding, no validation, no
-admissibility check, no result object), what the per-call path costs at the least. Usage:
+per-call path's yardstick). The row "bezier: curve work" times only the family candidates
+(``exact_candidates``: the root finding; no validation, no admissibility check, no result
+object) inside ``solve`` calls on the same targets: the least the per-call path could cost.
+Usage:
 
     .venv/bin/python scripts/bench_solver.py [--n 1000] [--seed 0] [--obstacles]
 """
