@@ -75,12 +75,15 @@ class _Search:
                          walked=np.zeros(k))  # fmt: skip
         self.stopped = np.zeros(k, dtype=bool)
 
-    def stop(self, mask: np.ndarray, converged: Any) -> None:
-        """Rows of the working set that return ``(h, converged)`` now."""
+    def stop(self, mask: np.ndarray, converged: Any, heights: np.ndarray | None = None) -> None:
+        """Rows of the working set that return ``(h, converged)`` now.
+
+        ``heights`` (one per row of the working set), if given, are returned instead of ``h``.
+        """
         mask = mask & ~self.stopped
         if mask.any():
             v, where = self.w.values, self.w.index[mask]
-            self.height[where] = v["h"][mask]
+            self.height[where] = (v["h"] if heights is None else heights)[mask]
             self.converged[where] = np.broadcast_to(converged, mask.shape)[mask]
             self.count[where] = v["count"][mask]
             self.stopped |= mask
@@ -163,6 +166,7 @@ class _Search:
         pick = np.flatnonzero(newton & ~self.stopped & (v["gap"] != 0.0))
         if not pick.size:
             return
+        heights = new  # every row's, for stop()
         step, new, h = step[pick], new[pick], v["h"][pick]
         taus = [tau[pick] for tau in v["taus"]]
         done = last_step_rows(step, new, v["gap"][pick], taus, [b[pick] for b in v["before"]])
@@ -170,12 +174,11 @@ class _Search:
         if not pick.size:
             return
         where = self.w.index[pick]
-        self.height[where] = new[done]
-        self.converged[where] = True
-        self.count[where] = v["count"][pick]
         for j, (t, tau) in enumerate(zip(self.walk_ts, taus, strict=True)):
             self.ts[j][where] = t[pick] + tau[done] * dh
-        self.stopped[pick] = True
+        carried = np.zeros(len(newton), dtype=bool)
+        carried[pick] = True
+        self.stop(carried, True, heights)
 
 
 def quadratic_rows(rows: Rows, max_iter: int) -> Quadratic:
